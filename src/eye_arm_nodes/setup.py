@@ -1,0 +1,27 @@
+"""Package set-up for eye_arm_nodes (ament_python)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'eye_arm_nodes'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='Robot apprentice maintainers',
+    maintainer_email='apprentice@example.org',
+    description='The robot apprentice node graph: cameras, arms, eye-arm neuron, TINMAN.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [],
+    },
+)
