@@ -20,7 +20,6 @@ setup(
     maintainer_email='apprentice@example.org',
     description='The robot apprentice node graph: cameras, arms, eye-arm neuron, TINMAN.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [],
     },

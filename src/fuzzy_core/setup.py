@@ -17,7 +17,6 @@ setup(
     maintainer_email='apprentice@example.org',
     description='Fuzzy neural theory (t-norms, S-T neurons, FRE solvers) in numpy.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [],
     },

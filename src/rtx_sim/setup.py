@@ -19,7 +19,6 @@ setup(
     maintainer_email='apprentice@example.org',
     description='MuJoCo models of the UMI RTX and a human arm, cameras and the robot eye.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [],
     },

@@ -1,0 +1,33 @@
+# shellcheck shell=bash
+# Source this file to enter the workspace environment made by scripts/setup.sh:
+#   . scripts/env.sh
+# It activates the project venv (or the system ROS 2 distro and its venv), sources the colcon
+# install space when it exists, and sets the defaults the workspace runs with. It installs
+# nothing.
+_apprentice_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [ -n "${ROS_DISTRO:-}" ] && [ -f "/opt/ros/${ROS_DISTRO}/setup.bash" ]; then
+  _apprentice_venv="${APPRENTICE_VENV:-${_apprentice_root}/.venv-${ROS_DISTRO}}"
+  # shellcheck disable=SC1090
+  . "/opt/ros/${ROS_DISTRO}/setup.bash"
+else
+  _apprentice_venv="${APPRENTICE_VENV:-${_apprentice_root}/.venv}"
+  export AMENT_PREFIX_PATH="${_apprentice_venv}${AMENT_PREFIX_PATH:+:${AMENT_PREFIX_PATH}}"
+  export CMAKE_PREFIX_PATH="${_apprentice_venv}${CMAKE_PREFIX_PATH:+:${CMAKE_PREFIX_PATH}}"
+  export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+fi
+if [ -f "${_apprentice_venv}/bin/activate" ]; then
+  # shellcheck disable=SC1091
+  . "${_apprentice_venv}/bin/activate"
+fi
+if [ -f "${_apprentice_root}/install/setup.bash" ]; then
+  # shellcheck disable=SC1091
+  . "${_apprentice_root}/install/setup.bash"
+fi
+# Discovery stays on this host unless the user says otherwise (see README, multi-host use).
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# MuJoCo renders offscreen on the CPU through Mesa's EGL.
+export MUJOCO_GL="${MUJOCO_GL:-egl}"
+export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-${MUJOCO_GL}}"
+export MPLBACKEND="${MPLBACKEND:-Agg}"
+export APPRENTICE_ROOT="${_apprentice_root}"
+unset _apprentice_root _apprentice_venv

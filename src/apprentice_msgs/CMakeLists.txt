@@ -1,0 +1,26 @@
+cmake_minimum_required(VERSION 3.16)
+project(apprentice_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+find_package(builtin_interfaces REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/ArmCommand.msg"
+  "msg/EyeImage.msg"
+  "msg/TrainingExample.msg"
+  "msg/TinmanState.msg"
+  "srv/SetBehaviour.srv"
+  "srv/AddExample.srv"
+  "srv/ClearExamples.srv"
+  "srv/TrainModel.srv"
+  "srv/Evaluate.srv"
+  "srv/SaveMemory.srv"
+  "srv/LoadMemory.srv"
+  "srv/MoveHome.srv"
+  DEPENDENCIES std_msgs builtin_interfaces
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()

@@ -1,0 +1,36 @@
+# The state of TINMAN, the apprentice's behaviour state machine.
+
+std_msgs/Header header
+
+# Current behaviour: idle, learn, watch, follow, repeat, test or sleep.
+string behaviour
+
+# Scenario: 2d (human master, shoulder and elbow neurons) or 3d (second RTX as master,
+# shoulder, elbow and z neurons).
+string scenario
+
+# Follow mode while following: open_loop (master camera only) or closed_loop (both cameras).
+string follow_mode
+
+# Kind of the active eye-arm model (classic, maxmin_alpha, maxmin_alpha_m, maxmin_alpha_0,
+# maxmin_mbms, mbms, maxt_frank), empty before any training.
+string model_kind
+
+# Number of sleep-wake cycles lived (incremented by each sleep).
+uint32 age
+
+# Training epochs run on the active model, summed over its training sessions.
+uint32 epoch
+
+# Examples held in memory.
+uint32 n_train
+uint32 n_test
+
+# Commands stored in the repeat buffer (what follow recorded).
+uint32 n_repeat
+
+# Progress of the current behaviour in [0, 1] (poses done / poses planned, etc.).
+float64 progress
+
+# Human-readable status line.
+string status
