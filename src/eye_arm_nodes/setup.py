@@ -21,6 +21,13 @@ setup(
     description='The robot apprentice node graph: cameras, arms, eye-arm neuron, TINMAN.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'camera = eye_arm_nodes.camera:main',
+            'master_arm = eye_arm_nodes.master_arm:main',
+            'rtx_driver = eye_arm_nodes.rtx_driver:main',
+            'eye_arm_neuron = eye_arm_nodes.eye_arm_neuron:main',
+            'tinman = eye_arm_nodes.tinman:main',
+            'recorder = eye_arm_nodes.recorder:main',
+        ],
     },
 )

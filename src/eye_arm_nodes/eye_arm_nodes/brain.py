@@ -1,0 +1,193 @@
+"""The eye-arm neuron's core, without ROS: eye, examples, models, training, evaluation.
+
+The node ``eye_arm_neuron`` converts messages and calls this; tests drive it directly.
+One neuron per joint: a model maps the flattened eye (rows * cols inputs in [0, 1]) to the
+normalised commands (shoulder, elbow[, z]) (thesis sec. 6.1.4, Fig. 6.4).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import json
+import logging
+import math
+from pathlib import Path
+import time
+
+from fuzzy_core.eye_arm import MODEL_KINDS, make_model
+from fuzzy_core.persistence import load_model, save_model
+import numpy as np
+
+from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, check_version
+from rtx_sim import Eye
+
+_LOG = logging.getLogger(__name__)
+#: Normalised units -> SI: shoulder and elbow span 180 degrees (pi rad).
+JOINT_SPANS_SI = {'shoulder': math.pi, 'elbow': math.pi}
+BRAIN_FILE = 'brain.json'
+
+
+@dataclass
+class TrainResult:
+    """What training a model gave."""
+
+    kind: str
+    epochs: int
+    duration: float
+    rmse: np.ndarray
+    history: list[float] = field(default_factory=list)
+
+
+@dataclass
+class EvalResult:
+    """Errors of a model on a set of examples, per joint, in normalised units."""
+
+    kind: str
+    which: str
+    n: int
+    rmse: np.ndarray
+    max_error: np.ndarray
+    predictions: np.ndarray
+    targets: np.ndarray
+
+
+def parse_options(names, values) -> dict:
+    """Pair option names with values; integral values become int (epochs, seeds)."""
+    names, values = list(names), list(values)
+    if len(names) != len(values):
+        raise ValueError(f'{len(names)} option names but {len(values)} values; give one value '
+                         'per name')
+    options = {}
+    for name, value in zip(names, values, strict=True):
+        if not name.isidentifier():
+            raise ValueError(f'option name {name!r} is not a valid identifier')
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f'option {name} must be finite, got {value}')
+        options[name] = int(value) if value.is_integer() else value
+    return options
+
+
+class EyeArmBrain:
+    """Eye, example memory and eye-arm models of the apprentice.
+
+    Parameters
+    ----------
+    joints : tuple of str
+        Names of the commands the neurons output, e.g. ('shoulder', 'elbow').
+    rows, cols : int
+        Eye resolution (12 x 16 or 24 x 32).
+    soft_light_offset : float
+        Background level subtracted by the eye (thesis' soft-light option).
+    z_span_si : float
+        Metres spanned by the normalised z command (3D), for SI errors.
+    """
+
+    def __init__(self, joints: tuple[str, ...], rows: int = 12, cols: int = 16,
+                 soft_light_offset: float = 0.0, z_span_si: float = 0.6) -> None:
+        self.joints = tuple(joints)
+        self.eye = Eye(rows=rows, cols=cols, soft_light_offset=soft_light_offset)
+        self.memory = ExampleMemory(len(self.joints))
+        self.models: dict = {}
+        self.active: str = ''
+        self.epochs_total = 0
+        self.spans_si = np.array([JOINT_SPANS_SI.get(j, z_span_si) for j in self.joints])
+
+    # ------------------------------------------------------------------ eye and prediction
+    def see(self, grey: np.ndarray) -> np.ndarray:
+        """Camera image (uint8, H x W) -> eye (rows x cols in [0, 1])."""
+        return self.eye(grey)
+
+    def predict(self, eye: np.ndarray, kind: str | None = None) -> np.ndarray | None:
+        """Command the active (or named) model gives for an eye; None before training."""
+        model = self.models.get(kind or self.active)
+        if model is None:
+            return None
+        out = np.asarray(model.predict(np.asarray(eye, dtype=np.float64).ravel()))
+        return np.clip(out.ravel(), 0.0, 1.0)
+
+    # ------------------------------------------------------------------ learning
+    def add_example(self, which: str, eye: np.ndarray, command, source: str = '') -> None:
+        """Store an example (and update incremental models for the train set)."""
+        self.memory.add(which, eye, command, source)
+
+    def train(self, kind: str, options: dict | None = None) -> TrainResult:
+        """Train a model of ``kind`` on the train set and make it the active one."""
+        if kind not in MODEL_KINDS:
+            raise ValueError(f'unknown model kind {kind!r}; accepted: ' + ', '.join(MODEL_KINDS))
+        X, Y = self.memory.arrays('train')
+        if len(X) < 2:
+            raise ValueError(f'training needs at least 2 training examples, have {len(X)}')
+        model = make_model(kind, **(options or {}))
+        start = time.perf_counter()
+        summary = model.fit(X, Y)
+        duration = time.perf_counter() - start
+        self.models[kind] = model
+        self.active = kind
+        epochs = int(getattr(summary, 'epochs', 1))
+        self.epochs_total += epochs
+        rmse = np.asarray(getattr(summary, 'train_rmse', self.evaluate('train').rmse))
+        _LOG.info('trained %s on %d examples in %.2f s (%d epochs)', kind, len(X), duration,
+                  epochs)
+        return TrainResult(kind, epochs, duration, rmse,
+                           list(getattr(summary, 'history', [])))
+
+    def select(self, kind: str) -> None:
+        """Make an already trained model the active one."""
+        if kind not in self.models:
+            trained = ', '.join(self.models) or 'none yet'
+            raise ValueError(f'model {kind!r} is not trained; trained: {trained}')
+        self.active = kind
+
+    def evaluate(self, which: str = 'test', kind: str | None = None) -> EvalResult:
+        """Errors of the active (or named) model on a set, per joint."""
+        kind = kind or self.active
+        model = self.models.get(kind)
+        if model is None:
+            raise ValueError('no trained model to evaluate; train one first')
+        X, Y = self.memory.arrays(which)
+        if len(X) == 0:
+            raise ValueError(f'the {which} set is empty')
+        P = np.clip(np.asarray(model.predict(X)).reshape(Y.shape), 0.0, 1.0)
+        err = P - Y
+        return EvalResult(kind, which, len(X), np.sqrt(np.mean(err ** 2, axis=0)),
+                          np.abs(err).max(axis=0), P, Y)
+
+    def to_si(self, normalised: np.ndarray) -> np.ndarray:
+        """Errors in normalised units -> SI (rad for shoulder and elbow, m for z)."""
+        return np.asarray(normalised) * self.spans_si
+
+    # ------------------------------------------------------------------ memory
+    def save(self, directory: Path) -> None:
+        """Write examples, every trained model and the brain's state into ``directory``."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        self.memory.save(directory / 'examples.npz')
+        for kind, model in self.models.items():
+            save_model(directory / f'model_{kind}.npz', model, {'joints': list(self.joints)})
+        atomic_write_json(directory / BRAIN_FILE, {
+            'format_version': 1, 'joints': list(self.joints), 'active': self.active,
+            'models': sorted(self.models), 'epochs_total': self.epochs_total,
+            'eye': [self.eye.rows, self.eye.cols]})
+
+    def load(self, directory: Path) -> None:
+        """Replace examples and models by those saved in ``directory`` (all or nothing)."""
+        directory = Path(directory)
+        path = directory / BRAIN_FILE
+        if not path.is_file():
+            raise ValueError(f'{directory} holds no {BRAIN_FILE}; not a saved memory')
+        try:
+            state = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
+        check_version(path, int(state.get('format_version', 0)))
+        if tuple(state.get('joints', ())) != self.joints:
+            raise ValueError(f'{path} holds joints {state.get("joints")}, this neuron has '
+                             f'{list(self.joints)}; it is refused')
+        memory = ExampleMemory.load(directory / 'examples.npz')
+        models = {}
+        for kind in state.get('models', []):
+            loaded = load_model(directory / f'model_{kind}.npz')
+            models[kind] = loaded[0] if isinstance(loaded, tuple) else loaded
+        self.memory, self.models = memory, models
+        self.active = state.get('active', '') if state.get('active') in models else ''
+        self.epochs_total = int(state.get('epochs_total', 0))

@@ -1,0 +1,215 @@
+"""eye_arm_neuron: the robot's eye and its eye-arm neurons.
+
+Subscribes the master camera and the robot's own camera (sensor_msgs/Image, sensor-data QoS),
+turns each image into the low-resolution eye, publishes it (``master_eye``, ``own_eye``,
+apprentice_msgs/EyeImage) and, once a model is trained, the command the neurons give for it
+(``master_command``, ``own_command``, apprentice_msgs/ArmCommand, stamped with the image's
+time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, ``save``,
+``load``. The parameter ``active_model`` selects among the trained models. Run it in the
+``/eye_arm`` namespace.
+"""
+from __future__ import annotations
+
+from fuzzy_core.eye_arm import MODEL_KINDS
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Image
+
+from apprentice_msgs.msg import ArmCommand, EyeImage
+from apprentice_msgs.srv import (
+    AddExample,
+    ClearExamples,
+    Evaluate,
+    LoadMemory,
+    SaveMemory,
+    TrainModel,
+)
+from eye_arm_nodes.brain import EyeArmBrain, parse_options
+from eye_arm_nodes.conversions import (
+    array_to_command,
+    array_to_eye,
+    command_to_array,
+    eye_to_array,
+    image_to_grey,
+)
+from eye_arm_nodes.params import declare
+from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.spin import run_node
+
+
+class EyeArmNeuron(Node):
+    """The eye-arm neuron node."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('eye_arm_neuron', **kwargs)
+        self.scenario = get_scenario(declare(self, 'scenario', '2d', 'Scenario.',
+                                             choices=SCENARIO_NAMES, read_only=True))
+        rows = declare(self, 'eye_rows', 12, 'Eye rows (12 or 24 in the thesis).', (1, 256),
+                       read_only=True)
+        cols = declare(self, 'eye_cols', 16, 'Eye columns (16 or 32 in the thesis).', (1, 256),
+                       read_only=True)
+        offset = declare(self, 'soft_light_offset', 0.0,
+                         'Background level the eye subtracts (0 = off).', (0.0, 0.99),
+                         read_only=True)
+        width = declare(self, 'image_width', 256, 'Accepted image width (pixels).', (1, 4096),
+                        read_only=True)
+        height = declare(self, 'image_height', 192, 'Accepted image height (pixels).',
+                         (1, 4096), read_only=True)
+        master_topic = declare(self, 'master_image_topic',
+                               f'/{self.scenario.master_camera}/image_raw',
+                               'Images of the master arm.', read_only=True)
+        own_topic = declare(self, 'own_image_topic', f'/{self.scenario.own_camera}/image_raw',
+                            'Images of the robot\'s own arm.', read_only=True)
+        declare(self, 'active_model', '', 'Trained model used for predictions.',
+                choices=('', *MODEL_KINDS))
+        self.image_shape = (height, width)
+        self.brain = EyeArmBrain(self.scenario.joints, rows, cols, offset)
+        self.dropped = 0
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self.pubs = {
+            'master': (self.create_publisher(EyeImage, 'master_eye', 10),
+                       self.create_publisher(ArmCommand, 'master_command', 10)),
+            'own': (self.create_publisher(EyeImage, 'own_eye', 10),
+                    self.create_publisher(ArmCommand, 'own_command', 10)),
+        }
+        images = MutuallyExclusiveCallbackGroup()
+        services = MutuallyExclusiveCallbackGroup()
+        self.create_subscription(Image, master_topic, lambda m: self.on_image('master', m),
+                                 qos_profile_sensor_data, callback_group=images)
+        self.create_subscription(Image, own_topic, lambda m: self.on_image('own', m),
+                                 qos_profile_sensor_data, callback_group=images)
+        for srv_type, name, handler in (
+                (AddExample, 'add_example', self.on_add_example),
+                (ClearExamples, 'clear_examples', self.on_clear),
+                (TrainModel, 'train', self.on_train),
+                (Evaluate, 'evaluate', self.on_evaluate),
+                (SaveMemory, 'save', self.on_save),
+                (LoadMemory, 'load', self.on_load)):
+            self.create_service(srv_type, name, handler, callback_group=services)
+        self.get_logger().info(f'eye-arm neuron up: eye {rows}x{cols}, joints '
+                               f'{", ".join(self.scenario.joints)}, images {master_topic} and '
+                               f'{own_topic}')
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        for p in parameters:
+            if p.name == 'active_model' and p.value:
+                try:
+                    self.brain.select(p.value)
+                except ValueError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def on_image(self, which: str, msg: Image) -> None:
+        """Image -> eye -> (published) -> neurons -> (published) command."""
+        try:
+            grey = image_to_grey(msg, self.image_shape)
+        except ValueError as exc:
+            self.dropped += 1
+            self.get_logger().warning(f'dropped {which} image ({self.dropped} dropped): {exc}',
+                                      throttle_duration_sec=2.0)
+            return
+        eye = self.brain.see(grey)
+        eye_pub, cmd_pub = self.pubs[which]
+        eye_pub.publish(array_to_eye(EyeImage, eye, msg.header.stamp, which))
+        command = self.brain.predict(eye)
+        if command is not None:
+            cmd_pub.publish(array_to_command(ArmCommand, command, msg.header.stamp))
+
+    def on_add_example(self, request, response):
+        """Store an example from a TrainingExample."""
+        try:
+            eye = eye_to_array(request.example.eye)
+            command = command_to_array(request.example.command,
+                                       use_z=self.scenario.n_commands == 3)
+            self.brain.add_example(request.set or 'train', eye, command,
+                                   f'{request.example.arm}/{request.example.camera}')
+            response.success, response.message = True, 'example stored'
+        except ValueError as exc:
+            response.success, response.message = False, str(exc)
+        response.n_train = self.brain.memory.count('train')
+        response.n_test = self.brain.memory.count('test')
+        return response
+
+    def on_clear(self, request, response):
+        """Forget examples."""
+        try:
+            self.brain.memory.clear(request.set or 'all')
+            response.success, response.message = True, f'cleared {request.set or "all"}'
+        except ValueError as exc:
+            response.success, response.message = False, str(exc)
+        response.n_train = self.brain.memory.count('train')
+        response.n_test = self.brain.memory.count('test')
+        return response
+
+    def on_train(self, request, response):
+        """Train a model kind on the stored training examples and make it active."""
+        try:
+            options = parse_options(request.option_names, request.option_values)
+            self.get_logger().info(f'training {request.model_kind} on '
+                                   f'{self.brain.memory.count("train")} examples {options}')
+            result = self.brain.train(request.model_kind, options)
+        except (ValueError, TypeError) as exc:
+            response.success, response.message = False, str(exc)
+            return response
+        self.set_parameters([Parameter('active_model', value=result.kind)])
+        response.success = True
+        response.message = (f'trained {result.kind}: {result.epochs} epochs in '
+                            f'{result.duration:.2f} s')
+        response.epochs, response.duration = result.epochs, result.duration
+        response.joints = list(self.brain.joints)
+        response.rmse = [float(v) for v in result.rmse]
+        response.rmse_si = [float(v) for v in self.brain.to_si(result.rmse)]
+        self.get_logger().info(response.message)
+        return response
+
+    def on_evaluate(self, request, response):
+        """Errors per joint of the active model on a set."""
+        try:
+            result = self.brain.evaluate(request.set or 'test')
+        except ValueError as exc:
+            response.success, response.message = False, str(exc)
+            return response
+        response.success = True
+        response.message = f'{result.kind} on {result.n} {result.which} examples'
+        response.n_examples = result.n
+        response.joints = list(self.brain.joints)
+        response.rmse = [float(v) for v in result.rmse]
+        response.max_error = [float(v) for v in result.max_error]
+        response.rmse_si = [float(v) for v in self.brain.to_si(result.rmse)]
+        return response
+
+    def on_save(self, request, response):
+        """Write examples and models into a directory (the caller commits generations)."""
+        if not request.path:
+            response.success, response.message = False, 'path must name a directory'
+            return response
+        try:
+            self.brain.save(request.path)
+            response.success, response.path = True, request.path
+            response.message = (f'saved {self.brain.memory.count("train")} + '
+                                f'{self.brain.memory.count("test")} examples and '
+                                f'{len(self.brain.models)} models')
+        except (OSError, ValueError) as exc:
+            response.success, response.message = False, f'save failed: {exc}'
+        return response
+
+    def on_load(self, request, response):
+        """Load examples and models from a directory; the old ones stay on failure."""
+        try:
+            self.brain.load(request.path)
+            response.success, response.path = True, request.path
+            response.message = f'loaded models {sorted(self.brain.models)}'
+        except (OSError, ValueError) as exc:
+            response.success, response.message = False, f'load refused: {exc}'
+        response.n_train = self.brain.memory.count('train')
+        response.n_test = self.brain.memory.count('test')
+        return response
+
+
+def main(args=None) -> None:
+    """Run the eye_arm_neuron node (services on their own thread)."""
+    run_node(EyeArmNeuron, args, threads=2)

@@ -1,0 +1,275 @@
+"""master_arm: the arm the apprentice learns from and imitates, simulated in MuJoCo.
+
+2D: a person's arm. 3D: a second RTX. Modes (service ``set_mode``, apprentice_msgs/SetBehaviour
+with ``behaviour`` = the mode and ``mode`` = a demonstration name):
+
+* ``imitate`` - "the human imitates the robot": when the apprentice has come to rest in a new
+  posture, the master takes the most similar posture of its own (with an imitation error),
+  then publishes ``imitation_done`` (std_msgs/Header; the person says "ready");
+* ``demonstrate`` - plays a task trajectory (``wave``, ``reach``, ``circle``), or one
+  received on ``trajectory`` (trajectory_msgs/JointTrajectory, SI units);
+* ``teleop`` - follows ``command`` (apprentice_msgs/ArmCommand, normalised);
+* ``hold`` - stays where it is.
+
+Publishes ``joint_states`` (rad, m) and ``status`` (std_msgs/String, JSON). Run it in the
+``/master`` namespace.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header, String
+from trajectory_msgs.msg import JointTrajectory
+
+from apprentice_msgs.msg import ArmCommand
+from apprentice_msgs.srv import SetBehaviour
+from eye_arm_nodes.conversions import command_to_array, joint_state, joint_state_positions
+from eye_arm_nodes.params import declare
+from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.sim_clock import RealTimeStepper
+from eye_arm_nodes.spin import run_node
+from rtx_sim import HumanImitator, SceneOptions, World, commands, poses
+
+MODES = ('imitate', 'demonstrate', 'teleop', 'hold')
+
+
+class MasterArm(Node):
+    """The master arm node (simulated person or second RTX)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('master_arm', **kwargs)
+        self.scenario = get_scenario(declare(
+            self, 'scenario', '2d', 'Scenario: 2d (a person\'s arm) or 3d (a second RTX).',
+            choices=SCENARIO_NAMES, read_only=True))
+        appearance = declare(self, 'appearance', 'skin',
+                             'Appearance of the person\'s arm (2d): skin, grey, black, arm2.',
+                             read_only=True)
+        rate = declare(self, 'rate', 50.0, 'Physics and joint_states rate (Hz).', (1.0, 500.0),
+                       read_only=True)
+        self.mode = declare(self, 'mode', 'imitate', 'Initial mode.', choices=MODES)
+        error_std = declare(self, 'imitation_error_std', 4.0,
+                            'Standard deviation of the imitation error per joint (deg).',
+                            (0.0, 45.0), read_only=True)
+        seed = declare(self, 'seed', 0, 'Seed of the imitation errors.', (0, 2**31 - 1),
+                       read_only=True)
+        self.settle_speed = declare(self, 'settle_speed', 0.02,
+                                    'Joint speed under which an arm counts as at rest (rad/s).',
+                                    (1e-4, 1.0))
+        self.settle_time = declare(self, 'settle_time', 0.15,
+                                   'How long an arm stays at rest before it counts as still '
+                                   '(s).', (0.0, 5.0))
+        self.reaction_time = declare(self, 'reaction_time', 0.1,
+                                     'Delay before the person starts to imitate (s).',
+                                     (0.0, 5.0))
+        self.demo_rate = declare(self, 'demo_rate', 50.0,
+                                 'Sampling rate of demonstration trajectories (Hz).',
+                                 (1.0, 500.0), read_only=True)
+        self.world = World(self.scenario.scene, SceneOptions(appearance=appearance)
+                           if self.scenario.master_kind == 'human' else None)
+        self.arm = self.scenario.master_arm
+        self.joint_names = self.world.joint_names(self.arm)
+        self.apprentice_names = self.world.joint_names('apprentice')
+        self.stepper = RealTimeStepper(self.world)
+        self.imitator = HumanImitator(error_std_deg=error_std, seed=seed)
+        self.rng = np.random.default_rng(seed)
+        self.imitations = 0
+        self._apprentice_q: np.ndarray | None = None
+        self._apprentice_still_since: float | None = None
+        self._imitated_q: np.ndarray | None = None
+        self._imitation_pending_since: float | None = None
+        self._moving_since: float | None = None
+        self._master_still_since: float | None = None
+        self._demo: tuple[np.ndarray, np.ndarray, str] | None = None
+        self._demo_start = 0.0
+
+        self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self.done_pub = self.create_publisher(Header, 'imitation_done', 10)
+        self.status_pub = self.create_publisher(String, 'status', 10)
+        self.create_subscription(JointState, '/apprentice/joint_states', self.on_apprentice, 10)
+        self.create_subscription(ArmCommand, 'command', self.on_command, 10)
+        self.create_subscription(JointTrajectory, 'trajectory', self.on_trajectory, 10)
+        self.create_service(SetBehaviour, 'set_mode', self.on_set_mode)
+        self.create_timer(1.0 / rate, self.on_tick)
+        self.create_timer(0.5, self.on_status)
+        self.get_logger().info(f'master arm up: {self.arm} ({self.scenario.master_kind}), '
+                               f'mode {self.mode}')
+
+    # ------------------------------------------------------------------ inputs
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_apprentice(self, msg: JointState) -> None:
+        """Track whether the apprentice has come to rest in a new posture."""
+        try:
+            q = joint_state_positions(msg, self.apprentice_names)
+            speed = np.abs(np.asarray(msg.velocity, dtype=float)).max() if msg.velocity else 0.0
+        except ValueError as exc:
+            self.get_logger().warning(f'dropped apprentice joint state: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        self._apprentice_q = q
+        now = self._now()
+        if speed > self.settle_speed:
+            self._apprentice_still_since = None
+        elif self._apprentice_still_since is None:
+            self._apprentice_still_since = now
+
+    def on_command(self, msg: ArmCommand) -> None:
+        """Teleoperation: move to a normalised command."""
+        if self.mode != 'teleop':
+            return
+        try:
+            self.world.set_command(self.arm, command_to_array(
+                msg, use_z=self.scenario.n_commands == 3))
+        except ValueError as exc:
+            self.get_logger().warning(f'refused teleop command: {exc}')
+
+    def on_trajectory(self, msg: JointTrajectory) -> None:
+        """Demonstrate a received joint trajectory (SI positions of this arm's joints)."""
+        try:
+            index = [list(msg.joint_names).index(n) for n in self.joint_names
+                     if n in msg.joint_names]
+            if not index or not msg.points:
+                raise ValueError(f'trajectory must name some of {list(self.joint_names)} '
+                                 'and hold points')
+            times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec
+                              for p in msg.points])
+            q = np.array([[p.positions[i] for i in index] for p in msg.points], dtype=float)
+            if not np.all(np.isfinite(q)) or np.any(np.diff(times) <= 0):
+                raise ValueError('trajectory positions must be finite and times increasing')
+        except (ValueError, IndexError) as exc:
+            self.get_logger().warning(f'refused trajectory: {exc}')
+            return
+        names = [n for n in self.joint_names if n in msg.joint_names]
+        full = np.repeat(self.world.joint_positions(self.arm)[None], len(times), axis=0)
+        for j, name in enumerate(names):
+            full[:, self.joint_names.index(name)] = q[:, j]
+        self._start_demo(times, full, 'trajectory', joint_space=True)
+
+    def on_set_mode(self, request: SetBehaviour.Request, response: SetBehaviour.Response):
+        """Switch mode; ``demonstrate`` takes the demonstration's name in ``mode``."""
+        mode = request.behaviour
+        response.previous = self.mode
+        if mode not in MODES:
+            response.success = False
+            response.message = f'unknown mode {mode!r}; accepted: ' + ', '.join(MODES)
+            return response
+        if mode == 'demonstrate':
+            name = request.mode or 'wave'
+            try:
+                t, cmds = poses.demo_trajectory(name, scenario=self.scenario.name,
+                                                rate=self.demo_rate)
+            except (ValueError, TypeError) as exc:
+                response.success, response.message = False, str(exc)
+                return response
+            self._start_demo(np.asarray(t), np.asarray(cmds), name, joint_space=False)
+            response.message = f'demonstrating {name} ({t[-1]:.1f} s)'
+        else:
+            self._demo = None
+            response.message = f'mode {mode}'
+        if mode == 'hold':
+            self.world.set_targets(self.arm, self.world.joint_positions(self.arm))
+        self.mode = mode
+        response.success = True
+        self.get_logger().info(response.message)
+        return response
+
+    def _start_demo(self, times, values, name: str, joint_space: bool) -> None:
+        self._demo = (times - times[0], values, name if not joint_space else 'trajectory')
+        self._demo_joint_space = joint_space
+        self._demo_start = self.world.time
+        self.mode = 'demonstrate'
+
+    # ------------------------------------------------------------------ behaviour
+    def on_tick(self) -> None:
+        """Advance the master's behaviour and physics; publish its joint states."""
+        now = self._now()
+        if self.mode == 'imitate':
+            self._imitate(now)
+        elif self.mode == 'demonstrate' and self._demo is not None:
+            times, values, _ = self._demo
+            t = self.world.time - self._demo_start
+            k = min(int(np.searchsorted(times, t, side='right')) - 1, len(times) - 1)
+            target = values[max(k, 0)]
+            if self._demo_joint_space:
+                self.world.set_targets(self.arm, target)
+            else:
+                self.world.set_command(self.arm, target)
+            if t > times[-1] + 0.5:
+                self.get_logger().info(f'demonstration {self._demo[2]} done')
+                self._demo = None
+                self.mode = 'hold'
+        self.stepper()
+        self.state_pub.publish(joint_state(
+            JointState, self.joint_names, self.world.joint_positions(self.arm),
+            self.world.joint_velocities(self.arm), self.get_clock().now().to_msg()))
+
+    def _imitate(self, now: float) -> None:
+        q = self._apprentice_q
+        if self._imitation_pending_since is not None:
+            # moving to the imitated posture: done when the master has been still a while
+            speed = np.abs(self.world.joint_velocities(self.arm)).max()
+            if speed > self.settle_speed:
+                self._master_still_since = None
+            elif self._master_still_since is None:
+                self._master_still_since = now
+            if (now - self._imitation_pending_since > self.reaction_time + 0.1
+                    and self._master_still_since is not None
+                    and now - self._master_still_since >= self.settle_time):
+                self._imitation_pending_since = None
+                self.imitations += 1
+                self.done_pub.publish(Header(stamp=self.get_clock().now().to_msg(),
+                                             frame_id=f'imitation {self.imitations}'))
+            return
+        if q is None or self._apprentice_still_since is None:
+            return
+        if now - self._apprentice_still_since < self.settle_time + self.reaction_time:
+            return
+        if self._imitated_q is not None and np.abs(q - self._imitated_q).max() < 1e-3:
+            return  # already imitated this posture
+        self._imitated_q = q.copy()
+        self.world.set_targets(self.arm, self._imitation_target(q))
+        self._imitation_pending_since = now
+        self._master_still_since = None
+
+    def _imitation_target(self, apprentice_q: np.ndarray) -> np.ndarray:
+        """The master's joint targets that copy the apprentice's posture."""
+        idx = [self.apprentice_names.index(f'apprentice_{j}') for j in ('shoulder', 'elbow')]
+        robot_cmd = np.clip(commands.to_normalized('rtx', apprentice_q[idx]), 0.0, 1.0)
+        if self.scenario.master_kind == 'human':
+            return self.imitator.imitate(robot_cmd)
+        # a second RTX copies the full command, zed included, with a small error
+        zed = self.apprentice_names.index('apprentice_zed')
+        full = np.clip(commands.to_normalized('rtx', apprentice_q[idx + [zed]]), 0.0, 1.0)
+        noisy = np.clip(full + self.rng.normal(0.0, self.imitator.error_std_deg / 180.0, 3),
+                        0.0, 1.0)
+        target = self.world.targets(self.arm)
+        names = self.joint_names
+        target[[names.index(f'{self.arm}_{j}') for j in ('shoulder', 'elbow', 'zed')]] = (
+            commands.to_joint('rtx', noisy))
+        return np.clip(target, self.world.joint_limits(self.arm)[:, 0],
+                       self.world.joint_limits(self.arm)[:, 1])
+
+    def on_status(self) -> None:
+        """Publish mode, demonstration progress and the imitation count as JSON."""
+        demo = None
+        if self._demo is not None:
+            times = self._demo[0]
+            demo = {'name': self._demo[2], 'duration': float(times[-1]),
+                    'elapsed': float(self.world.time - self._demo_start)}
+        self.status_pub.publish(String(data=json.dumps({
+            'mode': self.mode, 'demo': demo, 'imitations': self.imitations,
+            'sim_time': self.world.time})))
+
+    def destroy_node(self) -> None:
+        """Free the MuJoCo world with the node."""
+        self.world.close()
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    """Run the master_arm node."""
+    run_node(MasterArm, args)

@@ -1,0 +1,141 @@
+"""rtx_driver: the apprentice UMI RTX, simulated in MuJoCo, behind a safety gate.
+
+Subscribes ``command`` (apprentice_msgs/ArmCommand, normalised), refuses commands that are
+not finite, have the wrong size, or leave the safe envelope (as the original TINMAN did),
+holds the arm when commands stop for longer than the watchdog timeout, steps the physics in
+real time and publishes ``joint_states`` (sensor_msgs/JointState, rad and m). Joint limits
+and speed limits are enforced by the simulated drives. Run it in the ``/apprentice``
+namespace (the bringup does).
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from apprentice_msgs.msg import ArmCommand
+from apprentice_msgs.srv import MoveHome
+from eye_arm_nodes.conversions import command_to_array, joint_state
+from eye_arm_nodes.params import declare
+from eye_arm_nodes.safety import CommandGate, Watchdog
+from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.sim_clock import RealTimeStepper
+from eye_arm_nodes.spin import run_node
+from rtx_sim import World, commands
+
+
+class RtxDriver(Node):
+    """The apprentice arm driver node."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('rtx_driver', **kwargs)
+        scenario = get_scenario(declare(
+            self, 'scenario', '2d', 'Scenario: 2d (shoulder, elbow) or 3d (with z).',
+            choices=SCENARIO_NAMES, read_only=True))
+        self.arm = declare(self, 'arm', 'apprentice', 'Arm of the scene this driver owns.',
+                           read_only=True)
+        rate = declare(self, 'rate', 50.0, 'Control and joint_states rate (Hz).', (1.0, 500.0),
+                       read_only=True)
+        timeout = declare(self, 'watchdog_timeout', 0.5,
+                          'Hold the arm when no valid command came for this long (s).',
+                          (0.05, 60.0))
+        default_env = commands.command_range(scenario.name)
+        low = declare(self, 'envelope_low', [float(v) for v in default_env[:, 0]],
+                      'Lowest accepted normalised command (shoulder, elbow[, z]).')
+        high = declare(self, 'envelope_high', [float(v) for v in default_env[:, 1]],
+                       'Highest accepted normalised command (shoulder, elbow[, z]).')
+        self.scenario = scenario
+        self.world = World(scenario.scene)
+        self.joint_names = self.world.joint_names(self.arm)
+        self.gate = CommandGate(np.column_stack([low, high])[:scenario.n_commands])
+        self.watchdog = Watchdog(timeout)
+        self.stepper = RealTimeStepper(self.world)
+        self._last_refusal_log = -1e9
+
+        self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self.status_pub = self.create_publisher(String, 'driver_status', 10)
+        self.create_subscription(ArmCommand, 'command', self.on_command, 10)
+        self.create_service(MoveHome, 'move_home', self.on_move_home)
+        self.create_timer(1.0 / rate, self.on_tick)
+        self.create_timer(1.0, self.on_status)
+        self.get_logger().info(
+            f'{self.arm} RTX driver up ({scenario.name}, joints {", ".join(self.joint_names)}); '
+            f'safe envelope {self.gate.envelope.tolist()}')
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_command(self, msg: ArmCommand) -> None:
+        """Check a command and, when accepted, make it the arm's target."""
+        try:
+            cmd = command_to_array(msg, use_z=self.scenario.n_commands == 3)
+        except ValueError as exc:
+            self.gate.counters.refused_non_finite += 1
+            self._refuse(str(exc))
+            return
+        ok, reason = self.gate.check(cmd)
+        if not ok:
+            self._refuse(reason)
+            return
+        try:
+            self.world.set_command(self.arm, cmd)
+        except ValueError as exc:  # inside the envelope but outside a joint range
+            self.gate.counters.accepted -= 1
+            self.gate.counters.refused_envelope += 1
+            self._refuse(str(exc))
+            return
+        self.watchdog.kick(self._now())
+
+    def _refuse(self, reason: str) -> None:
+        now = self._now()
+        if now - self._last_refusal_log > 1.0:  # log at most once a second, count them all
+            self.get_logger().warning(
+                f'refused command ({self.gate.counters.refused} refused so far): {reason}')
+            self._last_refusal_log = now
+
+    def on_tick(self) -> None:
+        """Step the physics in real time and publish the joint states."""
+        if self.watchdog.check(self._now()):
+            self.world.set_targets(self.arm, self.world.joint_positions(self.arm))
+            self.get_logger().info('watchdog: no command for '
+                                   f'{self.watchdog.timeout:.2f} s, holding the arm')
+        self.stepper()
+        self.state_pub.publish(joint_state(
+            JointState, self.joint_names, self.world.joint_positions(self.arm),
+            self.world.joint_velocities(self.arm), self.get_clock().now().to_msg()))
+
+    def on_status(self) -> None:
+        """Publish the gate's counters as JSON."""
+        c = self.gate.counters
+        self.status_pub.publish(String(data=json.dumps({
+            'accepted': c.accepted, 'refused': c.refused,
+            'refused_non_finite': c.refused_non_finite, 'refused_shape': c.refused_shape,
+            'refused_envelope': c.refused_envelope,
+            'watchdog_expirations': self.watchdog.expirations,
+            'sim_time': self.world.time})))
+
+    def on_move_home(self, request: MoveHome.Request, response: MoveHome.Response):
+        """Move to the home or park keyframe posture (at the drives' speed limits)."""
+        pose = request.pose or 'home'
+        if pose not in ('home', 'park'):
+            response.success = False
+            response.message = f'unknown pose {pose!r}; accepted: home, park'
+            return response
+        target = self.world.keyframe_positions(self.arm, pose)
+        self.world.set_targets(self.arm, target)
+        self.watchdog.kick(self._now())
+        response.success, response.message = True, f'moving to {pose}'
+        return response
+
+    def destroy_node(self) -> None:
+        """Free the MuJoCo world with the node."""
+        self.world.close()
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    """Run the rtx_driver node."""
+    run_node(RtxDriver, args)

@@ -1,0 +1,41 @@
+"""The two scenarios of the thesis and what each node needs to know of them."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+SCENARIO_NAMES = ('2d', '3d')
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Which scene, arms, cameras and neurons a scenario uses."""
+
+    name: str
+    scene: str
+    master_arm: str          # arm name in the rtx_sim scene
+    master_kind: str         # 'human' or 'rtx'
+    master_camera: str
+    own_camera: str
+    joints: tuple[str, ...]  # neurons / normalised command components
+
+    @property
+    def n_commands(self) -> int:
+        """2 (shoulder, elbow) or 3 (shoulder, elbow, z)."""
+        return len(self.joints)
+
+
+SCENARIOS = {
+    '2d': Scenario('2d', 'scene_2d', 'human', 'human', 'human_overhead', 'apprentice_overhead',
+                   ('shoulder', 'elbow')),
+    '3d': Scenario('3d', 'scene_3d', 'master', 'rtx', 'master_oblique', 'apprentice_oblique',
+                   ('shoulder', 'elbow', 'z')),
+}
+
+
+def get_scenario(name: str) -> Scenario:
+    """Return a scenario by name; ``ValueError`` naming the accepted ones otherwise."""
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise ValueError(f'unknown scenario {name!r}; accepted: '
+                         + ', '.join(SCENARIO_NAMES)) from None

@@ -1,0 +1,533 @@
+"""tinman: the apprentice's behaviour state machine (thesis Appendix I).
+
+Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehaviour):
+
+* ``learn`` - poses itself through the teaching poses and watches its own arm;
+* ``watch`` - poses; the master (a person in 2D) imitates; stores the master's eye images
+  with the commands ("the human imitates the robot"), then trains ``model_kind``;
+* ``follow`` - imitates the master live at the camera rate, ``open_loop`` (master camera
+  alone) or ``closed_loop`` (moving by the difference between the model's command for the
+  master's image and for its own arm's image);
+* ``repeat`` - replays what it followed; ``test`` - evaluates on the held-out examples;
+* ``sleep`` - moves home and saves its memories (age, epochs, models, examples, repeat
+  buffer) as a new generation, age + 1; ``wake`` - loads them; ``idle``.
+
+Publishes ``/apprentice/command`` and ``state`` (apprentice_msgs/TinmanState). All work is
+asynchronous: service calls to the neuron and the driver are polled from a timer.
+"""
+from __future__ import annotations
+
+from fuzzy_core.eye_arm import MODEL_KINDS
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+
+from apprentice_msgs.msg import ArmCommand, EyeImage, TinmanState, TrainingExample
+from apprentice_msgs.srv import (
+    AddExample,
+    Evaluate,
+    LoadMemory,
+    MoveHome,
+    SaveMemory,
+    SetBehaviour,
+    TrainModel,
+)
+from eye_arm_nodes.conversions import (
+    array_to_command,
+    command_to_array,
+    joint_state_positions,
+    stamp_to_seconds,
+)
+from eye_arm_nodes.memory import MemoryStore
+from eye_arm_nodes.params import declare, enforce_choices
+from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.tinman_core import (
+    BEHAVIOURS,
+    FOLLOW_MODES,
+    REPEAT_FILE,
+    TINMAN_FILE,
+    RepeatBuffer,
+    TinmanMemory,
+    arm_settled,
+    closed_loop_command,
+    split_poses,
+)
+from rtx_sim import commands, poses
+
+
+class Tinman(Node):
+    """The TINMAN node."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('tinman', **kwargs)
+        self.scenario = get_scenario(declare(self, 'scenario', '2d', 'Scenario.',
+                                             choices=SCENARIO_NAMES, read_only=True))
+        self.model_kind = declare(self, 'model_kind', 'maxmin_mbms',
+                                  'Model trained after watch/learn and used to follow.',
+                                  choices=MODEL_KINDS)
+        self.train_epochs = declare(self, 'train_epochs', 3000,
+                                    'Epochs for the classic model (the thesis ran 8000).',
+                                    (1, 100000))
+        self.n_poses = declare(self, 'n_poses', 97 if self.scenario.name == '2d' else 175,
+                               'Teaching poses (97 in 2D, 175 in 3D in the thesis).',
+                               (2, 10000))
+        self.n_test = declare(self, 'n_test', 9, 'Teaching poses held out for test.',
+                              (0, 9999))
+        self.pose_seed = declare(self, 'pose_seed', 0, 'Seed of the teaching poses\' jitter.',
+                                 (0, 2**31 - 1))
+        self.auto_train = declare(self, 'auto_train', True,
+                                  'Train model_kind when learn/watch ends.')
+        self.follow_mode = declare(self, 'follow_mode', 'open_loop', 'Follow mode.',
+                                   choices=FOLLOW_MODES)
+        self.follow_gain = declare(self, 'follow_gain', 0.5,
+                                   'Closed-loop gain on the command difference.', (0.01, 1.0))
+        self.memory_dir = declare(self, 'memory_dir', '',
+                                  'Directory of the memories (sleep writes, wake reads).')
+        wake_on_start = declare(self, 'wake_on_start', True,
+                                'Wake with the saved memories at start-up, if any.')
+        self.pos_tol = declare(self, 'settle_tolerance', 0.01,
+                               'Joint error under which a pose is reached (rad, m).',
+                               (1e-4, 0.5))
+        self.vel_tol = declare(self, 'settle_speed', 0.03,
+                               'Joint speed under which the arm is at rest (rad/s).',
+                               (1e-4, 1.0))
+        self.settle_time = declare(self, 'settle_time', 0.1,
+                                   'Time at rest before a pose counts as reached (s).',
+                                   (0.0, 5.0))
+        self.phase_timeout = declare(self, 'phase_timeout', 15.0,
+                                     'Give up a pose step after this long (s).', (0.5, 600.0))
+        rate = declare(self, 'rate', 50.0, 'State machine rate (Hz).', (1.0, 500.0),
+                       read_only=True)
+        self.heartbeat = 1.0 / declare(self, 'command_rate', 10.0,
+                                       'Rate at which a held command is repeated (Hz).',
+                                       (1.0, 100.0), read_only=True)
+        enforce_choices(self, {'model_kind': MODEL_KINDS, 'follow_mode': FOLLOW_MODES})
+
+        self.envelope = commands.command_range(self.scenario.name)
+        self.apprentice_names = None
+        self.behaviour = 'idle'
+        self.memory = TinmanMemory(scenario=self.scenario.name, follow_mode=self.follow_mode)
+        self.repeat = RepeatBuffer()
+        self.store = MemoryStore(self.memory_dir) if self.memory_dir else None
+        self.status = 'idle'
+        self.progress = 0.0
+        self.counts = (0, 0)
+        self.last_eval = None
+        self.current_cmd: np.ndarray | None = None
+        self._last_sent = 0.0
+        self._q = None
+        self._qd = None
+        self._imitation_done = 0.0
+        self._eyes: dict[str, EyeImage | None] = {'master': None, 'own': None}
+        self._own_pred: np.ndarray | None = None
+        self._pending = None
+        self._task = None
+
+        self.cmd_pub = self.create_publisher(ArmCommand, '/apprentice/command', 10)
+        self.state_pub = self.create_publisher(TinmanState, 'state', 10)
+        self.create_subscription(JointState, '/apprentice/joint_states', self.on_joints, 10)
+        self.create_subscription(Header, '/master/imitation_done', self.on_imitation_done, 10)
+        self.create_subscription(EyeImage, '/eye_arm/master_eye',
+                                 lambda m: self._eyes.__setitem__('master', m), 10)
+        self.create_subscription(EyeImage, '/eye_arm/own_eye',
+                                 lambda m: self._eyes.__setitem__('own', m), 10)
+        self.create_subscription(ArmCommand, '/eye_arm/master_command', self.on_master_command,
+                                 10)
+        self.create_subscription(ArmCommand, '/eye_arm/own_command', self.on_own_command, 10)
+        self.srv_clients = {
+            'add': self.create_client(AddExample, '/eye_arm/add_example'),
+            'train': self.create_client(TrainModel, '/eye_arm/train'),
+            'evaluate': self.create_client(Evaluate, '/eye_arm/evaluate'),
+            'save': self.create_client(SaveMemory, '/eye_arm/save'),
+            'load': self.create_client(LoadMemory, '/eye_arm/load'),
+            'home': self.create_client(MoveHome, '/apprentice/move_home'),
+        }
+        self.create_service(SetBehaviour, 'set_behaviour', self.on_set_behaviour)
+        self.create_service(SaveMemory, 'save_memory', self.on_save_memory)
+        self.create_service(LoadMemory, 'load_memory', self.on_load_memory)
+        self.create_timer(1.0 / rate, self.on_tick)
+        self.create_timer(0.2, self.publish_state)
+        self.get_logger().info(f'TINMAN awake ({self.scenario.name}, model {self.model_kind}, '
+                               f'memory {self.memory_dir or "none"})')
+        if wake_on_start and self.store is not None and self.store.current() is not None:
+            self._start('wake')
+
+    # ------------------------------------------------------------------ helpers
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _send(self, cmd: np.ndarray) -> None:
+        self.current_cmd = np.asarray(cmd, dtype=float)
+        self.cmd_pub.publish(array_to_command(ArmCommand, self.current_cmd,
+                                              self.get_clock().now().to_msg()))
+        self._last_sent = self._now()
+
+    def _call(self, name: str, request):
+        client = self.srv_clients[name]
+        if not client.service_is_ready():
+            raise RuntimeError(f'service {client.srv_name} is not available')
+        return client.call_async(request)
+
+    def _log(self, text: str, warn: bool = False) -> None:
+        self.status = text
+        (self.get_logger().warning if warn else self.get_logger().info)(text)
+
+    # ------------------------------------------------------------------ inputs
+    def on_joints(self, msg: JointState) -> None:
+        """Keep the apprentice's latest joint positions and speeds."""
+        names = self.apprentice_names or tuple(
+            n for n in msg.name if n.startswith('apprentice_'))
+        try:
+            self._q = joint_state_positions(msg, names)
+            self._qd = np.asarray(msg.velocity, dtype=float)
+            self.apprentice_names = names
+        except ValueError as exc:
+            self.get_logger().warning(f'dropped joint state: {exc}', throttle_duration_sec=5.0)
+
+    def on_imitation_done(self, msg: Header) -> None:
+        """The master says it has copied the posture."""
+        self._imitation_done = stamp_to_seconds(msg.stamp)
+
+    def on_own_command(self, msg: ArmCommand) -> None:
+        """Model's command for the robot's own arm image (closed-loop follow)."""
+        try:
+            self._own_pred = command_to_array(msg, use_z=self.scenario.n_commands == 3)
+        except ValueError:
+            self._own_pred = None
+
+    def on_master_command(self, msg: ArmCommand) -> None:
+        """Follow: one step per master image, at the camera rate."""
+        if self.behaviour != 'follow':
+            return
+        try:
+            master = command_to_array(msg, use_z=self.scenario.n_commands == 3)
+        except ValueError as exc:
+            self.get_logger().warning(f'dropped master command: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        env = self.envelope
+        if self.follow_mode == 'closed_loop' and self._own_pred is not None \
+                and self.current_cmd is not None:
+            cmd = closed_loop_command(self.current_cmd, master, self._own_pred,
+                                      self.follow_gain, env)
+        else:
+            cmd = np.clip(master, env[:, 0], env[:, 1])
+        self._send(cmd)
+        self.repeat.append(self._now(), cmd)
+        self.status = f'following ({self.follow_mode}), {len(self.repeat)} commands'
+
+    # ------------------------------------------------------------------ services
+    def on_set_behaviour(self, request, response):
+        """Switch behaviour (the work itself happens in the timer)."""
+        response.previous = self.behaviour
+        behaviour, mode = request.behaviour, request.mode
+        if behaviour not in BEHAVIOURS:
+            response.success = False
+            response.message = f'unknown behaviour {behaviour!r}; accepted: ' + ', '.join(
+                BEHAVIOURS)
+            return response
+        if mode and mode not in FOLLOW_MODES:
+            response.success = False
+            response.message = f'unknown follow mode {mode!r}; accepted: ' + ', '.join(
+                FOLLOW_MODES)
+            return response
+        if mode:
+            self.follow_mode = mode
+            self.memory.follow_mode = mode
+        try:
+            self._start(behaviour)
+        except (RuntimeError, ValueError) as exc:
+            response.success, response.message = False, str(exc)
+            return response
+        response.success, response.message = True, self.status
+        return response
+
+    def on_save_memory(self, request, response):
+        """Same as the sleep behaviour, without moving (path must be empty: memory_dir)."""
+        return self._memory_service(request, response, 'sleep')
+
+    def on_load_memory(self, request, response):
+        """Same as the wake behaviour."""
+        return self._memory_service(request, response, 'wake')
+
+    def _memory_service(self, request, response, behaviour):
+        if request.path and request.path != self.memory_dir:
+            response.success = False
+            response.message = f'memories live in memory_dir ({self.memory_dir!r}); leave ' \
+                               'path empty or set memory_dir'
+            return response
+        try:
+            self._start(behaviour, move_home=False)
+            response.success, response.message = True, self.status
+        except (RuntimeError, ValueError) as exc:
+            response.success, response.message = False, str(exc)
+        response.path = self.memory_dir
+        response.age = self.memory.age
+        return response
+
+    # ------------------------------------------------------------------ behaviours
+    def _start(self, behaviour: str, move_home: bool = True) -> None:
+        if behaviour in ('sleep', 'wake') and self.store is None:
+            raise ValueError(f'{behaviour} needs the memory_dir parameter to name a directory')
+        self._task = None
+        self._pending = None
+        self.progress = 0.0
+        if behaviour in ('learn', 'watch'):
+            pose_list = poses.teaching_poses(self.scenario.name, self.n_poses,
+                                             seed=self.pose_seed)
+            self._task = {'plan': split_poses(pose_list, min(self.n_test, self.n_poses - 2)),
+                          'i': 0, 'phase': 'move', 't': self._now(), 'added': 0}
+            self.behaviour = behaviour
+            self._log(f'{behaviour}: {self.n_poses} poses, {self.n_test} held out')
+        elif behaviour == 'follow':
+            self.repeat.clear()
+            self.behaviour = 'follow'
+            self._log(f'following the master ({self.follow_mode})')
+        elif behaviour == 'repeat':
+            if not len(self.repeat):
+                raise ValueError('nothing to repeat: follow something first')
+            self._task = {'t0': self._now()}
+            self.behaviour = 'repeat'
+            self._log(f'repeating {len(self.repeat)} commands')
+        elif behaviour == 'test':
+            self._task = {'phase': 'evaluate'}
+            self.behaviour = 'test'
+            self._log('testing on the held-out examples')
+        elif behaviour == 'sleep':
+            self._task = {'phase': 'home' if move_home else 'save'}
+            self.behaviour = 'sleep'
+            self._log('going to sleep')
+        elif behaviour == 'wake':
+            self._task = {'phase': 'load'}
+            self.behaviour = 'wake'
+            self._log('waking up')
+        else:
+            self.behaviour = 'idle'
+            self._log('idle')
+
+    def on_tick(self) -> None:
+        """Advance the current behaviour."""
+        try:
+            if self.behaviour in ('learn', 'watch'):
+                self._tick_teach()
+            elif self.behaviour == 'repeat':
+                self._tick_repeat()
+            elif self.behaviour == 'test':
+                self._tick_test()
+            elif self.behaviour == 'sleep':
+                self._tick_sleep()
+            elif self.behaviour == 'wake':
+                self._tick_wake()
+        except RuntimeError as exc:  # a neighbour is missing: report, go idle
+            self._log(f'{self.behaviour} stopped: {exc}', warn=True)
+            self.behaviour, self._task = 'idle', None
+        held = self.behaviour in ('learn', 'watch', 'repeat', 'sleep')
+        if held and self.current_cmd is not None and \
+                self._now() - self._last_sent >= self.heartbeat:
+            self._send(self.current_cmd)
+
+    def _tick_teach(self) -> None:
+        task = self._task
+        plan, i = task['plan'], task['i']
+        now = self._now()
+        if task['phase'] == 'train':
+            self._tick_train(task)
+            return
+        if i >= len(plan):
+            self._log(f'{self.behaviour} done: {task["added"]} examples stored')
+            if self.auto_train:
+                task['phase'] = 'train'
+                task['future'] = None
+            else:
+                self.behaviour, self._task = 'idle', None
+            return
+        pose, which = plan[i]
+        self.progress = i / len(plan)
+        if now - task['t'] > self.phase_timeout:
+            self._log(f'pose {i + 1}: no progress in {task["phase"]} for '
+                      f'{self.phase_timeout:.0f} s, skipped', warn=True)
+            self._next_pose(task)
+            return
+        if task['phase'] == 'move':
+            if self.current_cmd is None or not np.array_equal(self.current_cmd, pose):
+                self._send(pose)
+                task['still_since'] = None
+            if self._q is None or self.apprentice_names is None:
+                return
+            idx = [self.apprentice_names.index(f'apprentice_{j}')
+                   for j in ('shoulder', 'elbow', 'zed')[:len(pose)]]
+            target = commands.to_joint('rtx', pose)
+            qd = self._qd[idx] if self._qd is not None and len(self._qd) == len(self._q) \
+                else np.zeros(0)
+            if arm_settled(self._q[idx], target, qd, self.pos_tol, self.vel_tol):
+                task['still_since'] = task.get('still_since') or now
+                if now - task['still_since'] >= self.settle_time:
+                    task['settled_at'] = now
+                    task['phase'] = 'imitate' if self.behaviour == 'watch' else 'look'
+                    task['t'] = now
+            else:
+                task['still_since'] = None
+        elif task['phase'] == 'imitate':
+            if self._imitation_done > task['settled_at']:
+                task['ready_at'] = self._imitation_done
+                task['phase'], task['t'] = 'look', now
+        elif task['phase'] == 'look':
+            which_eye = 'master' if self.behaviour == 'watch' else 'own'
+            eye = self._eyes[which_eye]
+            ready = task.get('ready_at', task['settled_at'])
+            if eye is not None and stamp_to_seconds(eye.header.stamp) > ready:
+                example = TrainingExample(
+                    eye=eye, command=array_to_command(ArmCommand, pose),
+                    arm=self.scenario.master_arm if which_eye == 'master' else 'apprentice',
+                    camera=self.scenario.master_camera if which_eye == 'master'
+                    else self.scenario.own_camera)
+                example.header.stamp = eye.header.stamp
+                task['future'] = self._call('add', AddExample.Request(example=example,
+                                                                      set=which))
+                task['phase'], task['t'] = 'adding', now
+        elif task['phase'] == 'adding':
+            future = task['future']
+            if future.done():
+                result = future.result()
+                if result is not None and result.success:
+                    task['added'] += 1
+                    self.counts = (result.n_train, result.n_test)
+                    self.status = (f'{self.behaviour}: pose {i + 1}/{len(plan)} stored '
+                                   f'({which})')
+                else:
+                    self._log(f'pose {i + 1}: example refused: '
+                              f'{getattr(result, "message", "no answer")}', warn=True)
+                self._next_pose(task)
+
+    def _next_pose(self, task) -> None:
+        task['i'] += 1
+        task['phase'], task['t'] = 'move', self._now()
+        task.pop('ready_at', None)
+
+    def _tick_train(self, task) -> None:
+        if task['future'] is None:
+            request = TrainModel.Request(model_kind=self.model_kind)
+            if self.model_kind == 'classic':
+                request.option_names, request.option_values = ['epochs'], [
+                    float(self.train_epochs)]
+            task['future'] = self._call('train', request)
+            self._log(f'training {self.model_kind}')
+            return
+        if task['future'].done():
+            result = task['future'].result()
+            if result is not None and result.success:
+                self.memory.epoch += int(result.epochs)
+                self.memory.model_kind = self.model_kind
+                self._log(f'{result.message}; train RMSE {np.round(result.rmse_si, 4)} '
+                          '(rad or m)')
+            else:
+                self._log(f'training failed: {getattr(result, "message", "no answer")}',
+                          warn=True)
+            self.behaviour, self._task = 'idle', None
+
+    def _tick_repeat(self) -> None:
+        cmd = self.repeat.command_at(self._now() - self._task['t0'])
+        if cmd is None:
+            self._log(f'repeat done ({len(self.repeat)} commands)')
+            self.behaviour, self._task = 'idle', None
+            return
+        self.progress = (self._now() - self._task['t0']) / max(self.repeat.arrays()[0][-1],
+                                                               1e-9)
+        if self.current_cmd is None or not np.array_equal(cmd, self.current_cmd):
+            self._send(cmd)
+
+    def _tick_test(self) -> None:
+        task = self._task
+        if task['phase'] == 'evaluate':
+            task['future'] = self._call('evaluate', Evaluate.Request(set='test'))
+            task['phase'] = 'wait'
+        elif task['future'].done():
+            result = task['future'].result()
+            if result is not None and result.success:
+                self.last_eval = result
+                errors = {j: round(float(v), 4) for j, v in zip(result.joints, result.rmse_si, strict=False)}
+                self._log(f'test: {result.message}; RMSE per joint {errors} (rad or m)')
+            else:
+                self._log(f'test failed: {getattr(result, "message", "no answer")}', warn=True)
+            self.behaviour, self._task = 'idle', None
+
+    def _tick_sleep(self) -> None:
+        task = self._task
+        phase = task['phase']
+        if phase == 'home':
+            task['future'] = self._call('home', MoveHome.Request(pose='home'))
+            task['phase'] = 'homing'
+        elif phase == 'homing' and task['future'].done():
+            self.current_cmd = None
+            task['phase'] = 'save'
+        elif phase == 'save':
+            task['staging'] = self.store.begin()
+            task['future'] = self._call('save', SaveMemory.Request(path=str(task['staging'])))
+            task['phase'] = 'saving'
+        elif phase == 'saving' and task['future'].done():
+            result = task['future'].result()
+            if result is None or not result.success:
+                self.store.abort(task['staging'])
+                self._log(f'sleep: the neuron could not save: '
+                          f'{getattr(result, "message", "no answer")}; memories unchanged',
+                          warn=True)
+                self.behaviour, self._task = 'idle', None
+                return
+            memory = TinmanMemory(**{**self.memory.__dict__, 'age': self.memory.age + 1})
+            memory.save(task['staging'] / TINMAN_FILE)
+            self.repeat.save(task['staging'] / REPEAT_FILE)
+            path = self.store.commit(task['staging'])
+            self.memory = memory
+            self._log(f'asleep: memories saved in {path.name}, age {memory.age}')
+            self.behaviour = 'sleep'
+            task['phase'] = 'asleep'
+
+    def _tick_wake(self) -> None:
+        task = self._task
+        if task['phase'] == 'load':
+            current = self.store.current()
+            if current is None:
+                self._log('wake: no memories yet; starting newborn (age 0)')
+                self.behaviour, self._task = 'idle', None
+                return
+            try:  # read our own files first: refuse before touching the neuron
+                task['memory'] = TinmanMemory.load(current / TINMAN_FILE)
+                task['repeat'] = RepeatBuffer.load(current / REPEAT_FILE)
+            except ValueError as exc:
+                self._log(f'wake refused: {exc}; keeping the present memories', warn=True)
+                self.behaviour, self._task = 'idle', None
+                return
+            task['future'] = self._call('load', LoadMemory.Request(path=str(current)))
+            task['phase'], task['path'] = 'loading', current
+        elif task['phase'] == 'loading' and task['future'].done():
+            result = task['future'].result()
+            if result is not None and result.success:
+                self.memory, self.repeat = task['memory'], task['repeat']
+                self.follow_mode = self.memory.follow_mode
+                self.counts = (result.n_train, result.n_test)
+                self._log(f'awake with memories of {task["path"].name}: age '
+                          f'{self.memory.age}, {result.n_train}+{result.n_test} examples, '
+                          f'{len(self.repeat)} commands to repeat')
+            else:
+                self._log(f'wake refused by the neuron: '
+                          f'{getattr(result, "message", "no answer")}', warn=True)
+            self.behaviour, self._task = 'idle', None
+
+    def publish_state(self) -> None:
+        """Publish TINMAN's state."""
+        msg = TinmanState(behaviour=self.behaviour, scenario=self.scenario.name,
+                          follow_mode=self.follow_mode, model_kind=self.memory.model_kind,
+                          age=self.memory.age, epoch=self.memory.epoch,
+                          n_train=self.counts[0], n_test=self.counts[1],
+                          n_repeat=len(self.repeat), progress=float(min(self.progress, 1.0)),
+                          status=self.status)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.state_pub.publish(msg)
+
+
+def main(args=None) -> None:
+    """Run the tinman node."""
+    run_node(Tinman, args)
+

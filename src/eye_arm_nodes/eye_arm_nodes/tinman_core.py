@@ -1,0 +1,160 @@
+"""TINMAN's logic without ROS: behaviours, teaching plans, follow laws, memories.
+
+TINMAN (thesis Appendix I) learns eye-arm coordination by associating the images it sees
+with the commands it gives its own arm, then imitates a master arm and repeats what it did.
+The node ``tinman`` drives the graph with these pieces.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+import json
+from pathlib import Path
+
+import numpy as np
+
+from eye_arm_nodes.memory import atomic_write_json, atomic_write_npz, check_version, load_npz
+
+#: Behaviours a user can ask for (``wake`` loads memories and returns to idle).
+BEHAVIOURS = ('idle', 'learn', 'watch', 'follow', 'repeat', 'test', 'sleep', 'wake')
+FOLLOW_MODES = ('open_loop', 'closed_loop')
+TINMAN_FILE = 'tinman.json'
+REPEAT_FILE = 'repeat.npz'
+
+
+def split_poses(poses: np.ndarray, n_test: int) -> list[tuple[np.ndarray, str]]:
+    """Assign teaching poses to the train and test sets.
+
+    The test poses are spread evenly through the (serpentine-ordered) pose list, so that
+    they sample the whole workspace as the thesis' 9 test pairs of 97 did (sec. 6.1.4).
+
+    Parameters
+    ----------
+    poses : numpy.ndarray, shape (p, k)
+    n_test : int
+        Poses kept for the test set, 0 <= n_test < p.
+
+    Returns
+    -------
+    list of (pose, set)
+    """
+    p = len(poses)
+    if not 0 <= n_test < p:
+        raise ValueError(f'n_test must be in [0, {p - 1}] for {p} poses, got {n_test}')
+    test = set()
+    if n_test:
+        test = {int(round(v)) for v in np.linspace(p / (2 * n_test), p - p / (2 * n_test),
+                                                    n_test)}
+    return [(np.asarray(pose, dtype=float), 'test' if i in test else 'train')
+            for i, pose in enumerate(poses)]
+
+
+def closed_loop_command(current: np.ndarray, master_pred: np.ndarray, own_pred: np.ndarray,
+                        gain: float, envelope: np.ndarray) -> np.ndarray:
+    """Visual servoing step of TINMAN's two-camera follow (Appendix I, behaviour 'f').
+
+    The robot moves by the difference between the model's command for the master's image
+    and the model's command for its own arm's image: ``c + gain * (m - o)``, kept inside the
+    safe envelope. The model's own errors cancel where both arms look alike.
+    """
+    step = np.asarray(current) + gain * (np.asarray(master_pred) - np.asarray(own_pred))
+    return np.clip(step, envelope[:, 0], envelope[:, 1])
+
+
+def arm_settled(q: np.ndarray, target: np.ndarray, velocity: np.ndarray, pos_tol: float,
+                vel_tol: float) -> bool:
+    """Whether an arm is at rest at its target."""
+    return bool(np.abs(np.asarray(q) - target).max() <= pos_tol
+                and (len(velocity) == 0 or np.abs(velocity).max() <= vel_tol))
+
+
+class RepeatBuffer:
+    """Commands TINMAN gave while following, with their times, for repeat."""
+
+    def __init__(self) -> None:
+        self.times: list[float] = []
+        self.commands: list[np.ndarray] = []
+
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def clear(self) -> None:
+        """Forget the buffer (a new follow starts one)."""
+        self.times, self.commands = [], []
+
+    def append(self, t: float, command: np.ndarray) -> None:
+        """Record a command given at time ``t`` (s)."""
+        self.times.append(float(t))
+        self.commands.append(np.asarray(command, dtype=float).copy())
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times from the start (s), commands (p, k))."""
+        if not self.times:
+            return np.zeros(0), np.zeros((0, 0))
+        t = np.asarray(self.times)
+        return t - t[0], np.stack(self.commands)
+
+    def command_at(self, elapsed: float) -> np.ndarray | None:
+        """The command recorded at ``elapsed`` seconds after the start; None past the end."""
+        t, c = self.arrays()
+        if not len(t) or elapsed > t[-1]:
+            return None
+        return c[max(int(np.searchsorted(t, elapsed, side='right')) - 1, 0)]
+
+    def save(self, path: Path) -> None:
+        """Write the buffer as npz atomically."""
+        t, c = self.arrays()
+        atomic_write_npz(path, format_version=np.array(1), times=t, commands=c)
+
+    @classmethod
+    def load(cls, path: Path) -> RepeatBuffer:
+        """Read a buffer written by :meth:`save`."""
+        data = load_npz(path, ('format_version', 'times', 'commands'))
+        check_version(Path(path), int(data['format_version']))
+        t, c = data['times'], data['commands']
+        if len(t) != len(c) or (len(t) and (not np.all(np.isfinite(c)) or
+                                             np.any(np.diff(t) < 0))):
+            raise ValueError(f'{path}: times and commands do not match; it is refused')
+        buffer = cls()
+        for ti, ci in zip(t, c, strict=True):
+            buffer.append(float(ti), ci)
+        return buffer
+
+
+@dataclass
+class TinmanMemory:
+    """What TINMAN itself remembers across sleeps."""
+
+    age: int = 0
+    epoch: int = 0
+    model_kind: str = ''
+    follow_mode: str = 'open_loop'
+    scenario: str = '2d'
+    format_version: int = 1
+
+    def save(self, path: Path) -> None:
+        """Write as JSON atomically."""
+        atomic_write_json(path, asdict(self))
+
+    @classmethod
+    def load(cls, path: Path) -> TinmanMemory:
+        """Read and check a JSON memory; ``ValueError`` for a refused file."""
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f'{path} does not exist')
+        try:
+            data = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
+        if not isinstance(data, dict):
+            raise ValueError(f'{path} must hold a JSON object; it is refused')
+        check_version(path, int(data.get('format_version', 0)))
+        unknown = set(data) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f'{path} has unknown fields {sorted(unknown)}; it is refused')
+        memory = cls(**data)
+        if not isinstance(memory.age, int) or memory.age < 0:
+            raise ValueError(f'{path}: age must be an int >= 0, got {memory.age!r}')
+        if memory.follow_mode not in FOLLOW_MODES:
+            raise ValueError(f'{path}: follow_mode {memory.follow_mode!r} is not one of '
+                             f'{FOLLOW_MODES}')
+        return memory
