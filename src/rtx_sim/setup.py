@@ -7,7 +7,8 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['models/*/*.xml', 'models/*/*.md', 'models/*/assets/*']},
+    package_data={PACKAGE: ['models/*.xml', 'models/*/*.xml', 'models/*/*.md',
+                           'models/*/assets/*']},
     include_package_data=True,
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
@@ -20,6 +21,8 @@ setup(
     description='MuJoCo models of the UMI RTX and a human arm, cameras and the robot eye.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'contact_sheet = rtx_sim.contact_sheet:main',
+        ],
     },
 )

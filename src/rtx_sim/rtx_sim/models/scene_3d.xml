@@ -1,0 +1,46 @@
+<!--
+  3D scene (thesis sec. 6.7, Figs. 5.8-5.10, 6.34): two identical UMI RTX side by side, the
+  master and the apprentice, 3 m apart. One camera at about a person's eye position (1.7 m)
+  in front of the master (on the side its arm reaches to) looks down obliquely at the master's workspace
+  (master_oblique); the same camera placement relative to the apprentice gives
+  apprentice_oblique, for learning on its own arm and for closed-loop checks. Neither
+  camera sees the other robot.
+-->
+<mujoco model="rtx_scene_3d">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.002" integrator="implicitfast"/>
+
+  <visual>
+    <global offwidth="1024" offheight="768"/>
+    <headlight ambient="0.25 0.25 0.25" diffuse="0.15 0.15 0.15" specular="0 0 0"/>
+    <quality shadowsize="0"/>
+  </visual>
+
+  <asset>
+    <model name="umi_rtx" file="umi_rtx/umi_rtx.xml"/>
+    <texture name="sky" type="skybox" builtin="flat" rgb1="0.95 0.95 0.95" rgb2="0.95 0.95 0.95"
+             width="32" height="32"/>
+    <material name="floor" rgba="0.86 0.86 0.85 1" specular="0" shininess="0"/>
+  </asset>
+
+  <worldbody>
+    <geom name="floor" type="plane" size="20 20 0.1" material="floor"/>
+    <light name="ceiling" pos="0.5 -1.5 3.2" dir="0 0 -1" directional="true"
+           diffuse="0.55 0.55 0.55" specular="0.1 0.1 0.1" castshadow="false"/>
+
+    <frame name="master_base" pos="0 0 0">
+      <attach model="umi_rtx" body="base" prefix="master/"/>
+    </frame>
+    <frame name="apprentice_base" pos="0 -3 0">
+      <attach model="umi_rtx" body="base" prefix="apprentice/"/>
+    </frame>
+
+    <!-- the point each oblique camera looks at: the middle of the arm's workspace -->
+    <body name="master_view" pos="0.2 0 0.78"/>
+    <body name="apprentice_view" pos="0.2 -3 0.78"/>
+    <camera name="master_oblique" pos="1.8 1.1 2.0" mode="targetbody" target="master_view"
+            fovy="31"/>
+    <camera name="apprentice_oblique" pos="1.8 -1.9 2.0" mode="targetbody"
+            target="apprentice_view" fovy="31"/>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,127 @@
+import numpy as np
+import pytest
+
+from rtx_sim import APPEARANCES, Eye, SceneOptions, World, commands
+
+pytestmark = pytest.mark.usefixtures('needs_gl')
+
+
+def _pose(world, arm, cmd):
+    q = world.joint_positions(arm)
+    names = [n.split('_', 1)[1] for n in world.joint_names(arm)]
+    part = commands.to_joint(world.arm_kind(arm), cmd)
+    for col, joint in enumerate(('shoulder', 'elbow', 'zed')[: len(cmd)]):
+        q[names.index(joint)] = part[col]
+    world.set_joint_positions(arm, q)
+
+
+def _camera_arm(camera):
+    return camera.split('_')[0]
+
+
+@pytest.mark.parametrize('scene, cmds', [
+    ('scene_2d', [(0.2, 0.5), (0.6, 0.9), (0.45, 0.3)]),
+    ('scene_3d', [(0.3, 0.6, 0.2), (0.8, 0.95, 0.9)]),
+])
+def test_projected_hand_lies_on_the_dark_arm(scene, cmds):
+    far_checks = 0
+    with World(scene) as w:
+        for cmd in cmds:
+            for cam in w.camera_names:
+                arm = _camera_arm(cam)
+                _pose(w, arm, cmd)
+                img = w.render(cam)
+                assert img.shape == (192, 256) and img.dtype == np.uint8
+                background = np.median(img)
+                for point in (w.hand_position(arm), w.elbow_position(arm)):
+                    u, v = w.project(cam, point)
+                    assert 0 <= u < 256 and 0 <= v < 192
+                    patch = img[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2]
+                    if w.arm_kind(arm) == 'rtx':
+                        assert patch.max() < 90, (cam, cmd, patch)
+                    else:  # bare skin: darker than the table, not black
+                        assert patch.max() < background - 40, (cam, cmd, patch)
+                # a point well away from the arm (the shoulder's opposite side) is background
+                far = w.hand_position(arm).copy()
+                base = w.data.xpos[w.model.body(f'{arm}/upper_arm').id]
+                far[:2] = base[:2] - 1.6 * (far[:2] - base[:2])
+                if scene == 'scene_2d':
+                    uf, vf = w.project(cam, far)
+                    if 0 <= uf < 256 and 0 <= vf < 192:
+                        assert img[int(vf), int(uf)] > background - 30
+                        far_checks += 1
+    assert far_checks >= 2 or scene == 'scene_3d'
+
+
+def test_each_appearance_gives_a_different_image():
+    images = {}
+    for look in APPEARANCES:
+        with World('scene_2d', SceneOptions(appearance=look)) as w:
+            _pose(w, 'human', (0.35, 0.7))
+            images[look] = w.render('human_overhead').astype(int)
+            apprentice = w.render('apprentice_overhead')
+        images.setdefault('_apprentice', apprentice)
+        np.testing.assert_array_equal(apprentice, images['_apprentice'])  # only the person
+    looks = list(APPEARANCES)
+    for i, a in enumerate(looks):
+        for b in looks[i + 1:]:
+            changed = np.sum(np.abs(images[a] - images[b]) > 20)
+            assert changed > 150, (a, b, changed)
+    # the black sleeve is the darkest arm, and darker than bare skin on the eye
+    eyes = {k: Eye()(images[k].astype(np.uint8)) for k in looks}
+    assert eyes['black'].sum() > eyes['grey'].sum() > eyes['skin'].sum()
+
+
+def test_dark_arm_reads_near_one_background_near_zero():
+    with World('scene_2d') as w:
+        e = Eye()(w.render('apprentice_overhead'))
+        assert e.max() > 0.75          # a block fully covered by the dark RTX
+        assert np.median(e) < 0.25     # most blocks are background
+        assert e[0, 0] < 0.25 and e[0, -1] < 0.25
+
+
+def test_options_change_the_image():
+    with World('scene_2d') as w:
+        base = w.render('apprentice_overhead').astype(int)
+    means = {}
+    for light in ('dim', 'bright'):
+        with World('scene_2d', SceneOptions(lighting=light)) as w:
+            means[light] = w.render('apprentice_overhead').mean()
+    assert means['dim'] < base.mean() < means['bright']
+    for kw in ({'distractors': 'outside'}, {'distractors': 'inside'},
+               {'noisy_background': True}):
+        with World('scene_2d', SceneOptions(**kw)) as w:
+            img = w.render('apprentice_overhead').astype(int)
+        assert np.sum(np.abs(img - base) > 20) > 50, kw
+    # objects outside the envelope leave the arm's part of the image alone
+    with World('scene_2d', SceneOptions(distractors='outside')) as w:
+        img = w.render('apprentice_overhead').astype(int)
+        u, v = w.project('apprentice_overhead', w.hand_position('apprentice'))
+    assert abs(img[int(v), int(u)] - base[int(v), int(u)]) < 3
+
+
+def test_image_size_option_and_bad_camera():
+    with World('scene_3d', SceneOptions(width=128, height=96)) as w:
+        img = w.render('master_oblique')
+        assert img.shape == (96, 128)
+        with pytest.raises(ValueError, match=r"camera must be one of \("):
+            w.render('ceiling')
+        with pytest.raises(ValueError, match=r"camera must be one of"):
+            w.project('ceiling', [0, 0, 0])
+    w = World('scene_2d')
+    w.close()
+    with pytest.raises(RuntimeError, match='this World is closed'):
+        w.render('apprentice_overhead')
+
+
+def test_no_gl_gives_a_clear_runtime_error(monkeypatch):
+    import mujoco
+
+    def broken(*args, **kwargs):
+        raise mujoco.FatalError('gladLoadGL error')
+
+    w = World('scene_2d')
+    monkeypatch.setattr(mujoco, 'Renderer', broken)
+    with pytest.raises(RuntimeError, match=r'set MUJOCO_GL=egl .* or MUJOCO_GL=osmesa'):
+        w.render('apprentice_overhead')
+    w.close()
