@@ -28,6 +28,8 @@ setup(
             'eye_arm_neuron = eye_arm_nodes.eye_arm_neuron:main',
             'tinman = eye_arm_nodes.tinman:main',
             'recorder = eye_arm_nodes.recorder:main',
+            'bringup = eye_arm_nodes.bringup:main',
+            'apprentice_scenario = eye_arm_nodes.scenario:main',
         ],
     },
 )

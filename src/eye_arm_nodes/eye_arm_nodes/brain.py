@@ -90,6 +90,7 @@ class EyeArmBrain:
         self.models: dict = {}
         self.active: str = ''
         self.epochs_total = 0
+        self.histories: dict[str, list[float]] = {}
         self.spans_si = np.array([JOINT_SPANS_SI.get(j, z_span_si) for j in self.joints])
 
     # ------------------------------------------------------------------ eye and prediction
@@ -107,7 +108,7 @@ class EyeArmBrain:
 
     # ------------------------------------------------------------------ learning
     def add_example(self, which: str, eye: np.ndarray, command, source: str = '') -> None:
-        """Store an example (and update incremental models for the train set)."""
+        """Store an example in the train or test set (models learn when trained)."""
         self.memory.add(which, eye, command, source)
 
     def train(self, kind: str, options: dict | None = None) -> TrainResult:
@@ -123,6 +124,7 @@ class EyeArmBrain:
         duration = time.perf_counter() - start
         self.models[kind] = model
         self.active = kind
+        self.histories[kind] = [float(v) for v in getattr(summary, 'history', [])]
         epochs = int(getattr(summary, 'epochs', 1))
         self.epochs_total += epochs
         rmse = np.asarray(getattr(summary, 'train_rmse', self.evaluate('train').rmse))
@@ -167,6 +169,7 @@ class EyeArmBrain:
         atomic_write_json(directory / BRAIN_FILE, {
             'format_version': 1, 'joints': list(self.joints), 'active': self.active,
             'models': sorted(self.models), 'epochs_total': self.epochs_total,
+            'histories': {k: v for k, v in self.histories.items() if k in self.models},
             'eye': [self.eye.rows, self.eye.cols]})
 
     def load(self, directory: Path) -> None:
@@ -191,3 +194,4 @@ class EyeArmBrain:
         self.memory, self.models = memory, models
         self.active = state.get('active', '') if state.get('active') in models else ''
         self.epochs_total = int(state.get('epochs_total', 0))
+        self.histories = {k: list(map(float, v)) for k, v in state.get('histories', {}).items()}

@@ -1,0 +1,45 @@
+# Parameters of the 3D scenario: the apprentice RTX imitates a second, identical RTX seen by
+# one oblique camera at a person's eye position.
+/**:
+  ros__parameters:
+    scenario: 3d
+
+/apprentice/rtx_driver:
+  ros__parameters:
+    rate: 50.0
+    watchdog_timeout: 0.5
+    envelope_low: [0.05, 0.25, 0.0]
+    envelope_high: [0.95, 1.0, 1.0]
+
+/master/master_arm:
+  ros__parameters:
+    rate: 50.0
+    mode: imitate
+    imitation_error_std: 1.0   # deg: a robot copies a robot closely
+
+/master_oblique/master_oblique:
+  ros__parameters:
+    camera: master_oblique
+    backend: sim
+    rate: 20.0
+
+/apprentice_oblique/apprentice_oblique:
+  ros__parameters:
+    camera: apprentice_oblique
+    backend: sim
+    rate: 20.0
+
+/eye_arm/eye_arm_neuron:
+  ros__parameters:
+    eye_rows: 12
+    eye_cols: 16
+    master_image_topic: /master_oblique/image_raw
+    own_image_topic: /apprentice_oblique/image_raw
+
+/tinman/tinman:
+  ros__parameters:
+    model_kind: classic        # the thesis' 3D results came from classic neurons
+    train_epochs: 3000
+    n_poses: 190               # thesis sec. 6.7: 175 training examples (+ 15 for test)
+    n_test: 15
+    follow_mode: open_loop

@@ -1,0 +1,66 @@
+"""bringup: start the whole apprentice graph for a scenario, as separate processes.
+
+    ros2 run eye_arm_nodes bringup [--scenario 2d|3d] [--memory-dir DIR] [--record FILE]
+                                   [--set NODE.PARAM=VALUE ...]
+
+Every node runs in its own process with the scenario's parameters (``config/``); the
+bringup shows TINMAN's progress, and stops every process cleanly on Ctrl-C or when one dies.
+Then drive the apprentice with ``ros2 service call /tinman/set_behaviour ...``.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+import sys
+import tempfile
+
+import yaml
+
+from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
+
+
+def parse_overrides(items: list[str]) -> dict:
+    """``['tinman.n_poses=20']`` -> ``{'tinman': {'n_poses': 20}}`` (values parsed as YAML)."""
+    overrides: dict = {}
+    for item in items:
+        key, sep, value = item.partition('=')
+        node, dot, name = key.partition('.')
+        if not sep or not dot or not node or not name:
+            raise ValueError(f'--set takes NODE.PARAM=VALUE, got {item!r}')
+        overrides.setdefault(node, {})[name] = yaml.safe_load(value)
+    return overrides
+
+
+def main(argv=None) -> None:
+    """Bring the graph up and supervise it until Ctrl-C or a node dies."""
+    parser = argparse.ArgumentParser(prog='bringup', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--scenario', choices=('2d', '3d'), default='2d')
+    parser.add_argument('--memory-dir', default='', help='TINMAN\'s memory directory')
+    parser.add_argument('--record', default='', help='MCAP file to record the run to')
+    parser.add_argument('--run-dir', default='', help='logs and parameters (default: a tmp dir)')
+    parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
+                        help='override a node parameter, e.g. tinman.n_poses=20')
+    args, _ros_args = parser.parse_known_args(sys.argv[1:] if argv is None else argv)
+    try:
+        overrides = parse_overrides(args.set)
+        run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix='apprentice-'))
+        specs = apprentice_graph(GraphOptions(args.scenario, args.memory_dir, args.record,
+                                              overrides), run_dir)
+    except ValueError as exc:
+        print(f'bringup: {exc}', file=sys.stderr)
+        sys.exit(2)
+    graph = ProcessGraph(specs, log_dir=run_dir / 'logs')
+    install_signal_handlers(graph)
+    print(f'[bringup] {args.scenario} graph: ' + ', '.join(s.name for s in specs)
+          + f'; logs in {run_dir / "logs"}', flush=True)
+    status = 0
+    try:
+        graph.start()
+        graph.run_until(lambda: False, timeout=float('inf'))
+    except GraphDied as exc:
+        print(f'[bringup] {exc}; stopping the graph', file=sys.stderr, flush=True)
+        status = 1
+    finally:
+        graph.stop()
+    sys.exit(status)

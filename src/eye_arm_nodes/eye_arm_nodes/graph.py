@@ -1,0 +1,106 @@
+"""The apprentice's node graph for a scenario, as process specifications."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from eye_arm_nodes.process_graph import NodeSpec
+from eye_arm_nodes.scenarios import get_scenario
+
+#: Topics a run records by default (everything but the images).
+RECORDED_TOPICS = ('/apprentice/joint_states', '/master/joint_states', '/apprentice/command',
+                   '/eye_arm/master_command', '/eye_arm/own_command', '/tinman/state')
+
+
+def config_file(scenario: str) -> Path:
+    """The installed YAML parameter file of a scenario (``share/eye_arm_nodes/config``)."""
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory('eye_arm_nodes')) / 'config' / \
+        f'scenario_{scenario}.yaml'
+
+
+@dataclass
+class GraphOptions:
+    """What a user may choose when bringing up the graph.
+
+    Attributes
+    ----------
+    scenario : str
+        ``2d`` or ``3d``.
+    memory_dir : str
+        Where TINMAN keeps its memories ('' = none: sleep and wake are refused).
+    record : str
+        MCAP file to record to ('' = no recording).
+    overrides : dict
+        Per node (graph key) extra parameters, e.g. ``{'tinman': {'n_poses': 20}}``.
+    """
+
+    scenario: str = '2d'
+    memory_dir: str = ''
+    record: str = ''
+    overrides: dict = field(default_factory=dict)
+
+
+def merged_parameters(options: GraphOptions, fqns: dict[str, str]) -> dict:
+    """The scenario's YAML parameters with the wildcard section and the overrides merged in.
+
+    rcl lets a ``--params-file`` win over ``-p`` whatever their order, so overrides are
+    merged here into one file per run, with one explicit section per node.
+
+    Parameters
+    ----------
+    options : GraphOptions
+    fqns : dict
+        Graph key -> fully qualified node name (``/namespace/name``).
+    """
+    import yaml
+    base = yaml.safe_load(config_file(options.scenario).read_text()) or {}
+    common = dict(base.get('/**', {}).get('ros__parameters', {}))
+    unknown = set(options.overrides) - set(fqns)
+    if unknown:
+        raise ValueError(f'overrides for unknown nodes {sorted(unknown)}; nodes: '
+                         + ', '.join(fqns))
+    merged = {}
+    for key, fqn in fqns.items():
+        node = dict(common)
+        node.update(base.get(fqn, {}).get('ros__parameters', {}))
+        node.update(options.overrides.get(key, {}))
+        merged[fqn] = {'ros__parameters': node}
+    return merged
+
+
+def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
+    """Return the node specifications of the apprentice graph for a scenario.
+
+    Parameters
+    ----------
+    options : GraphOptions
+    run_dir : pathlib.Path
+        Directory of this run; the merged parameter file ``params.yaml`` is written there.
+    """
+    import yaml
+    scenario = get_scenario(options.scenario)
+    nodes = [  # graph key, executable, namespace, extra parameters, required
+        ('rtx_driver', 'rtx_driver', '/apprentice', {}, True),
+        ('master_arm', 'master_arm', '/master', {}, True),
+        (scenario.master_camera, 'camera', '/' + scenario.master_camera,
+         {'camera': scenario.master_camera}, True),
+        (scenario.own_camera, 'camera', '/' + scenario.own_camera,
+         {'camera': scenario.own_camera}, True),
+        ('eye_arm_neuron', 'eye_arm_neuron', '/eye_arm', {}, True),
+        ('tinman', 'tinman', '/tinman', {'memory_dir': options.memory_dir}, True),
+    ]
+    if options.record:
+        nodes.append(('recorder', 'recorder', '/', {'output': options.record,
+                                                    'topics': list(RECORDED_TOPICS)}, False))
+    fqns = {key: (ns.rstrip('/') + '/' + key) for key, _, ns, _, _ in nodes}
+    extra = {key: params for key, _, _, params, _ in nodes}
+    merged = merged_parameters(
+        GraphOptions(options.scenario, options.memory_dir, options.record,
+                     {k: {**extra[k], **options.overrides.get(k, {})} for k in fqns}), fqns)
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    params_file = run_dir / 'params.yaml'
+    params_file.write_text(yaml.safe_dump(merged, sort_keys=True))
+    return [NodeSpec(key, exe, params_file=str(params_file), remaps={'__ns': ns},
+                     required=required) for key, exe, ns, _, required in nodes]

@@ -1,0 +1,146 @@
+"""A client of the running apprentice graph: services, state and parameters, with timeouts.
+
+Used by the scenario (main job), the bringup's progress display and the system tests. It
+owns one rclpy node in its own context and spins it only while it waits.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+import json
+import time
+
+from apprentice_msgs.msg import TinmanState
+from apprentice_msgs.srv import Evaluate, SetBehaviour, TrainModel
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import String
+
+
+class GraphTimeout(RuntimeError):
+    """Something the graph should have done did not happen in time."""
+
+
+class GraphClient:
+    """Talk to the apprentice graph from a script or a test.
+
+    Parameters
+    ----------
+    name : str
+        Node name of the client.
+    """
+
+    def __init__(self, name: str = 'apprentice_client') -> None:
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.state: TinmanState | None = None
+        self.master_status: dict = {}
+        self.driver_status: dict = {}
+        self.node.create_subscription(TinmanState, '/tinman/state', self._on_state, 10)
+        self.node.create_subscription(String, '/master/status', self._on_master, 10)
+        self.node.create_subscription(String, '/apprentice/driver_status', self._on_driver, 10)
+        self._clients: dict = {}
+
+    def _on_state(self, msg: TinmanState) -> None:
+        self.state = msg
+
+    def _on_master(self, msg: String) -> None:
+        self.master_status = json.loads(msg.data)
+
+    def _on_driver(self, msg: String) -> None:
+        self.driver_status = json.loads(msg.data)
+
+    def close(self) -> None:
+        """Destroy the node and shut the context down."""
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> GraphClient:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ waiting
+    def spin_for(self, seconds: float) -> None:
+        """Process callbacks for ``seconds``."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
+
+    def wait_for(self, predicate: Callable[[], bool], timeout: float, what: str,
+                 on_tick: Callable[[], None] | None = None) -> None:
+        """Spin until ``predicate()`` holds; ``GraphTimeout`` naming ``what`` otherwise."""
+        end = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > end:
+                raise GraphTimeout(f'timed out after {timeout:.0f} s waiting for {what}')
+            self.executor.spin_once(timeout_sec=0.05)
+            if on_tick is not None:
+                on_tick()
+
+    def client(self, srv_type, name: str):
+        """A cached service client."""
+        key = (srv_type, name)
+        if key not in self._clients:
+            self._clients[key] = self.node.create_client(srv_type, name)
+        return self._clients[key]
+
+    def wait_for_services(self, services: list[tuple[type, str]], timeout: float) -> None:
+        """Wait until every (type, name) service is available."""
+        pending = [self.client(t, n) for t, n in services]
+        self.wait_for(lambda: all(c.service_is_ready() for c in pending), timeout,
+                      'services ' + ', '.join(n for _, n in services))
+
+    def call(self, srv_type, name: str, request, timeout: float = 30.0):
+        """Call a service and return its response."""
+        client = self.client(srv_type, name)
+        self.wait_for(client.service_is_ready, timeout, f'service {name}')
+        future = client.call_async(request)
+        self.wait_for(future.done, timeout, f'the answer of {name}')
+        return future.result()
+
+    # ------------------------------------------------------------------ the apprentice
+    def set_behaviour(self, behaviour: str, mode: str = '', timeout: float = 30.0):
+        """Ask TINMAN for a behaviour; return the response."""
+        return self.call(SetBehaviour, '/tinman/set_behaviour',
+                         SetBehaviour.Request(behaviour=behaviour, mode=mode), timeout)
+
+    def set_master_mode(self, mode: str, demo: str = '', timeout: float = 30.0):
+        """Switch the master arm's mode (imitate, demonstrate, teleop, hold)."""
+        return self.call(SetBehaviour, '/master/set_mode',
+                         SetBehaviour.Request(behaviour=mode, mode=demo), timeout)
+
+    def train(self, kind: str, options: dict | None = None, timeout: float = 600.0):
+        """Train a model kind on the neuron's training examples."""
+        options = options or {}
+        return self.call(TrainModel, '/eye_arm/train', TrainModel.Request(
+            model_kind=kind, option_names=list(options),
+            option_values=[float(v) for v in options.values()]), timeout)
+
+    def evaluate(self, which: str = 'test', timeout: float = 60.0):
+        """Evaluate the active model on a set."""
+        return self.call(Evaluate, '/eye_arm/evaluate', Evaluate.Request(set=which), timeout)
+
+    def set_string_parameter(self, node: str, name: str, value: str,
+                             timeout: float = 30.0) -> tuple[bool, str]:
+        """Set a string parameter of a node; return (successful, reason)."""
+        request = SetParameters.Request(parameters=[ParameterMsg(
+            name=name, value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                            string_value=value))])
+        result = self.call(SetParameters, f'{node}/set_parameters', request, timeout)
+        return result.results[0].successful, result.results[0].reason
+
+    def wait_behaviour(self, behaviour: str, timeout: float,
+                       on_tick: Callable[[], None] | None = None) -> TinmanState:
+        """Wait until TINMAN reports ``behaviour``; return that state."""
+        self.wait_for(lambda: self.state is not None and self.state.behaviour == behaviour,
+                      timeout, f'TINMAN to be {behaviour}', on_tick)
+        return self.state

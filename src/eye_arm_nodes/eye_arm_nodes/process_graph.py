@@ -1,0 +1,748 @@
+"""Start a graph of ROS 2 nodes as separate processes and supervise them.
+
+A small replacement for ``ros2 launch`` (launch is not on PyPI): each :class:`NodeSpec`
+names an executable installed by an ament package (``<prefix>/lib/<package>/<exe>``, the
+``ros2 run`` layout), its node name, parameters and remappings. :class:`ProcessGraph`
+starts every node in its own process group, copies each output line to the console with a
+``[name] `` prefix and to ``<log_dir>/<name>.log``, watches the processes, stops the whole
+graph when a required node dies and never leaves a child behind: stopping escalates
+SIGINT, SIGTERM, SIGKILL to each process group.
+
+Examples
+--------
+>>> specs = [NodeSpec('apprentice', 'rtx_driver'),
+...          NodeSpec('recorder', 'recorder', parameters={'output': 'run.mcap'},
+...               required=False)]
+>>> with ProcessGraph(specs) as graph:  # doctest: +SKIP
+...     graph.start()
+...     graph.run_until(lambda: False, timeout=60.0)
+"""
+from __future__ import annotations
+
+import atexit
+from collections import deque
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+import logging
+import math
+import os
+from pathlib import Path
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from typing import IO, Any
+
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+_LOG = logging.getLogger(__name__)
+
+_NODE_NAME_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
+_PARAM_NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_.]*$')
+_SUPERVISE_PERIOD = 0.05
+_TAIL_LINES = 40
+
+
+class GraphDied(RuntimeError):
+    """A required node of a :class:`ProcessGraph` exited.
+
+    Parameters
+    ----------
+    name : str
+        The node that exited.
+    returncode : int
+        Its exit status (negative: killed by that signal).
+    last_lines : list of str
+        Its last output lines.
+    """
+
+    def __init__(self, name: str, returncode: int, last_lines: Sequence[str]) -> None:
+        self.name = name
+        self.returncode = returncode
+        self.last_lines = list(last_lines)
+        tail = '\n'.join(f'  {line}' for line in self.last_lines) or '  (no output)'
+        super().__init__(f"required node '{name}' exited with code {returncode}; "
+                         f'its last output lines:\n{tail}')
+
+
+def format_parameter(value: Any) -> str:
+    """Return a parameter value as the YAML text of a ``-p name:=value`` argument.
+
+    Parameters
+    ----------
+    value : bool, int, float, str or list of one of these
+        The value; lists must be non-empty and hold one type (ints in a float list are
+        accepted and written as floats).
+
+    Returns
+    -------
+    str
+        YAML that rcl parses back to the same type and value: strings are single-quoted
+        (so ``'1.0'`` or ``'true'`` stay strings), floats always carry a ``.`` or exponent
+        (so ``1.0`` stays a double), lists are flow sequences.
+
+    Raises
+    ------
+    TypeError
+        For other types (dicts, None, nested lists, mixed lists).
+    ValueError
+        For an empty list, whose type rcl cannot infer.
+
+    Examples
+    --------
+    >>> format_parameter(2.0), format_parameter('a b'), format_parameter([1, 2])
+    ('2.0', "'a b'", '[1, 2]')
+    """
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise ValueError('an empty list parameter has no type rcl can infer; '
+                             'give at least one element')
+        kinds = {_scalar_kind(v) for v in value}
+        if kinds == {'int', 'float'}:
+            kinds = {'float'}
+            value = [float(v) for v in value]
+        if len(kinds) != 1:
+            raise TypeError(f'list parameters must hold one type, got {sorted(kinds)}')
+        return '[' + ', '.join(_format_scalar(v) for v in value) + ']'
+    return _format_scalar(value)
+
+
+def _scalar_kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'bool'
+    if isinstance(value, int):
+        return 'int'
+    if isinstance(value, float):
+        return 'float'
+    if isinstance(value, str):
+        return 'str'
+    raise TypeError(f'parameter values must be bool, int, float, str or a list of these, '
+                    f'got {type(value).__name__}')
+
+
+def _format_scalar(value: Any) -> str:
+    kind = _scalar_kind(value)
+    if kind == 'bool':
+        return 'true' if value else 'false'
+    if kind == 'int':
+        return str(value)
+    if kind == 'float':
+        if math.isnan(value):
+            return '.nan'
+        if math.isinf(value):
+            return '.inf' if value > 0 else '-.inf'
+        mantissa, _, exponent = repr(value).partition('e')
+        if '.' not in mantissa:
+            mantissa += '.0'   # YAML 1.1 (and rcl) read 1e+20 as a string, 1.0e+20 as a float
+        return mantissa + ('e' + exponent if exponent else '')
+    if '\n' in value or '\r' in value:
+        raise ValueError(f'string parameters cannot hold line breaks, got {value!r}')
+    return "'" + value.replace("'", "''") + "'"
+
+
+@dataclass
+class NodeSpec:
+    """One node of a :class:`ProcessGraph`.
+
+    Parameters
+    ----------
+    name : str
+        Node name, passed as ``-r __node:=name``; also the key of the node in the graph.
+    executable : str
+        Executable in ``<prefix>/lib/<package>/``, e.g. ``rtx_driver``.
+    package : str
+        Ament package that installs the executable.
+    parameters : dict
+        ``{name: value}`` passed as ``-p name:=value`` (see :func:`format_parameter`).
+    params_file : str, optional
+        YAML parameter file passed with ``--params-file``.
+    remaps : dict
+        ``{from: to}`` passed as ``-r from:=to``.
+    env : dict
+        Extra environment variables for this process.
+    required : bool
+        When a required node exits, the whole graph stops.
+    """
+
+    name: str
+    executable: str
+    package: str = 'eye_arm_nodes'
+    parameters: dict = field(default_factory=dict)
+    params_file: str | None = None
+    remaps: dict = field(default_factory=dict)
+    env: dict = field(default_factory=dict)
+    required: bool = True
+
+    def __post_init__(self) -> None:
+        for label in ('name', 'executable', 'package'):
+            value = getattr(self, label)
+            if not isinstance(value, str) or not value:
+                raise ValueError(f'NodeSpec.{label} must be a non-empty str, got {value!r}')
+        if not _NODE_NAME_RE.match(self.name):
+            raise ValueError(f'NodeSpec.name must be a valid ROS node name (a letter, then '
+                             f'letters, digits or _), got {self.name!r}')
+        if '/' in self.executable:
+            raise ValueError(f'NodeSpec.executable must be a file name in lib/<package>, '
+                             f'not a path, got {self.executable!r}')
+        for label in ('parameters', 'remaps', 'env'):
+            if not isinstance(getattr(self, label), Mapping):
+                raise TypeError(f'NodeSpec.{label} must be a dict, got '
+                                f'{type(getattr(self, label)).__name__}')
+        for key in self.parameters:
+            if not isinstance(key, str) or not _PARAM_NAME_RE.match(key):
+                raise ValueError(f'parameter names must be like gain or arm.speed, got {key!r}')
+        for value in self.parameters.values():
+            format_parameter(value)
+        for key, value in list(self.remaps.items()) + list(self.env.items()):
+            if not isinstance(key, str) or not key or not isinstance(value, str):
+                raise TypeError(f'remaps and env must map non-empty str to str, got '
+                                f'{key!r}: {value!r}')
+        if self.params_file is not None and not isinstance(self.params_file, (str, Path)):
+            raise TypeError(f'NodeSpec.params_file must be a str path or None, got '
+                            f'{type(self.params_file).__name__}')
+        if not isinstance(self.required, bool):
+            raise TypeError(f'NodeSpec.required must be a bool, got {self.required!r}')
+
+    def arguments(self) -> list[str]:
+        """Return the ``--ros-args`` part of the command line.
+
+        Returns
+        -------
+        list of str
+            ``['--ros-args', '-r', '__node:=<name>', '-p', ..., '--params-file', ...,
+            '-r', ...]``.
+
+        Examples
+        --------
+        >>> NodeSpec('cam', 'camera', parameters={'fps': 10}).arguments()
+        ['--ros-args', '-r', '__node:=cam', '-p', 'fps:=10']
+        """
+        args = ['--ros-args', '-r', f'__node:={self.name}']
+        for key, value in self.parameters.items():
+            args += ['-p', f'{key}:={format_parameter(value)}']
+        if self.params_file is not None:
+            args += ['--params-file', os.fspath(self.params_file)]
+        for source, target in self.remaps.items():
+            args += ['-r', f'{source}:={target}']
+        return args
+
+
+def resolve_executable(package: str, executable: str) -> Path:
+    """Find ``<prefix>/lib/<package>/<executable>`` through the ament index.
+
+    Parameters
+    ----------
+    package : str
+        Ament package name.
+    executable : str
+        Executable file name.
+
+    Returns
+    -------
+    pathlib.Path
+        The executable's path.
+
+    Raises
+    ------
+    ValueError
+        If the package is not in the ament index or the file is missing or not executable;
+        the message lists the executables the package does install.
+
+    Examples
+    --------
+    >>> resolve_executable('eye_arm_nodes', 'recorder')  # doctest: +SKIP
+    PosixPath('.../install/eye_arm_nodes/lib/eye_arm_nodes/recorder')
+    """
+    try:
+        prefix = get_package_prefix(package)
+    except PackageNotFoundError:
+        raise ValueError(
+            f"package '{package}' is not in the ament index (AMENT_PREFIX_PATH="
+            f"{os.environ.get('AMENT_PREFIX_PATH', '')!r}); build the workspace and source "
+            'its install/setup.bash (or scripts/env.sh)') from None
+    folder = Path(prefix) / 'lib' / package
+    path = folder / executable
+    if not (path.is_file() and os.access(path, os.X_OK)):
+        found = sorted(p.name for p in folder.iterdir()
+                       if p.is_file() and os.access(p, os.X_OK)) if folder.is_dir() else []
+        raise ValueError(
+            f"executable '{executable}' of package '{package}' not found: {path} "
+            f"{'is not executable' if path.is_file() else 'does not exist'}; the package "
+            f"installs: {', '.join(found) if found else 'no executable'}")
+    return path
+
+
+class _Child:
+    """One running (or finished) process of the graph."""
+
+    def __init__(self, spec: NodeSpec, command: list[str]) -> None:
+        self.spec = spec
+        self.command = command
+        self.proc: subprocess.Popen | None = None
+        self.reader: threading.Thread | None = None
+        self.tail: deque[str] = deque(maxlen=_TAIL_LINES)
+        self.returncode: int | None = None
+        self.expected_exit = False
+
+
+def _live_groups() -> set[int]:
+    """Process group ids that still hold a live (non-zombie) process, from /proc (Linux).
+
+    Zombies are left out: in a container without an init that reaps orphans they would
+    stay forever, but they hold no resources and cannot be signalled away.
+    """
+    groups: set[int] = set()
+    try:
+        entries = os.listdir('/proc')
+    except OSError:
+        return groups
+    for entry in entries:
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f'/proc/{entry}/stat', 'rb') as stat:
+                fields = stat.read().rsplit(b')', 1)[-1].split()
+        except OSError:
+            continue
+        # fields[0] is the state, fields[2] the process group id.
+        if len(fields) > 2 and fields[0] != b'Z':
+            groups.add(int(fields[2]))
+    return groups
+
+
+class ProcessGraph:
+    """A supervised set of node processes.
+
+    Parameters
+    ----------
+    specs : Iterable[NodeSpec]
+        The nodes, with unique names; started in this order.
+    log_dir : pathlib.Path, optional
+        Folder for ``<name>.log`` files (created if missing); no log files if None.
+    prefix_output : bool
+        Prefix each echoed line with ``[name] `` (True) or echo it unchanged (False).
+    echo : bool
+        Copy the children's output lines to ``stream``.
+    stream : IO[str], optional
+        Where to echo, default ``sys.stdout`` at the time of writing.
+    stop_timeout : float
+        Seconds each stop stage waits when the graph stops itself (a required node died).
+
+    Notes
+    -----
+    Each child runs in a new session (own process group, no controlling terminal), with
+    stdin from /dev/null and stdout+stderr on one pipe read by a thread. A supervisor thread
+    polls the children; when a required one exits unexpectedly, the failure is recorded (see
+    :class:`GraphDied`) and the rest of the graph is stopped. The supervision is meant for
+    one controlling thread (the test or the bringup script).
+    """
+
+    def __init__(self, specs: Iterable[NodeSpec], log_dir: Path | None = None,
+                 prefix_output: bool = True, echo: bool = True,
+                 stream: IO[str] | None = None, stop_timeout: float = 10.0) -> None:
+        specs = list(specs)
+        for spec in specs:
+            if not isinstance(spec, NodeSpec):
+                raise TypeError(f'specs must be NodeSpec instances, got {type(spec).__name__}')
+        names = [s.name for s in specs]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f'node names must be unique, repeated: {duplicates}')
+        if not specs:
+            raise ValueError('specs must name at least one node')
+        if not (isinstance(stop_timeout, (int, float)) and stop_timeout >= 0):
+            raise ValueError(f'stop_timeout must be >= 0, got {stop_timeout!r}')
+        self._specs = {s.name: s for s in specs}
+        self._log_dir = None if log_dir is None else Path(log_dir)
+        self._prefix = prefix_output
+        self._echo = echo
+        self._stream = stream
+        self._stop_timeout = float(stop_timeout)
+        self._children: dict[str, _Child] = {}
+        self._lock = threading.RLock()
+        self._output_lock = threading.Lock()
+        self._failure: GraphDied | None = None
+        self._started = False
+        self._stopping = False
+        self._stop_event = threading.Event()
+        self._supervisor: threading.Thread | None = None
+
+    # ------------------------------------------------------------------ start
+    def start(self) -> None:
+        """Resolve every executable, then start all nodes.
+
+        Raises
+        ------
+        ValueError
+            If an executable cannot be found (nothing is started then).
+        RuntimeError
+            If the graph was already started.
+        """
+        with self._lock:
+            if self._started:
+                raise RuntimeError('the graph was already started; make a new ProcessGraph')
+            commands = {name: [os.fspath(resolve_executable(s.package, s.executable)),
+                               *s.arguments()]
+                        for name, s in self._specs.items()}
+            if self._log_dir is not None:
+                self._log_dir.mkdir(parents=True, exist_ok=True)
+            self._started = True
+            try:
+                for name, spec in self._specs.items():
+                    child = _Child(spec, commands[name])
+                    self._children[name] = child
+                    self._launch(child)
+            except BaseException:
+                self._stop_children(self._stop_timeout)
+                raise
+        self._supervisor = threading.Thread(target=self._supervise, name='graph-supervisor',
+                                            daemon=True)
+        self._supervisor.start()
+        # Children live in their own sessions: without this, a script that forgets stop()
+        # would leave them running after it exits.
+        atexit.register(self._stop_at_exit)
+
+    def _stop_at_exit(self) -> None:
+        self.stop(self._stop_timeout)
+
+    def _launch(self, child: _Child) -> None:
+        env = dict(os.environ)
+        env.setdefault('PYTHONUNBUFFERED', '1')
+        env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
+        env.update(child.spec.env)
+        child.proc = subprocess.Popen(
+            child.command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, env=env, start_new_session=True, close_fds=True)
+        child.returncode = None
+        child.expected_exit = False
+        log_file = None
+        if self._log_dir is not None:
+            log_file = open(self._log_dir / f'{child.spec.name}.log', 'a', encoding='utf-8')
+            log_file.write(f'--- started pid {child.proc.pid}: {" ".join(child.command)}\n')
+            log_file.flush()
+        child.reader = threading.Thread(target=self._pump, args=(child, child.proc, log_file),
+                                        name=f'graph-output-{child.spec.name}', daemon=True)
+        child.reader.start()
+        _LOG.info('started %s (pid %d)', child.spec.name, child.proc.pid)
+
+    def _pump(self, child: _Child, proc: subprocess.Popen, log_file: IO[str] | None) -> None:
+        """Copy one child's output lines to the console, its log file and its tail."""
+        assert proc.stdout is not None
+        try:
+            for raw in iter(proc.stdout.readline, b''):
+                line = raw.decode('utf-8', errors='replace').rstrip('\r\n')
+                child.tail.append(line)
+                if log_file is not None:
+                    log_file.write(line + '\n')
+                    log_file.flush()
+                if self._echo:
+                    text = f'[{child.spec.name}] {line}\n' if self._prefix else line + '\n'
+                    with self._output_lock:
+                        stream = self._stream if self._stream is not None else sys.stdout
+                        try:
+                            stream.write(text)
+                            stream.flush()
+                        except (ValueError, OSError):  # stream closed (interpreter exit)
+                            pass
+        finally:
+            proc.stdout.close()
+            if log_file is not None:
+                log_file.close()
+
+    # ------------------------------------------------------------------ supervision
+    def _supervise(self) -> None:
+        while not self._stop_event.wait(_SUPERVISE_PERIOD):
+            failed = None
+            with self._lock:
+                if self._stopping:
+                    return
+                for name, child in self._children.items():
+                    if child.returncode is not None or child.proc is None:
+                        continue
+                    code = child.proc.poll()
+                    if code is None:
+                        continue
+                    child.returncode = code
+                    if child.reader is not None:
+                        child.reader.join(timeout=1.0)
+                    _LOG.warning('node %s exited with code %d', name, code)
+                    if (child.spec.required and not child.expected_exit and failed is None
+                            and self._failure is None):
+                        failed = GraphDied(name, code, list(child.tail))
+                if failed is not None:
+                    self._failure = failed
+                    _LOG.error('%s; stopping the graph', failed)
+            if failed is not None:
+                self._stop_children(self._stop_timeout)
+                return
+
+    def _check_failure(self) -> None:
+        if self._failure is not None:
+            raise self._failure
+
+    def poll(self) -> dict[str, int | None]:
+        """Return each node's exit status, None while it runs.
+
+        Returns
+        -------
+        dict[str, int or None]
+            ``{name: returncode}``; negative codes mean killed by that signal.
+        """
+        with self._lock:
+            result: dict[str, int | None] = {}
+            for name in self._specs:
+                child = self._children.get(name)
+                if child is None or child.proc is None:
+                    result[name] = None
+                    continue
+                code = child.proc.poll()
+                result[name] = code
+            return result
+
+    def dead(self) -> list[str]:
+        """Return the names of the nodes whose process has exited (in start order)."""
+        return [name for name, code in self.poll().items()
+                if code is not None and name in self._children]
+
+    def pid(self, name: str) -> int:
+        """Return the process id of a node's current process.
+
+        Raises
+        ------
+        ValueError
+            If the name is unknown or the graph is not started.
+        """
+        child = self._child(name)
+        assert child.proc is not None
+        return child.proc.pid
+
+    def output(self, name: str) -> list[str]:
+        """Return the last output lines of a node (up to 40)."""
+        return list(self._child(name).tail)
+
+    def _child(self, name: str) -> _Child:
+        if name not in self._specs:
+            raise ValueError(f'no node {name!r} in the graph; nodes: {sorted(self._specs)}')
+        child = self._children.get(name)
+        if child is None or child.proc is None:
+            raise ValueError(f'node {name!r} is not started; call start() first')
+        return child
+
+    def run_until(self, predicate: Callable[[], bool], timeout: float,
+                  poll: float = 0.2) -> bool:
+        """Wait until ``predicate()`` is true, a required node dies, or the timeout.
+
+        Parameters
+        ----------
+        predicate : Callable[[], bool]
+            Checked every ``poll`` seconds.
+        timeout : float
+            Seconds to wait at most, >= 0.
+        poll : float
+            Seconds between checks, > 0.
+
+        Returns
+        -------
+        bool
+            True when the predicate became true, False on timeout.
+
+        Raises
+        ------
+        GraphDied
+            As soon as a required node has exited (with its name and last output lines).
+        """
+        if not callable(predicate):
+            raise TypeError(f'predicate must be callable, got {type(predicate).__name__}')
+        if not (isinstance(timeout, (int, float)) and timeout >= 0):
+            raise ValueError(f'timeout must be >= 0, got {timeout!r}')
+        if not (isinstance(poll, (int, float)) and poll > 0):
+            raise ValueError(f'poll must be > 0, got {poll!r}')
+        deadline = time.monotonic() + timeout
+        while True:
+            self._check_failure()
+            if predicate():
+                return True
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self._check_failure()
+                return False
+            time.sleep(min(poll, remaining))
+
+    def wait_ready(self, check: Callable[[], bool], timeout: float) -> bool:
+        """Wait until ``check()`` says the graph is ready (e.g. its topics are up).
+
+        Parameters
+        ----------
+        check : Callable[[], bool]
+            Readiness test, called every 0.1 s.
+        timeout : float
+            Seconds to wait at most, >= 0.
+
+        Returns
+        -------
+        bool
+            True when ready, False on timeout.
+
+        Raises
+        ------
+        GraphDied
+            If a required node exits while waiting.
+        """
+        return self.run_until(check, timeout, poll=0.1)
+
+    # ------------------------------------------------------------------ stop, restart
+    def stop(self, timeout: float = 10.0) -> dict[str, int]:
+        """Stop every node: SIGINT, wait, SIGTERM, wait, SIGKILL, to each process group.
+
+        Parameters
+        ----------
+        timeout : float
+            Seconds each of the first two stages waits, >= 0.
+
+        Returns
+        -------
+        dict[str, int]
+            Exit status of every started node (negative: killed by that signal).
+
+        Notes
+        -----
+        Safe to call more than once, from a signal handler or after the graph stopped by
+        itself. After the group leader exits, any process left in its group (a grandchild)
+        gets SIGTERM and then SIGKILL too.
+        """
+        if not (isinstance(timeout, (int, float)) and timeout >= 0):
+            raise ValueError(f'timeout must be >= 0, got {timeout!r}')
+        self._stop_event.set()
+        atexit.unregister(self._stop_at_exit)
+        self._stop_children(float(timeout))
+        supervisor = self._supervisor
+        if supervisor is not None and supervisor is not threading.current_thread():
+            supervisor.join(timeout=timeout * 2 + 5.0)
+        with self._lock:
+            return {name: child.proc.returncode
+                    for name, child in self._children.items()
+                    if child.proc is not None and child.proc.returncode is not None}
+
+    def _stop_children(self, timeout: float) -> None:
+        with self._lock:
+            self._stopping = True
+            children = [c for c in self._children.values() if c.proc is not None]
+            for child in children:
+                child.expected_exit = True
+            self._terminate([c.proc for c in children], timeout)
+            for child in children:
+                child.returncode = child.proc.returncode
+                if child.reader is not None:
+                    child.reader.join(timeout=2.0)
+
+    @staticmethod
+    def _terminate(procs: list[subprocess.Popen], timeout: float) -> None:
+        """Escalate SIGINT, SIGTERM, SIGKILL over the process groups of ``procs``."""
+        groups = {p.pid: p for p in procs}   # each child leads its own group: pgid == pid
+
+        def running() -> list[int]:
+            live = _live_groups()
+            return [g for g, p in groups.items() if p.poll() is None or g in live]
+
+        pending = running()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if not pending:
+                break
+            for pgid in pending:
+                try:
+                    os.killpg(pgid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + timeout
+            while True:
+                pending = running()
+                if not pending or time.monotonic() >= deadline:
+                    break
+                time.sleep(0.05)
+        for pgid in pending:
+            _LOG.warning('process group %d did not stop on SIGINT and SIGTERM: SIGKILL', pgid)
+            try:
+                os.killpg(pgid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        for proc in groups.values():
+            try:
+                proc.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                _LOG.error('process %d survived SIGKILL', proc.pid)
+
+    def restart(self, name: str) -> None:
+        """Kill a node's process group with SIGKILL and start the same spec again.
+
+        Parameters
+        ----------
+        name : str
+            The node; its new pid is :meth:`pid` afterwards.
+
+        Raises
+        ------
+        ValueError
+            If the name is unknown or the graph is not started.
+        RuntimeError
+            If the graph is stopping or stopped.
+        """
+        with self._lock:
+            child = self._child(name)
+            if self._stopping:
+                raise RuntimeError(f'cannot restart {name!r}: the graph is stopped')
+            assert child.proc is not None
+            child.expected_exit = True
+            try:
+                os.killpg(child.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            child.proc.wait(timeout=10.0)
+            if child.reader is not None:
+                child.reader.join(timeout=2.0)
+            _LOG.info('restarting %s (old pid %d, code %d)', name, child.proc.pid,
+                      child.proc.returncode)
+            self._launch(child)
+
+    def __enter__(self) -> ProcessGraph:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        if self._started:
+            self.stop(self._stop_timeout)
+
+
+def install_signal_handlers(graph: ProcessGraph, timeout: float = 10.0) -> None:
+    """Make SIGINT and SIGTERM stop the graph, then exit with status 130 or 143.
+
+    Parameters
+    ----------
+    graph : ProcessGraph
+        The graph to stop.
+    timeout : float
+        Seconds each stop stage waits.
+
+    Notes
+    -----
+    Call from the main thread. The exit status is 128 + the signal number, as a shell
+    reports a process ended by that signal.
+
+    Examples
+    --------
+    >>> graph = ProcessGraph([NodeSpec('apprentice', 'rtx_driver')])
+    >>> install_signal_handlers(graph)  # doctest: +SKIP
+    """
+    if not isinstance(graph, ProcessGraph):
+        raise TypeError(f'graph must be a ProcessGraph, got {type(graph).__name__}')
+
+    def handler(signum: int, frame: object) -> None:
+        # A second SIGINT/SIGTERM must not cut the stop short (it escalates by itself).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        _LOG.info('signal %d: stopping the graph', signum)
+        graph.stop(timeout)
+        sys.exit(128 + signum)
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)

@@ -1,0 +1,312 @@
+"""The scenario's report: weight maps, outputs against targets, tracking plots, error tables.
+
+Everything is computed from open files the run left behind: the memory generation (examples
+and models, npz and JSON) and the MCAP recording of the follow and the repeat. Figures are
+PNG (matplotlib, Agg); the text is Markdown; every number also goes to ``figures.json``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from rtx_sim import commands  # noqa: E402
+
+from eye_arm_nodes.brain import EyeArmBrain  # noqa: E402
+from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_json  # noqa: E402
+from eye_arm_nodes.scenarios import get_scenario  # noqa: E402
+
+DEG = 180.0  # normalised command unit -> thesis degrees (shoulder, elbow)
+
+
+@dataclass
+class Track:
+    """Joint trajectories of one arm as thesis commands: times (s) and (t, k) values."""
+
+    t: np.ndarray
+    cmd: np.ndarray
+
+
+@dataclass
+class Segment:
+    """A time window of the run (follow or repeat), in the recording's clock (s)."""
+
+    name: str
+    start: float
+    end: float
+
+
+@dataclass
+class RunRecord:
+    """What the scenario knows of its run, for the report."""
+
+    scenario: str
+    run_dir: Path
+    memory_gen: Path
+    recording: Path | None
+    segments: list[Segment] = field(default_factory=list)
+    trained: dict = field(default_factory=dict)      # kind -> train response summary
+    follow_model: str = ''
+    demo: str = ''
+    timings: dict = field(default_factory=dict)
+
+
+def joint_tracks(recording: Path, scenario: str) -> dict[str, Track]:
+    """Master and apprentice postures over time, as normalised thesis commands."""
+    from eye_arm_nodes.mcap_io import read_messages
+    sc = get_scenario(scenario)
+    wanted = {'/apprentice/joint_states': ('apprentice', 'rtx'),
+              '/master/joint_states': (sc.master_arm, sc.master_kind)}
+    rows: dict[str, list] = {'/apprentice/joint_states': [], '/master/joint_states': []}
+    for topic, _, _, msg in read_messages(recording, list(wanted)):
+        arm, kind = wanted[topic]
+        names = [f'{arm}_shoulder', f'{arm}_elbow'] + ([f'{arm}_zed'] if sc.n_commands == 3
+                                                        else [])
+        idx = [list(msg.name).index(n) for n in names]
+        q = np.array([msg.position[i] for i in idx])
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        rows[topic].append((t, commands.to_normalized('rtx' if kind == 'rtx' else 'human', q)))
+    out = {}
+    for topic, (arm, _) in wanted.items():
+        data = rows[topic]
+        out['apprentice' if arm == 'apprentice' else 'master'] = Track(
+            np.array([r[0] for r in data]), np.array([r[1] for r in data]).reshape(
+                len(data), sc.n_commands))
+    return out
+
+
+def tracking_errors(master: Track, apprentice: Track, segment: Segment,
+                    max_lag: float = 1.0) -> dict:
+    """RMSE between master and apprentice postures in a segment, raw and at the best lag.
+
+    The apprentice follows with a delay (camera, eye, neuron, drive). The raw error counts
+    that delay; the lag-compensated error shifts the master track by the lag (0 to
+    ``max_lag`` s) that minimises the mean squared error, and reports that lag.
+    """
+    mask = (apprentice.t >= segment.start) & (apprentice.t <= segment.end)
+    if mask.sum() < 5 or len(master.t) < 5:
+        return {'n': int(mask.sum())}
+    t = apprentice.t[mask]
+    a = apprentice.cmd[mask]
+
+    def master_at(times):
+        return np.column_stack([np.interp(times, master.t, master.cmd[:, j])
+                                for j in range(master.cmd.shape[1])])
+
+    raw = np.sqrt(np.mean((a - master_at(t)) ** 2, axis=0))
+    lags = np.arange(0.0, max_lag + 1e-9, 0.02)
+    mse = [np.mean((a - master_at(t - lag)) ** 2) for lag in lags]
+    best = float(lags[int(np.argmin(mse))])
+    aligned = np.sqrt(np.mean((a - master_at(t - best)) ** 2, axis=0))
+    return {'n': int(mask.sum()), 'duration': float(t[-1] - t[0]), 'rmse': raw.tolist(),
+            'rmse_aligned': aligned.tolist(), 'lag': best}
+
+
+def _to_units(values: np.ndarray, joints) -> list[float]:
+    """Normalised errors -> degrees for shoulder/elbow, millimetres for z."""
+    out = []
+    for v, j in zip(values, joints, strict=True):
+        out.append(float(v) * (DEG if j != 'z' else
+                               1000.0 * (commands.ZED_STROKE_3D[1] - commands.ZED_STROKE_3D[0])))
+    return out
+
+
+def _unit(joint: str) -> str:
+    return 'mm' if joint == 'z' else 'deg'
+
+
+def plot_weights(brain: EyeArmBrain, kinds, path: Path) -> None:
+    """Weight maps (rows x cols per joint and model), like thesis Figs. 6.9, 6.11, 6.14."""
+    rows, cols = brain.eye.rows, brain.eye.cols
+    kinds = [k for k in kinds if k in brain.models]
+    n_j = len(brain.joints)
+    fig, axes = plt.subplots(len(kinds), n_j, figsize=(3.2 * n_j, 2.6 * len(kinds)),
+                             squeeze=False)
+    for r, kind in enumerate(kinds):
+        w = np.asarray(brain.models[kind].weights)
+        for c, joint in enumerate(brain.joints):
+            ax = axes[r][c]
+            image = w[:, c].reshape(rows, cols)
+            if kind == 'classic':
+                im = ax.imshow(image, cmap='RdBu_r', vmin=-np.abs(image).max(),
+                               vmax=np.abs(image).max())
+            else:
+                im = ax.imshow(image, cmap='gray_r', vmin=0.0, vmax=1.0)
+            ax.set_title(f'{kind}: {joint}', fontsize=8)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+    fig.suptitle('Weights of the eye-arm neurons (dark = high for fuzzy models)', fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_outputs(evals: dict, joints, path: Path) -> None:
+    """Outputs against targets per model and joint, train and test (Figs. 6.6, 6.7, 6.12)."""
+    kinds = list(evals)
+    fig, axes = plt.subplots(len(kinds), len(joints),
+                             figsize=(3.2 * len(joints), 2.6 * len(kinds)), squeeze=False)
+    for r, kind in enumerate(kinds):
+        for c, joint in enumerate(joints):
+            ax = axes[r][c]
+            for which, marker in (('train', '.'), ('test', 'o')):
+                res = evals[kind].get(which)
+                if res is None:
+                    continue
+                ax.plot(res.targets[:, c], res.predictions[:, c], marker, ms=3 if
+                        which == 'train' else 5, label=which, alpha=0.8)
+            ax.plot([0, 1], [0, 1], 'k-', lw=0.5)
+            ax.set_title(f'{kind}: {joint}', fontsize=8)
+            ax.set_xlabel('target', fontsize=7)
+            ax.set_ylabel('output', fontsize=7)
+            ax.tick_params(labelsize=6)
+            if r == 0 and c == 0:
+                ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_history(histories: dict, path: Path) -> bool:
+    """Training curves of the models that iterate (Fig. 6.5); False when there is none."""
+    curves = {k: v for k, v in histories.items() if len(v) > 1}
+    if not curves:
+        return False
+    fig, ax = plt.subplots(figsize=(5, 3))
+    for kind, values in curves.items():
+        ax.semilogy(np.arange(1, len(values) + 1), values, label=kind)
+    ax.set_xlabel('epoch')
+    ax.set_ylabel('training RMSE (normalised)')
+    ax.legend(fontsize=7)
+    ax.grid(True, which='both', alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def plot_tracking(tracks: dict[str, Track], segments: list[Segment], joints, path: Path) -> None:
+    """Master versus apprentice posture over the follow and repeat segments."""
+    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 2.2 * len(joints)), squeeze=False)
+    t0 = min((s.start for s in segments), default=0.0)
+    for c, joint in enumerate(joints):
+        ax = axes[c][0]
+        scale = DEG if joint != 'z' else 1.0
+        for name, track in tracks.items():
+            ax.plot(track.t - t0, track.cmd[:, c] * scale, label=name, lw=1)
+        for seg in segments:
+            ax.axvspan(seg.start - t0, seg.end - t0, alpha=0.08,
+                       color='tab:green' if seg.name == 'follow' else 'tab:orange')
+            ax.text(seg.start - t0, ax.get_ylim()[1], seg.name, fontsize=7, va='top')
+        ax.set_ylabel(f'{joint} ({"deg" if joint != "z" else "normalised"})', fontsize=8)
+        ax.set_xlim(min((s.start for s in segments), default=t0) - t0 - 1,
+                    max((s.end for s in segments), default=t0) - t0 + 1)
+        if c == 0:
+            ax.legend(fontsize=7, loc='lower right')
+    axes[-1][0].set_xlabel('time (s)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(record: RunRecord) -> tuple[Path, dict]:
+    """Write ``report.md``, its PNGs and ``figures.json`` into the run directory."""
+    sc = get_scenario(record.scenario)
+    out = Path(record.run_dir)
+    brain = EyeArmBrain(sc.joints)
+    brain.load(record.memory_gen)
+    kinds = sorted(brain.models)
+    evals: dict = {}
+    for kind in kinds:
+        evals[kind] = {}
+        for which in ('train', 'test'):
+            if brain.memory.count(which):
+                evals[kind][which] = brain.evaluate(which, kind)
+    figures: dict = {'scenario': record.scenario, 'timings': record.timings,
+                     'n_train': brain.memory.count('train'),
+                     'n_test': brain.memory.count('test'), 'models': {},
+                     'follow_model': record.follow_model, 'demo': record.demo}
+    for kind in kinds:
+        figures['models'][kind] = {
+            which: {'rmse': _to_units(res.rmse, sc.joints),
+                    'max_error': _to_units(res.max_error, sc.joints)}
+            for which, res in evals[kind].items()}
+        figures['models'][kind]['epochs'] = record.trained.get(kind, {}).get('epochs')
+        figures['models'][kind]['train_seconds'] = record.trained.get(kind, {}).get('duration')
+    plot_weights(brain, kinds, out / 'weights.png')
+    plot_outputs(evals, sc.joints, out / 'outputs.png')
+    has_history = plot_history(brain.histories, out / 'training.png')
+
+    tracks = {}
+    if record.recording is not None and Path(record.recording).is_file():
+        tracks = joint_tracks(record.recording, record.scenario)
+        figures['tracking'] = {}
+        for seg in record.segments:
+            err = tracking_errors(tracks['master'], tracks['apprentice'], seg)
+            if 'rmse' in err:
+                err['rmse'] = _to_units(np.array(err['rmse']), sc.joints)
+                err['rmse_aligned'] = _to_units(np.array(err['rmse_aligned']), sc.joints)
+            figures['tracking'][seg.name] = err
+        plot_tracking(tracks, record.segments, sc.joints, out / 'tracking.png')
+
+    lines = [f'# Robot apprentice: {record.scenario.upper()} scenario', '',
+             f'Run directory: `{out.name}`. Memory generation: `{record.memory_gen.name}`. '
+             f'{figures["n_train"]} training and {figures["n_test"]} test examples from "the '
+             'human imitates the robot".', '',
+             '## Eye-arm models: errors per joint', '',
+             'RMSE and maximum error on the training and the held-out test examples '
+             '(degrees for shoulder and elbow, millimetres for z).', '',
+             '| model | epochs | train time (s) | ' + ' | '.join(
+                 f'train RMSE {j} | test RMSE {j} | test max {j}' for j in sc.joints) + ' |',
+             '|---|---|---|' + '---|' * (3 * len(sc.joints))]
+    for kind in kinds:
+        m = figures['models'][kind]
+        cells = []
+        for c in range(len(sc.joints)):
+            tr = m.get('train', {}).get('rmse', [math.nan] * 3)[c]
+            te = m.get('test', {}).get('rmse', [math.nan] * 3)[c]
+            mx = m.get('test', {}).get('max_error', [math.nan] * 3)[c]
+            cells += [f'{tr:.2f}', f'{te:.2f}', f'{mx:.2f}']
+        epochs = m['epochs'] if m['epochs'] is not None else '-'
+        secs = f'{m["train_seconds"]:.2f}' if m['train_seconds'] is not None else '-'
+        lines.append(f'| {kind} | {epochs} | {secs} | ' + ' | '.join(cells) + ' |')
+    lines += ['', '![outputs against targets](outputs.png)', '',
+              '## Weights', '', 'Each weight modulates one cell of the '
+              f'{brain.eye.rows} x {brain.eye.cols} eye (thesis Figs. 6.9, 6.11, 6.14, 6.22): '
+              'fuzzy weights read as pictures of the arm\'s envelope ("rules in weights"); '
+              'the classic weights (red positive, blue negative) do not.', '',
+              '![weights](weights.png)', '']
+    if has_history:
+        lines += ['## Training', '', '![training curves](training.png)', '']
+    if tracks:
+        lines += ['## Following the master live, and repeating', '',
+                  f'Model used to follow: **{record.follow_model}**; demonstration: '
+                  f'**{record.demo}**. RMSE between the master\'s and the apprentice\'s '
+                  'postures (thesis angles), raw and after removing the follow delay '
+                  '(the lag that minimises the error).', '',
+                  '| segment | duration (s) | lag (s) | ' + ' | '.join(
+                      f'RMSE {j} ({_unit(j)}) | aligned {j}' for j in sc.joints) + ' |',
+                  '|---|---|---|' + '---|' * (2 * len(sc.joints))]
+        for name, err in figures['tracking'].items():
+            if 'rmse' not in err:
+                lines.append(f'| {name} | - | - |' + ' - |' * (2 * len(sc.joints)))
+                continue
+            cells = [f'{err["rmse"][c]:.2f} | {err["rmse_aligned"][c]:.2f}'
+                     for c in range(len(sc.joints))]
+            lines.append(f'| {name} | {err["duration"]:.1f} | {err["lag"]:.2f} | '
+                         + ' | '.join(cells) + ' |')
+        lines += ['', '![tracking](tracking.png)', '']
+    if record.timings:
+        lines += ['## Timings', '', '| step | wall time (s) |', '|---|---|']
+        lines += [f'| {k} | {v:.1f} |' for k, v in record.timings.items()]
+        lines.append('')
+    atomic_write_bytes(out / 'report.md', '\n'.join(lines).encode())
+    atomic_write_json(out / 'figures.json', figures)
+    return out / 'report.md', figures

@@ -1,0 +1,248 @@
+"""apprentice_scenario: the main job - the whole apprentice scenario in simulation.
+
+Brings the node graph up as separate processes, then drives it over its services as a user
+would: the apprentice watches the master imitate it over the teaching poses (the human
+imitates the robot), trains the classic and the fuzzy eye-arm models and evaluates them,
+follows a demonstrated task live while the run is recorded to MCAP, repeats it, and goes to
+sleep (saving its memories). Finally it writes a report (Markdown and PNG) and prints its
+path and the follow errors per joint.
+
+    ros2 run eye_arm_nodes apprentice_scenario [--scenario 3d] [--poses 97] [--out DIR]
+"""
+from __future__ import annotations
+
+import argparse
+from datetime import datetime, timezone
+import os
+from pathlib import Path
+import sys
+import time
+
+from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
+from eye_arm_nodes.report import RunRecord, Segment, write_report
+
+#: Models trained by default: the classic neuron and every fuzzy one.
+DEFAULT_MODELS = ('maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'mbms', 'maxt_frank',
+                  'classic', 'maxmin_mbms')
+
+
+def progress_bar(fraction: float, width: int = 30) -> str:
+    """A text progress bar, e.g. ``[#######.......]  47%``."""
+    fraction = min(max(fraction, 0.0), 1.0)
+    filled = int(round(fraction * width))
+    return '[' + '#' * filled + '.' * (width - filled) + f'] {100 * fraction:3.0f}%'
+
+
+def say(text: str) -> None:
+    """Print a progress line of the scenario."""
+    print(f'[scenario] {text}', flush=True)
+
+
+def parse_args(argv):
+    """Command-line options of the scenario."""
+    parser = argparse.ArgumentParser(prog='apprentice_scenario', description=__doc__.split(
+        '\n\n')[0])
+    parser.add_argument('--scenario', choices=('2d', '3d'), default='2d')
+    parser.add_argument('--poses', type=int, default=None,
+                        help='teaching poses (default: 97 in 2d, 190 in 3d)')
+    parser.add_argument('--test-poses', type=int, default=None,
+                        help='poses held out for test (default: 9 in 2d, 15 in 3d)')
+    parser.add_argument('--models', default=','.join(DEFAULT_MODELS),
+                        help='comma-separated model kinds to train')
+    parser.add_argument('--follow-model', default='',
+                        help='model used to follow (default: the lowest test error)')
+    parser.add_argument('--follow-mode', choices=('open_loop', 'closed_loop'),
+                        default='open_loop')
+    parser.add_argument('--demo', default='wave', help='demonstration: wave, reach, circle')
+    parser.add_argument('--epochs', type=int, default=3000, help='epochs of the classic model')
+    parser.add_argument('--appearance', default='skin', help='the person\'s arm appearance')
+    parser.add_argument('--out', default='', help='run directory (default: reports/run-<time>)')
+    parser.add_argument('--no-record', action='store_true', help='do not record MCAP')
+    parser.add_argument('--quiet-nodes', action='store_true',
+                        help='do not copy the nodes\' output to the console (logs only)')
+    args, _ros_args = parser.parse_known_args(argv)  # ros2 run may append --ros-args
+    return args
+
+
+def default_out() -> Path:
+    """``reports/run-<UTC time>`` under the workspace (APPRENTICE_ROOT) or the cwd."""
+    root = Path(os.environ.get('APPRENTICE_ROOT', '.'))
+    return root / 'reports' / datetime.now(timezone.utc).strftime('run-%Y%m%d-%H%M%S')
+
+
+def run(args) -> int:
+    """Run the scenario; return the exit status."""
+    from apprentice_msgs.srv import SetBehaviour, TrainModel
+    from std_srvs.srv import Trigger
+
+    from eye_arm_nodes.graph_client import GraphClient, GraphTimeout
+
+    t_start = time.monotonic()
+    out = Path(args.out) if args.out else default_out()
+    out.mkdir(parents=True, exist_ok=True)
+    out = out.resolve()
+    memory_dir = out / 'memory'
+    recording = None if args.no_record else out / 'follow.mcap'
+    n_poses = args.poses or (97 if args.scenario == '2d' else 190)
+    n_test = args.test_poses if args.test_poses is not None else (
+        9 if args.scenario == '2d' else 15)
+    overrides = {'tinman': {'n_poses': n_poses, 'n_test': n_test, 'model_kind': 'maxmin_mbms',
+                            'auto_train': False, 'follow_mode': args.follow_mode,
+                            'wake_on_start': False}}
+    if args.scenario == '2d':
+        overrides['master_arm'] = {'appearance': args.appearance}
+        overrides['human_overhead'] = {'appearance': args.appearance}
+    specs = apprentice_graph(GraphOptions(args.scenario, str(memory_dir),
+                                          str(recording) if recording else '', overrides), out)
+    models = [m for m in args.models.split(',') if m]
+    timings: dict[str, float] = {}
+    record = RunRecord(args.scenario, out, memory_dir, recording, demo=args.demo,
+                       timings=timings)
+    say(f'run directory {out}')
+    graph = ProcessGraph(specs, log_dir=out / 'logs', prefix_output=not args.quiet_nodes)
+    install_signal_handlers(graph)
+    client = None
+    try:
+        graph.start()
+        say('graph started: ' + ', '.join(s.name for s in specs))
+        client = GraphClient('apprentice_scenario')
+        step = time.monotonic()
+
+        def guard():
+            dead = graph.dead()
+            required = [s.name for s in specs if s.required]
+            if any(name in required for name in dead):
+                raise GraphDied(dead[0], graph.poll()[dead[0]], graph.output(dead[0])[-20:])
+
+        client.wait_for_services([(SetBehaviour, '/tinman/set_behaviour'),
+                                  (SetBehaviour, '/master/set_mode'),
+                                  (TrainModel, '/eye_arm/train')], timeout=120.0)
+        client.wait_for(lambda: client.state is not None, 60.0, 'TINMAN state')
+        timings['start-up'] = time.monotonic() - step
+
+        # 1. watch: the human imitates the robot over the teaching poses
+        step = time.monotonic()
+        response = client.set_behaviour('watch')
+        if not response.success:
+            raise RuntimeError(f'watch refused: {response.message}')
+        say(f'watch: {n_poses} poses ({n_test} held out); the master imitates the apprentice')
+        last = [-1.0]
+
+        def show_progress():
+            guard()
+            p = client.state.progress if client.state else 0.0
+            if p - last[0] >= 0.1 or (p >= 1.0 and last[0] < 1.0):
+                say('watch ' + progress_bar(p) + f'  {client.state.status}')
+                last[0] = p
+
+        client.wait_for(lambda: client.state.behaviour == 'watch', 30.0, 'watch to start',
+                        show_progress)
+        client.wait_behaviour('idle', timeout=30.0 * n_poses, on_tick=show_progress)
+        state = client.state
+        timings['watch'] = time.monotonic() - step
+        say(f'watch done: {state.n_train} train + {state.n_test} test examples '
+            f'in {timings["watch"]:.0f} s')
+
+        # 2. train and evaluate every model kind
+        results = {}
+        for kind in models:
+            step = time.monotonic()
+            options = {'epochs': args.epochs} if kind == 'classic' else {}
+            trained = client.train(kind, options, timeout=1800.0)
+            guard()
+            if not trained.success:
+                say(f'{kind}: training failed: {trained.message}')
+                continue
+            test = client.evaluate('test')
+            results[kind] = test
+            record.trained[kind] = {'epochs': int(trained.epochs),
+                                    'duration': float(trained.duration)}
+            timings[f'train {kind}'] = time.monotonic() - step
+            deg = ', '.join(f'{j} {v * 57.2958 if j != "z" else v * 1000:.2f}'
+                            f'{" deg" if j != "z" else " mm"}'
+                            for j, v in zip(test.joints, test.rmse_si, strict=True))
+            say(f'{kind}: {trained.message}; test RMSE {deg}')
+        if not results:
+            raise RuntimeError('no model could be trained')
+        follow_model = args.follow_model or min(
+            results, key=lambda k: sum(results[k].rmse))
+        ok, reason = client.set_string_parameter('/eye_arm/eye_arm_neuron', 'active_model',
+                                                 follow_model)
+        if not ok:
+            raise RuntimeError(f'cannot select {follow_model}: {reason}')
+        record.follow_model = follow_model
+        say(f'following with {follow_model} (lowest test error)' if not args.follow_model
+            else f'following with {follow_model}')
+
+        # 3. follow a demonstration live, then repeat it
+        step = time.monotonic()
+        client.set_behaviour('follow', args.follow_mode)
+        client.wait_behaviour('follow', 30.0, guard)
+        demo = client.set_master_mode('demonstrate', args.demo)
+        if not demo.success:
+            raise RuntimeError(f'demonstration refused: {demo.message}')
+        t_follow = client.node.get_clock().now().nanoseconds * 1e-9
+        say(f'follow: {demo.message}')
+        client.wait_for(lambda: client.master_status.get('mode') == 'hold', 600.0,
+                        'the demonstration to end', guard)
+        client.spin_for(1.5)  # let the apprentice catch up
+        t_follow_end = client.node.get_clock().now().nanoseconds * 1e-9
+        record.segments.append(Segment('follow', t_follow, t_follow_end))
+        client.set_behaviour('idle')
+        n_repeat = client.state.n_repeat if client.state else 0
+        timings['follow'] = time.monotonic() - step
+        say(f'follow done: {n_repeat} commands buffered')
+
+        step = time.monotonic()
+        client.set_master_mode('hold')
+        response = client.set_behaviour('repeat')
+        if response.success:
+            t_repeat = client.node.get_clock().now().nanoseconds * 1e-9
+            client.wait_behaviour('repeat', 30.0, guard)
+            client.wait_behaviour('idle', 600.0, guard)
+            record.segments.append(Segment(
+                'repeat', t_repeat, client.node.get_clock().now().nanoseconds * 1e-9))
+            say('repeat done')
+        else:
+            say(f'repeat refused: {response.message}')
+        timings['repeat'] = time.monotonic() - step
+
+        # 4. sleep: save the memories
+        step = time.monotonic()
+        client.set_behaviour('sleep')
+        client.wait_for(lambda: client.state.behaviour == 'sleep'
+                        and client.state.status.startswith('asleep'), 120.0, 'sleep', guard)
+        say(client.state.status)
+        timings['sleep'] = time.monotonic() - step
+        if recording is not None:
+            client.call(Trigger, '/recorder/stop', Trigger.Request(), 30.0)
+    except (GraphTimeout, GraphDied, RuntimeError) as exc:
+        say(f'FAILED: {exc}')
+        return 1
+    finally:
+        if client is not None:
+            client.close()
+        graph.stop()
+
+    from eye_arm_nodes.memory import MemoryStore
+    record.memory_gen = MemoryStore(memory_dir).current()
+    timings['total'] = time.monotonic() - t_start
+    report, figures = write_report(record)
+    say(f'report: {report}')
+    for name, err in figures.get('tracking', {}).items():
+        if 'rmse' in err:
+            joints = ('shoulder', 'elbow', 'z')
+            text = ', '.join(f'{j} {v:.2f} {"mm" if j == "z" else "deg"}'
+                             for j, v in zip(joints, err['rmse'], strict=False))
+            aligned = ', '.join(f'{v:.2f}' for v in err['rmse_aligned'])
+            say(f'{name} errors per joint (RMSE): {text}; after the {err["lag"]:.2f} s '
+                f'delay: {aligned}')
+    say(f'total {timings["total"]:.0f} s')
+    return 0
+
+
+def main(argv=None) -> None:
+    """Run the main job."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    sys.exit(run(args))
