@@ -18,6 +18,8 @@ setup(
     description='Fuzzy neural theory (t-norms, S-T neurons, FRE solvers) in numpy.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'reproduce = fuzzy_core.reproduce.cli:main',
+        ],
     },
 )

@@ -1,0 +1,696 @@
+"""Fuzzy relational compositions: MAX-MIN, MIN-MAX, MAX-T, MIN-S, S-T and the alpha family.
+
+Shapes follow the thesis (eqs. 2.5, 2.6, 2.38-2.39): ``X (p x m) o W (m x n) -> Y (p x n)``;
+a vector ``x (m,)`` composed with ``W (m, n)`` gives ``y (n,)``. The alpha-type
+compositions go the other way: from examples ``(X, Y)`` they compute a relation ``W``.
+
+Performance notes
+-----------------
+All compositions work on row blocks of X so that the ``(block, m, n)`` intermediate stays
+near 64 k elements (cache-sized; memory is bounded for any p). For the Frank S-T
+composition the per-input and per-weight logarithmic terms are computed once (O(pm + mn)),
+and the O(pmn) part costs one ``logaddexp`` (or one ``log1p`` when ``|ln s_T| <= 1``) for
+the synaptic t-norm and one ``expm1``/``exp`` plus one ``log``/``log1p`` for the somatic
+s-norm term, fused in place.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import math
+
+import numpy as np
+
+from ._validation import check_matrix, check_param
+from .norms import (
+    TNormPair,
+    _finish,
+    _frank_residuum_kernel,
+    _lnabsexpm1,
+    _lnabsexpm1_scalar,
+    _s_exact,
+    _t_exact,
+    get_pair,
+    residuum,
+)
+
+__all__ = [
+    'maxmin',
+    'minmax',
+    'maxt',
+    'mins',
+    'st',
+    'alpha',
+    'alpha_T',
+    'alpha_m',
+    'alpha_0',
+    'sigma',
+]
+
+_BLOCK = 1 << 16  # elements of the (rows, m, n) intermediate
+
+
+def _prepare(X: object, W: object) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Validate ``X (p, m) | (m,)`` and ``W (m, n)``; return 2-D X and a vector flag."""
+    Xa = check_matrix(X, 'X', ndim=(1, 2))
+    Wa = check_matrix(W, 'W', ndim=(2,))
+    vec = Xa.ndim == 1
+    if vec:
+        Xa = Xa[None, :]
+    if Xa.shape[1] != Wa.shape[0]:
+        raise ValueError(f'X has {Xa.shape[1]} columns but W has {Wa.shape[0]} rows; '
+                         f'X (p x m) o W (m x n) needs the same m')
+    return Xa, Wa, vec
+
+
+def _rows_per_block(m: int, n: int) -> int:
+    """Return the X rows per block that make a (rows, m, n) array about ``_BLOCK`` items."""
+    return max(1, _BLOCK // max(1, m * n))
+
+
+def _blocked(Xa: np.ndarray, Wa: np.ndarray,
+             kernel: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """Apply ``kernel(X_block) -> (rows, n)`` over row blocks of X."""
+    p, m = Xa.shape
+    n = Wa.shape[1]
+    out = np.empty((p, n), dtype=np.float64)
+    step = _rows_per_block(m, n)
+    for a in range(0, p, step):
+        out[a:a + step] = kernel(Xa[a:a + step])
+    return out
+
+
+def _ret(Y: np.ndarray, vec: bool) -> np.ndarray:
+    """Drop the row axis for vector input."""
+    return Y[0] if vec else Y
+
+
+# ------------------------------------------------------------------------ MAX-MIN, MIN-MAX
+
+def maxmin(X: object, W: object) -> np.ndarray:
+    """MAX-MIN composition ``Y = X o W``.
+
+    Parameters
+    ----------
+    X : array_like
+        Inputs, shape (p, m) or (m,), entries in [0, 1].
+    W : array_like
+        Relation (weights), shape (m, n), entries in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``Y[k, j] = MAX_i MIN(X[k, i], W[i, j])``, shape (p, n) or (n,).
+
+    Raises
+    ------
+    ValueError
+        For entries outside [0, 1], NaN, wrong dimensions or mismatched m.
+
+    Notes
+    -----
+    Thesis eqs. 2.5-2.6 (the MAX-MIN case of eq. 2.23).
+
+    Examples
+    --------
+    >>> maxmin([0.8, 0.8], [[0.3, 0.8, 0.0], [0.0, 0.8, 0.3]]).tolist()
+    [0.3, 0.8, 0.3]
+    """
+    Xa, Wa, vec = _prepare(X, W)
+
+    WT = np.ascontiguousarray(Wa.T)
+
+    def k(Xb: np.ndarray) -> np.ndarray:
+        return np.minimum(Xb[:, None, :], WT[None, :, :]).max(axis=-1)
+
+    return _ret(_blocked(Xa, Wa, k), vec)
+
+
+def minmax(X: object, W: object) -> np.ndarray:
+    """MIN-MAX composition (dual of MAX-MIN).
+
+    Parameters
+    ----------
+    X : array_like
+        Inputs, shape (p, m) or (m,).
+    W : array_like
+        Relation, shape (m, n).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``Y[k, j] = MIN_i MAX(X[k, i], W[i, j])``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`maxmin`.
+
+    Notes
+    -----
+    Dual composition of eq. 2.6 (footnote 8 of chapter 2).
+
+    Examples
+    --------
+    >>> minmax([0.2, 0.6], [[0.5], [0.1]]).tolist()
+    [0.5]
+    """
+    Xa, Wa, vec = _prepare(X, W)
+
+    WT = np.ascontiguousarray(Wa.T)
+
+    def k(Xb: np.ndarray) -> np.ndarray:
+        return np.maximum(Xb[:, None, :], WT[None, :, :]).min(axis=-1)
+
+    return _ret(_blocked(Xa, Wa, k), vec)
+
+
+# ------------------------------------------------------------------------- Frank kernels
+
+def _ratio_terms(v: np.ndarray, L: float) -> tuple[np.ndarray, np.ndarray]:
+    """``R_s(v) = (s**v - 1)/(s - 1)`` and ``1 - R_s(v) = s (1 - s**(v - 1))/(s - 1)``.
+
+    Both are ratios of ``expm1`` values of the same sign, accurate for ``|ln s| <= 300``.
+    """
+    c = math.expm1(L)
+    R = np.expm1(v * L)
+    R *= 1.0 / c
+    Rc = np.expm1((v - 1.0) * L)
+    Rc *= -math.exp(L) / c
+    return R, Rc
+
+
+class _FrankT:
+    """Synaptic Frank t-norm ``T_s(x, w)`` on an outer grid, with per-weight precomputation.
+
+    Modes: ``special`` (s = 0, 1, inf), ``fast`` (``|ln s| <= 300``: products of the
+    per-element ratios ``R_s``, one ``log``/``log1p`` per (k, i, j)), ``nform`` (larger
+    ``|ln s|``: log-sum-exp of two same-sign terms, immune to underflow).
+    """
+
+    def __init__(self, Wa: np.ndarray, s: float) -> None:
+        self.s = s
+        self.W = np.ascontiguousarray(Wa.T)  # (n, m): reductions over the last axis
+        Wa = self.W
+        if s == 0.0 or s == 1.0 or math.isinf(s):
+            self.mode = 'special'
+            return
+        L = math.log(s)
+        self.L = L
+        if abs(L) <= 300.0:
+            self.mode = 'fast'
+            self.C = math.expm1(L)
+            self.Rw, self.Rcw = _ratio_terms(Wa, L)
+            self.use_log1p = L > 0.0 or abs(L) <= 1.0
+            if not self.use_log1p:
+                self.Ew = self.Rcw + s * self.Rw
+        else:
+            self.mode = 'nform'
+            with np.errstate(divide='ignore'):
+                self.aw = _lnabsexpm1(Wa * L)
+                self.bw = Wa * L + _lnabsexpm1((1.0 - Wa) * L)
+            self.lnc = _lnabsexpm1_scalar(L)
+
+    def log_n(self, Xb: np.ndarray) -> np.ndarray:
+        """``ln|s**(x+w) - s**x - s**w + s|`` (the N-form), shape (rows, n, m)."""
+        A = (Xb * self.L)[:, None, :] + self.aw[None, :, :]
+        np.logaddexp(A, self.bw[None, :, :], out=A)
+        return A
+
+    def log_q(self, Xb: np.ndarray) -> np.ndarray:
+        """``ln s**T = T ln s`` for every (k, i, j) in ``fast`` mode."""
+        if self.use_log1p:
+            # C R(x) = expm1(x L): one expm1 per input
+            A = np.expm1(Xb * self.L)[:, None, :] * self.Rw[None, :, :]
+            np.log1p(A, out=A)
+        else:
+            Rx, Rcx = _ratio_terms(Xb, self.L)
+            A = Rx[:, None, :] * self.Ew[None, :, :]
+            A += Rcx[:, None, :]
+            with np.errstate(divide='ignore'):
+                np.log(A, out=A)
+        return A
+
+    def __call__(self, Xb: np.ndarray) -> np.ndarray:
+        """``T_s(X[k, i], W[i, j])``, shape (rows, n, m), clipped to [0, MIN(x, w)]."""
+        x = Xb[:, None, :]
+        w = self.W[None, :, :]
+        s = self.s
+        if self.mode == 'special':
+            if s == 0.0:
+                return np.minimum(x, w)
+            if s == 1.0:
+                return x * w
+            return np.maximum(x + w - 1.0, 0.0)
+        if self.mode == 'fast':
+            t = self.log_q(Xb)
+        else:
+            t = self.log_n(Xb)
+            t -= self.lnc
+        t *= 1.0 / self.L
+        np.clip(t, 0.0, None, out=t)
+        return np.minimum(t, np.minimum(x, w), out=t)
+
+
+def _frank_s_log_p(zL: np.ndarray, Ls: float) -> np.ndarray:
+    """``ln P = sum_i ln R_s(z_i)`` over the last axis, given ``z ln s`` (destroys ``zL``)."""
+    m = zL.shape[-1]
+    with np.errstate(divide='ignore'):
+        if abs(Ls) <= 1.0:
+            np.expm1(zL, out=zL)
+            zL *= 1.0 / math.expm1(Ls)
+            np.log(zL, out=zL)
+            return zL.sum(axis=-1)
+        if Ls > 0.0:
+            np.expm1(zL, out=zL)
+            np.log(zL, out=zL)
+        else:
+            np.exp(zL, out=zL)
+            np.negative(zL, out=zL)
+            np.log1p(zL, out=zL)
+    return zL.sum(axis=-1) - m * _lnabsexpm1_scalar(Ls)
+
+
+def _st_block(Xb: np.ndarray, T: _FrankT, s_s: float) -> np.ndarray:
+    """S-T composition of a block of rows: ``S_{s_s}`` over i of ``T_{s_t}(x_i, w_ij)``."""
+    if s_s == 0.0:
+        return T(Xb).max(axis=-1)
+    if math.isinf(s_s):
+        return np.minimum(1.0, T(Xb).sum(axis=-1))
+    if s_s == 1.0:
+        t = T(Xb)
+        np.negative(t, out=t)
+        with np.errstate(divide='ignore'):
+            np.log1p(t, out=t)
+        return -np.expm1(t.sum(axis=-1))
+    Ls = math.log(s_s)
+    if T.mode == 'nform':
+        # z L_s = (1 - t) L_s with t = (lnN - lnc_t) / L_t, fused in place
+        A = T.log_n(Xb)
+        k = Ls / T.L
+        A *= -k
+        A += Ls + k * T.lnc
+    elif T.mode == 'fast':
+        A = T.log_q(Xb)
+        A *= -Ls / T.L
+        A += Ls
+    else:
+        A = T(Xb)
+        A *= -Ls
+        A += Ls
+    # keep z = 1 - t inside [0, 1] where rounding could push it out (NaN in the logs);
+    # the other side only costs an O(eps) term, removed by the clamp of ln P below
+    if Ls > 0.0:
+        np.maximum(A, 0.0, out=A)
+    else:
+        np.minimum(A, 0.0, out=A)
+    lnP = _frank_s_log_p(A, Ls)
+    np.minimum(lnP, 0.0, out=lnP)
+    return 1.0 - np.clip(_finish(lnP, Ls), 0.0, 1.0)
+
+
+def _pair_and_param(t: object, s: object) -> tuple[TNormPair, float | None]:
+    """Resolve a t-norm specification and validate its parameter."""
+    pair = get_pair(t)  # type: ignore[arg-type]
+    return pair, pair.check(s)
+
+
+# ------------------------------------------------------------------------- MAX-T, MIN-S
+
+def maxt(X: object, W: object, s: object = None, t: object = 'frank') -> np.ndarray:
+    """MAX-T composition ``Y[k, j] = MAX_i T(X[k, i], W[i, j])``.
+
+    Parameters
+    ----------
+    X : array_like
+        Inputs, shape (p, m) or (m,).
+    W : array_like
+        Relation, shape (m, n).
+    s : float, optional
+        Parameter of the t-norm (for Frank, ``s in [0, inf]``; default 1, the product).
+        For compatibility with ``maxt(X, W, 'frank', s=...)`` a pair name or
+        :class:`~fuzzy_core.norms.TNormPair` given here is taken as ``t``.
+    t : int or str or TNormPair
+        The t-norm of Table 3.1 (default ``'frank'``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (p, n) or (n,).
+
+    Raises
+    ------
+    ValueError
+        As :func:`maxmin`, and for a parameter outside the family's range.
+
+    Notes
+    -----
+    Thesis eqs. 2.18-2.19.
+
+    Examples
+    --------
+    >>> maxt([0.5, 1.0], [[1.0], [0.4]], 1.0).tolist()
+    [0.5]
+    """
+    if isinstance(s, (str, TNormPair)):
+        s, t = None, s
+    Xa, Wa, vec = _prepare(X, W)
+    pair, p = _pair_and_param(t, s)
+    if pair.number == 12:
+        T = _FrankT(Wa, p)
+        return _ret(_blocked(Xa, Wa, lambda Xb: T(Xb).max(axis=-1)), vec)
+    if pair.number == 1:
+        return _ret(maxmin(Xa, Wa), vec)
+
+    def k(Xb: np.ndarray) -> np.ndarray:
+        xb, wb = np.broadcast_arrays(Xb[:, :, None], Wa[None, :, :])
+        return _t_exact(pair.t_kernel, xb, wb, p).max(axis=1)
+
+    return _ret(_blocked(Xa, Wa, k), vec)
+
+
+def mins(X: object, W: object, s: object = None, t: object = 'frank') -> np.ndarray:
+    """MIN-S composition (dual of MAX-T): ``Y[k, j] = MIN_i S(X[k, i], W[i, j])``.
+
+    Parameters
+    ----------
+    X : array_like
+        Inputs, shape (p, m) or (m,).
+    W : array_like
+        Relation, shape (m, n).
+    s : float, optional
+        Parameter of the pair (Frank default 1).
+    t : int or str or TNormPair
+        The pair of Table 3.1 whose t-conorm is used (default ``'frank'``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (p, n) or (n,).
+
+    Raises
+    ------
+    ValueError
+        As :func:`maxt`.
+
+    Notes
+    -----
+    Dual of eq. 2.19 (footnote 8 of chapter 2). For Frank,
+    ``S_s(x, w) = 1 - T_s(1 - x, 1 - w)``.
+
+    Examples
+    --------
+    >>> mins([0.5, 0.0], [[0.0], [0.4]], 0.0).tolist()
+    [0.4]
+    """
+    if isinstance(s, (str, TNormPair)):
+        s, t = None, s
+    Xa, Wa, vec = _prepare(X, W)
+    pair, p = _pair_and_param(t, s)
+    if pair.number == 12:
+        T = _FrankT(1.0 - Wa, p)
+        return _ret(_blocked(Xa, Wa, lambda Xb: 1.0 - T(1.0 - Xb).max(axis=-1)), vec)
+
+    def k(Xb: np.ndarray) -> np.ndarray:
+        xb, wb = np.broadcast_arrays(Xb[:, :, None], Wa[None, :, :])
+        return _s_exact(pair.s_kernel, xb, wb, p).min(axis=1)
+
+    return _ret(_blocked(Xa, Wa, k), vec)
+
+
+# ------------------------------------------------------------------------------------ S-T
+
+def st(X: object, W: object, s_t: float, s_s: float | None = None) -> np.ndarray:
+    """S-T composition with Frank norms: ``Y[k, j] = S_{s_s, i} T_{s_t}(X[k, i], W[i, j])``.
+
+    Parameters
+    ----------
+    X : array_like
+        Inputs, shape (p, m) or (m,).
+    W : array_like
+        Relation (weights), shape (m, n).
+    s_t : float
+        Synaptic (t-norm) parameter in ``[0, inf]``.
+    s_s : float, optional
+        Somatic (t-conorm) parameter in ``[0, inf]``; defaults to ``s_t`` (corresponding
+        norms).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (p, n) or (n,). ``s_t = s_s = 0`` gives MAX-MIN.
+
+    Raises
+    ------
+    ValueError
+        As :func:`maxmin`, and for parameters that are negative or NaN.
+
+    Notes
+    -----
+    Thesis eqs. 2.23-2.24 / 2.39, evaluated as the fundamental fuzzy neuron of eqs.
+    3.9-3.10: ``y = 1 - log_sS[1 + prod_i (sS**(1 - t_i) - 1) / (sS - 1)**(m - 1)]`` with
+    ``t_i = log_sT[1 + (sT**x_i - 1)(sT**w_i - 1)/(sT - 1)]``.
+
+    Examples
+    --------
+    >>> y = st([0.8, 0.8], [[0.3, 0.8, 0.0], [0.0, 0.8, 0.3]], 1e6)
+    >>> [round(v, 1) for v in y.tolist()]
+    [0.1, 1.0, 0.1]
+    """
+    Xa, Wa, vec = _prepare(X, W)
+    st_ = check_param(s_t, 's_t', 0.0, math.inf)
+    ss_ = st_ if s_s is None else check_param(s_s, 's_s', 0.0, math.inf)
+    T = _FrankT(Wa, st_)
+    return _ret(_blocked(Xa, Wa, lambda Xb: _st_block(Xb, T, ss_)), vec)
+
+
+# ------------------------------------------------------------------- alpha compositions
+
+def _prepare_xy(X: object, Y: object) -> tuple[np.ndarray, np.ndarray]:
+    """Validate examples ``X (p, m)`` and ``Y (p, n)`` (vectors are one example)."""
+    Xa = check_matrix(X, 'X', ndim=(1, 2))
+    Ya = check_matrix(Y, 'Y', ndim=(1, 2))
+    if Xa.ndim == 1:
+        Xa = Xa[None, :]
+    if Ya.ndim == 1:
+        Ya = Ya[None, :] if Xa.shape[0] == 1 else Ya[:, None]
+    if Xa.shape[0] != Ya.shape[0]:
+        raise ValueError(f'X and Y must have the same number of rows (examples), got '
+                         f'{Xa.shape[0]} and {Ya.shape[0]}')
+    return Xa, Ya
+
+
+def _min_over_examples(Xa: np.ndarray, Ya: np.ndarray,
+                       op: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
+    """``W[i, j] = MIN_k op(X[k, i], Y[k, j])`` accumulated over examples (memory O(mn))."""
+    p, m = Xa.shape
+    n = Ya.shape[1]
+    W = np.ones((m, n))
+    step = max(1, _BLOCK // max(1, m * n))
+    for a in range(0, p, step):
+        xb = Xa[a:a + step, :, None]
+        yb = Ya[a:a + step, None, :]
+        np.minimum(W, op(xb, yb).min(axis=0), out=W)
+    return W
+
+
+def alpha(X: object, Y: object) -> np.ndarray:
+    """Alpha-composition: the greatest solution of the MAX-MIN system ``X o W = Y``.
+
+    Parameters
+    ----------
+    X : array_like
+        Example inputs, shape (p, m) (or (m,) for one example).
+    Y : array_like
+        Example outputs, shape (p, n) (or (n,)).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``W = X^T o_alpha Y``, shape (m, n):
+        ``W[i, j] = MIN_k (X[k, i] alpha Y[k, j])`` with ``a alpha b = 1 if a <= b else b``.
+
+    Raises
+    ------
+    ValueError
+        For invalid entries or a different number of examples.
+
+    Notes
+    -----
+    Thesis eqs. 2.9-2.11 (Sanchez). If the system has a solution this is its greatest
+    solution; otherwise it is the usual approximate one (sec. 6.3.1).
+
+    Examples
+    --------
+    >>> alpha([[0.3, 0.7], [0.5, 0.1]], [0.4, 0.9]).tolist()
+    [[1.0], [0.4]]
+    """
+    Xa, Ya = _prepare_xy(X, Y)
+    return _min_over_examples(Xa, Ya, lambda x, y: np.where(x <= y, 1.0, y))
+
+
+def alpha_T(X: object, Y: object, s: float | None = None,  # noqa: N802
+            t: object = 'frank') -> np.ndarray:
+    """Alpha_T-composition: greatest solution of the MAX-T system ``X o_T W = Y``.
+
+    Parameters
+    ----------
+    X : array_like
+        Example inputs, shape (p, m).
+    Y : array_like
+        Example outputs, shape (p, n).
+    s : float, optional
+        T-norm parameter (Frank: ``[0, inf]``; default 1).
+    t : int or str or TNormPair
+        The t-norm (default ``'frank'``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``W[i, j] = MIN_k (X[k, i] alpha_T Y[k, j])``, shape (m, n).
+
+    Raises
+    ------
+    ValueError
+        For invalid entries, parameter or shapes.
+
+    Notes
+    -----
+    Thesis eqs. 2.20-2.22 (Miyakoshi and Shimbo); the residuum is eq. 2.21, in closed form
+    for Frank (:func:`fuzzy_core.norms.frank_residuum`).
+
+    Examples
+    --------
+    >>> alpha_T([[0.8, 0.2]], [[0.4]], 1.0).tolist()
+    [[0.5], [1.0]]
+    """
+    if isinstance(s, (str, TNormPair)):
+        s, t = None, s
+    Xa, Ya = _prepare_xy(X, Y)
+    pair, p = _pair_and_param(t, s)
+    if pair.number in (1, 2, 3, 12):
+        sv = {1: 0.0, 2: 1.0, 3: math.inf}.get(pair.number, p)
+
+        def op(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+            xb, yb = np.broadcast_arrays(x, y)
+            return _frank_residuum_kernel(xb, yb, sv)
+    else:
+        def op(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+            xb, yb = np.broadcast_arrays(x, y)
+            return np.asarray(residuum(pair, xb, yb, p))
+    return _min_over_examples(Xa, Ya, op)
+
+
+def alpha_m(X: object, Y: object) -> np.ndarray:
+    """Minimized alpha-composition (alpha_m) of sec. 6.3.2.
+
+    Parameters
+    ----------
+    X : array_like
+        Example inputs, shape (p, m).
+    Y : array_like
+        Example outputs, shape (p, n).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (m, n): ``W[i, j] = MIN_k (X[k, i] alpha_m Y[k, j])`` where
+        ``a alpha_m b = MAX_k Y[k, j]`` if ``a <= b`` else ``b``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`alpha`.
+
+    Notes
+    -----
+    Thesis eq. 6.4: the 1's of the alpha-composition are replaced by the largest output of
+    the column, which equals ``MIN(alpha(X, Y), MAX_k Y[k, :])``. If the MAX-MIN system has
+    a solution, alpha_m gives one (sec. 6.3.2), and the weights then respect eq. 6.5.
+
+    Examples
+    --------
+    >>> alpha_m([[0.3, 0.7], [0.5, 0.1]], [0.4, 0.9]).tolist()
+    [[0.9], [0.4]]
+    """
+    Xa, Ya = _prepare_xy(X, Y)
+    ymax = Ya.max(axis=0)
+    return _min_over_examples(Xa, Ya, lambda x, y: np.where(x <= y, ymax[None, None, :], y))
+
+
+def alpha_0(X: object, Y: object) -> np.ndarray:
+    """Alpha_0-composition of sec. 6.3.2: the alpha solution with its 1's replaced by 0's.
+
+    Parameters
+    ----------
+    X : array_like
+        Example inputs, shape (p, m).
+    Y : array_like
+        Example outputs, shape (p, n).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (m, n): ``alpha(X, Y)`` where it is below 1, 0 where it is 1 (the "don't
+        care" weights: ``X[k, i] <= Y[k, j]`` for every example k).
+
+    Raises
+    ------
+    ValueError
+        As :func:`alpha`.
+
+    Notes
+    -----
+    Sec. 6.3.2 (Fig. 6.15). Unlike alpha_m this is not a general resolution method: the
+    system may have solutions while alpha_0 is not one.
+
+    Examples
+    --------
+    >>> alpha_0([[0.3, 0.7], [0.5, 0.1]], [0.4, 0.9]).tolist()
+    [[0.0], [0.4]]
+    """
+    W = alpha(X, Y)
+    return np.where(W >= 1.0, 0.0, W)
+
+
+def sigma(X: object, Y: object) -> np.ndarray:
+    """Sigma-composition: union of the minimal solutions of the single equations.
+
+    Parameters
+    ----------
+    X : array_like
+        Example inputs, shape (p, m).
+    Y : array_like
+        Example outputs, shape (p, n).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``W[i, j] = MAX_k (X[k, i] sigma Y[k, j])`` with ``a sigma b = 0 if a < b else b``,
+        shape (m, n). For one example this is eq. 2.13.
+
+    Raises
+    ------
+    ValueError
+        As :func:`alpha`.
+
+    Notes
+    -----
+    Thesis eq. 2.13; for a system, ``Sigma* = [MAX_k (Q_k sigma P_k)] MIN R_hat`` is the
+    union of the elements of M* (sec. 2.2.1), i.e. ``MIN(sigma(X, Y), alpha(X, Y))``.
+
+    Examples
+    --------
+    >>> sigma([[0.3, 0.7]], [[0.4]]).tolist()
+    [[0.0], [0.4]]
+    """
+    Xa, Ya = _prepare_xy(X, Y)
+    p, m = Xa.shape
+    n = Ya.shape[1]
+    W = np.zeros((m, n))
+    step = max(1, _BLOCK // max(1, m * n))
+    for a in range(0, p, step):
+        xb = Xa[a:a + step, :, None]
+        yb = Ya[a:a + step, None, :]
+        np.maximum(W, np.where(xb < yb, 0.0, yb).max(axis=0), out=W)
+    return W

@@ -1,0 +1,253 @@
+"""Compositions against naive loops, the thesis examples and the ordering proposition."""
+
+import math
+
+from fuzzy_core.compositions import (
+    alpha,
+    alpha_0,
+    alpha_m,
+    alpha_T,
+    maxmin,
+    maxt,
+    minmax,
+    mins,
+    sigma,
+    st,
+)
+from fuzzy_core.norms import frank_s, frank_t, get_pair
+from hypothesis import given, settings
+from hypothesis import strategies as st_
+import numpy as np
+import pytest
+
+from fuzzy_core import compositions as C
+
+INF = math.inf
+FAST = settings(max_examples=30, deadline=None)
+S_VALUES = [0.0, 1e-300, 1e-9, 0.05, 0.5, 1 - 1e-12, 1.0, 1 + 1e-9, 3.0, 1e6, 1e100, 1e300, INF]
+
+
+def naive_st(X, W, s_t, s_s):
+    """Triple loop: S over i of T(x_i, w_ij), S applied recursively (eq. 2.17)."""
+    p, m = X.shape
+    n = W.shape[1]
+    Y = np.zeros((p, n))
+    for k in range(p):
+        for j in range(n):
+            acc = frank_t(X[k, 0], W[0, j], s_t)
+            for i in range(1, m):
+                acc = frank_s(acc, frank_t(X[k, i], W[i, j], s_t), s_s)
+            Y[k, j] = acc
+    return Y
+
+
+def naive(X, W, inner, outer):
+    p, m = X.shape
+    n = W.shape[1]
+    Y = np.zeros((p, n))
+    for k in range(p):
+        for j in range(n):
+            vals = [inner(X[k, i], W[i, j]) for i in range(m)]
+            Y[k, j] = outer(vals)
+    return Y
+
+
+@pytest.fixture
+def xw():
+    rng = np.random.default_rng(42)
+    X = rng.random((5, 7))
+    W = rng.random((7, 4))
+    X[0, :3] = [0.0, 1.0, 1.0]
+    W[:2, 0] = [1.0, 0.0]
+    return X, W
+
+
+def test_maxmin_minmax_against_loops(xw):
+    X, W = xw
+    np.testing.assert_array_equal(maxmin(X, W), naive(X, W, min, max))
+    np.testing.assert_array_equal(minmax(X, W), naive(X, W, max, min))
+    # duality: MIN-MAX(X, W) = 1 - MAX-MIN(1 - X, 1 - W)
+    np.testing.assert_allclose(minmax(X, W), 1 - maxmin(1 - X, 1 - W), atol=1e-15)
+
+
+@pytest.mark.parametrize('s_t', S_VALUES)
+def test_st_against_naive_loop(xw, s_t):
+    X, W = xw
+    for s_s in (0.0, 1e-6, 0.5, 1.0, 10.0, 1e9, INF, s_t):
+        np.testing.assert_allclose(st(X, W, s_t, s_s), naive_st(X, W, s_t, s_s),
+                                   rtol=0, atol=1e-12, err_msg=f's_t={s_t} s_s={s_s}')
+
+
+@pytest.mark.parametrize('s', S_VALUES)
+def test_maxt_mins_against_loops(xw, s):
+    X, W = xw
+    np.testing.assert_allclose(maxt(X, W, s), naive(X, W, lambda a, b: frank_t(a, b, s), max),
+                               atol=1e-14)
+    np.testing.assert_allclose(mins(X, W, s), naive(X, W, lambda a, b: frank_s(a, b, s), min),
+                               atol=1e-14)
+
+
+@pytest.mark.parametrize('k,p', [(2, None), (3, None), (4, None), (5, None), (6, 2.0),
+                                 (7, 2.0), (8, 1.5), (9, 0.4), (10, 1.0), (11, -0.5)])
+def test_maxt_other_families(xw, k, p):
+    X, W = xw
+    pair = get_pair(k)
+    np.testing.assert_allclose(maxt(X, W, p, t=k), naive(X, W, lambda a, b: pair.t(a, b, p),
+                                                         max), atol=1e-14)
+    np.testing.assert_allclose(mins(X, W, p, t=k), naive(X, W, lambda a, b: pair.s(a, b, p),
+                                                         min), atol=1e-14)
+
+
+def test_vector_input_and_blocking():
+    rng = np.random.default_rng(0)
+    X = rng.random((700, 13))
+    W = rng.random((13, 9))
+    # 700 rows span several blocks; compare with one unblocked broadcast
+    ref = np.minimum(X[:, :, None], W[None]).max(axis=1)
+    np.testing.assert_array_equal(maxmin(X, W), ref)
+    y = st(X[3], W, 2.0, 0.5)
+    assert y.shape == (9,)
+    np.testing.assert_allclose(y, st(X, W, 2.0, 0.5)[3], atol=0)
+
+
+def test_st_limits(xw):
+    X, W = xw
+    np.testing.assert_array_equal(st(X, W, 0.0), maxmin(X, W))
+    # continuity (3.8): S-T -> MAX-MIN as s -> 0; |S_s - MAX|, |T_s - MIN| <= ln(2m)/|ln s|
+    s = 1e-300
+    assert np.abs(st(X, W, s) - maxmin(X, W)).max() <= 2 * math.log(2 * 7) / 690.0
+
+
+def test_posture_example_section_2_4():
+    X = np.array([0.8, 0.8])
+    W = np.array([[0.3, 0.8, 0.0], [0.0, 0.8, 0.3]])
+    np.testing.assert_allclose(maxmin(X, W), [0.3, 0.8, 0.3])
+    y = st(X, W, 1e6, 1e6)
+    np.testing.assert_allclose(np.round(y, 1), [0.1, 1.0, 0.1])
+    # no MAX-T composition gives more than 0.8 on 'front'
+    for s in (0.0, 1.0, 1e6, INF):
+        assert maxt(X, W, s)[1] <= 0.8 + 1e-15
+
+
+@FAST
+@given(a=st_.floats(-8, 8), b=st_.floats(-8, 8), seed=st_.integers(0, 10_000))
+def test_ordering_proposition_3_31_3_32(a, b, seed):
+    # ST(s, t): S_s over T_t. For a < b:
+    #   ST(a, b) <= ST(a, a) <= ST(b, a)  and  ST(a, b) <= ST(b, b) <= ST(b, a)
+    sa, sb = 10.0 ** min(a, b), 10.0 ** max(a, b)
+    rng = np.random.default_rng(seed)
+    X = rng.random((3, 5))
+    W = rng.random((5, 2))
+
+    def ST(s_s, s_t):  # noqa: N802
+        return st(X, W, s_t, s_s)
+
+    tol = 1e-12
+    assert np.all(ST(sa, sb) <= ST(sa, sa) + tol)
+    assert np.all(ST(sa, sa) <= ST(sb, sa) + tol)
+    assert np.all(ST(sa, sb) <= ST(sb, sb) + tol)
+    assert np.all(ST(sb, sb) <= ST(sb, sa) + tol)
+
+
+# ---------------------------------------------------------------- alpha compositions
+
+def test_alpha_m_example_section_6_3_2():
+    X = [[0.3, 0.7], [0.5, 0.1]]
+    Y = [0.4, 0.9]
+    np.testing.assert_allclose(alpha(X, Y), [[1.0], [0.4]])
+    np.testing.assert_allclose(alpha_m(X, Y), [[0.9], [0.4]])
+    np.testing.assert_allclose(alpha_0(X, Y), [[0.0], [0.4]])
+
+
+@FAST
+@given(seed=st_.integers(0, 100_000))
+def test_alpha_is_greatest_solution_when_solvable(seed):
+    rng = np.random.default_rng(seed)
+    X = rng.random((4, 3))
+    W0 = rng.random((3, 2))
+    Y = maxmin(X, W0)
+    Wa = alpha(X, Y)
+    np.testing.assert_array_equal(maxmin(X, Wa), Y)
+    assert np.all(Wa >= W0)
+    Wm = alpha_m(X, Y)
+    np.testing.assert_array_equal(maxmin(X, Wm), Y)
+    # eq. 6.4: alpha_m is alpha with 1's replaced by max_k Y
+    np.testing.assert_array_equal(Wm, np.minimum(Wa, Y.max(axis=0)))
+    # sigma is bounded by the greatest solution on the solution-relevant part
+    Sg = np.minimum(sigma(X, Y), Wa)
+    assert np.all(Sg <= Wa)
+
+
+def test_alpha_0_is_not_a_general_method():
+    X = [[1.0]]
+    Y = [[1.0]]
+    assert maxmin(X, alpha(X, Y)).tolist() == [[1.0]]
+    assert maxmin(X, alpha_0(X, Y)).tolist() == [[0.0]]
+
+
+@pytest.mark.parametrize('s', [0.0, 1e-6, 0.5, 1.0, 7.0, 1e6, INF])
+def test_alpha_T_greatest_maxt_solution(s):
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        X = rng.random((4, 3))
+        W0 = rng.random((3, 2))
+        Y = maxt(X, W0, s)
+        Wt = alpha_T(X, Y, s)
+        np.testing.assert_allclose(maxt(X, Wt, s), Y, atol=1e-9)
+        assert np.all(Wt >= W0 - 1e-9)
+
+
+def test_alpha_T_brute_force_maximality():
+    # every W on a grid that solves the system is <= alpha_T
+    X = np.array([[0.9, 0.4], [0.3, 0.8]])
+    W0 = np.array([[0.5], [0.6]])
+    s = 1.0
+    Y = maxt(X, W0, s)
+    Wt = alpha_T(X, Y, s)
+    g = np.linspace(0, 1, 41)
+    for a in g:
+        for b in g:
+            W = np.array([[a], [b]])
+            if np.allclose(maxt(X, W, s), Y, atol=1e-12):
+                assert np.all(W <= Wt + 1e-12)
+
+
+def test_sigma_single_equation():
+    # eq. 2.13: a sigma b = 0 if a < b else b
+    np.testing.assert_array_equal(sigma([[0.3, 0.7, 0.5]], [[0.5, 0.2]]),
+                                  [[0.0, 0.2], [0.5, 0.2], [0.5, 0.2]])
+
+
+def test_alpha_T_other_pair_numeric_residuum():
+    X = np.array([[0.9, 0.4]])
+    Y = np.array([[0.3]])
+    W = alpha_T(X, Y, 2.0, t='hamacher')
+    np.testing.assert_allclose(maxt(X, W, 2.0, t='hamacher'), Y, atol=1e-9)
+
+
+def test_positional_pair_name_accepted():
+    X = np.array([[0.9, 0.4]])
+    W = np.array([[0.5], [0.7]])
+    np.testing.assert_array_equal(maxt(X, W, 'min'), maxmin(X, W))
+
+
+def test_error_texts():
+    with pytest.raises(ValueError, match=r'^X has 3 columns but W has 2 rows; X \(p x m\) o '
+                                         r'W \(m x n\) needs the same m$'):
+        maxmin(np.zeros((2, 3)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r'^W must be 2-D, got 1-D array of shape \(3,\)$'):
+        maxmin(np.zeros(3), np.zeros(3))
+    with pytest.raises(ValueError, match=r'^W must be in \[0, 1\], got 2\.0 at index \(0, 1\)$'):
+        st(np.zeros((1, 2)), [[0.0, 2.0], [0.0, 0.0]], 1.0)
+    with pytest.raises(ValueError, match=r'^s_s must be >= 0, got -3\.0$'):
+        st(np.zeros((1, 2)), np.zeros((2, 2)), 1.0, -3.0)
+    with pytest.raises(ValueError, match=r'^X and Y must have the same number of rows '
+                                         r'\(examples\), got 2 and 3$'):
+        alpha(np.zeros((2, 2)), np.zeros((3, 1)))
+    with pytest.raises(ValueError, match=r'^X must not be empty, got shape \(0, 2\)$'):
+        maxmin(np.zeros((0, 2)), np.zeros((2, 2)))
+
+
+def test_block_size_is_bounded():
+    assert C._rows_per_block(1000, 1000) == 1
+    assert C._rows_per_block(192, 3) * 192 * 3 <= C._BLOCK

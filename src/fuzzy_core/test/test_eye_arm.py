@@ -1,0 +1,303 @@
+"""Tests of the eye-arm models (the models the robot runs)."""
+
+from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxt
+from fuzzy_core.eye_arm import MODEL_KINDS, EyeArmModel, NotFittedError, make_model
+from fuzzy_core.mbms import MBMS
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+
+FUZZY = [k for k in MODEL_KINDS if k != 'classic']
+
+
+def _scene(p=24, m=30, n=2, seed=0, arm_lo=0.6, noise=0.03, arm_pixels=None):
+    """Images with a clean background (<= noise) and a few dark 'arm' pixels per image.
+
+    Pixels 0..4 are never covered by the arm (outside its envelope).
+    """
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(0.0, noise, size=(p, m))
+    arm = np.zeros((p, m), dtype=bool)
+    for k in range(p):
+        idx = rng.choice(np.arange(5, m), size=4, replace=False) if arm_pixels is None \
+            else arm_pixels[k]
+        arm[k, idx] = True
+    X[arm] = rng.uniform(arm_lo, 1.0, size=arm.sum())
+    W_true = rng.uniform(0.25, 0.5, size=(m, n))
+    return X, W_true
+
+
+def _maxmin_naive(X, W):
+    return np.max(np.minimum(X[:, :, None], W[None, :, :]), axis=1)
+
+
+@pytest.mark.parametrize('kind', ['maxmin_alpha', 'maxmin_alpha_m'])
+def test_alpha_models_solve_a_solvable_system_exactly(kind):
+    X, W_true = _scene()
+    lo, hi = 0.2, 0.55
+    Yc = _maxmin_naive(X, W_true)
+    Y = (Yc - lo) / (hi - lo)
+    model = make_model(kind, band=(lo, hi))
+    summary = model.fit(X, Y)
+    # substitution: X o W reproduces the compressed targets, predict the raw ones
+    np.testing.assert_allclose(_maxmin_naive(X, model.weights), Yc, atol=1e-12)
+    np.testing.assert_allclose(model.predict(X), Y, atol=1e-12)
+    np.testing.assert_allclose(summary.train_rmse, 0.0, atol=1e-12)
+    assert summary.epochs == 1
+
+
+def test_alpha_model_with_automatic_coat_band():
+    # arm pixels above the band, background below it: any affine image of a solvable
+    # system is solvable, so the automatically compressed targets are solved exactly
+    X, W_true = _scene(seed=1, arm_lo=0.9)
+    Y = (_maxmin_naive(X, W_true) - 0.25) / 0.25
+    model = make_model('maxmin_alpha')
+    model.fit(X, Y)
+    lo, hi = model.band
+    noise = np.max(np.min(X, axis=1))
+    info = np.min(np.max(X, axis=1))
+    assert noise < lo < hi < info                          # eq. 6.3
+    np.testing.assert_allclose(model.decompress(model.compress(Y)), Y, atol=1e-12)
+    np.testing.assert_allclose(_maxmin_naive(X, model.weights), model.compress(Y), atol=1e-12)
+    np.testing.assert_allclose(model.predict(X), Y, atol=1e-12)
+
+
+def test_weights_equal_the_compositions_of_the_compressed_system():
+    X, W_true = _scene(seed=2)
+    Y = (_maxmin_naive(X, W_true) - 0.2) / 0.35
+    for kind, fn in (('maxmin_alpha', alpha), ('maxmin_alpha_m', alpha_m),
+                     ('maxmin_alpha_0', alpha_0)):
+        model = make_model(kind, band=(0.2, 0.55))
+        model.fit(X, Y)
+        np.testing.assert_allclose(model.weights, fn(X, model.compress(Y)))
+    # alpha_m: the 1's of alpha replaced by max Y (eq. 6.4), outputs unchanged
+    a = make_model('maxmin_alpha', band=(0.2, 0.55))
+    am = make_model('maxmin_alpha_m', band=(0.2, 0.55))
+    a.fit(X, Y)
+    am.fit(X, Y)
+    Yc = a.compress(Y)
+    expect = np.where(a.weights >= 1.0, Yc.max(axis=0)[None, :], a.weights)
+    np.testing.assert_allclose(am.weights, expect)
+    np.testing.assert_allclose(am.predict(X), a.predict(X))
+
+
+def test_maxmin_mbms_is_alpha_times_filter_and_ignores_objects_outside_envelope():
+    # every posture is shown twice (examples k and k + 12), so each arm pixel changes at
+    # least twice (dark, then light again) and MBMS keeps it in the filter
+    rng = np.random.default_rng(30)
+    postures = [rng.choice(np.arange(5, 30), size=4, replace=False) for _ in range(12)]
+    X, W_true = _scene(seed=3, arm_pixels=postures + postures)
+    Y = (_maxmin_naive(X, W_true) - 0.2) / 0.35
+    a = make_model('maxmin_alpha', band=(0.2, 0.55))
+    f = make_model('maxmin_mbms', band=(0.2, 0.55))
+    raw = make_model('mbms', band=(0.2, 0.55))
+    for model in (a, f, raw):
+        model.fit(X, Y)
+    learner = MBMS(X.shape[1], 2)
+    learner.fit(X, f.compress(Y))
+    np.testing.assert_array_equal(f.mbms_filter, learner.filter)
+    np.testing.assert_allclose(f.weights, a.weights * learner.filter[:, None])
+    np.testing.assert_allclose(raw.weights, learner.weights)
+    assert np.all(learner.filter[:5] == 0.0)               # never covered by the arm
+    # same outputs as alpha alone on the training images (sec. 6.3.3)
+    np.testing.assert_allclose(f.predict(X), a.predict(X), atol=1e-12)
+    # a dark object outside the arm's envelope changes alpha's output, not the filtered one
+    Xo = X.copy()
+    Xo[:, :5] = 0.95
+    assert np.max(np.abs(a.predict(Xo) - a.predict(X))) > 0.1
+    np.testing.assert_allclose(f.predict(Xo), f.predict(X), atol=1e-12)
+
+
+def test_maxt_frank_greatest_solution_is_exact_on_a_maxt_system():
+    X, W_true = _scene(seed=4, arm_lo=0.7)
+    s = 10.0
+    Yc = maxt(X, W_true, s)
+    lo, hi = float(Yc.min()) - 0.01, float(Yc.max()) + 0.01
+    model = make_model('maxt_frank', band=(lo, hi), s=s)
+    model.fit(X, (Yc - lo) / (hi - lo))
+    np.testing.assert_allclose(maxt(X, model.weights, s), Yc, atol=1e-9)
+    # greatest: the true W is below the computed one
+    assert np.all(W_true <= model.weights + 1e-9)
+
+
+def test_maxt_frank_interpolates_grey_levels():
+    # one pixel whose grey level encodes the command: MAX-MIN output can only take trained
+    # values, MAX-T varies continuously in between
+    x_levels = np.array([0.6, 0.8, 1.0])
+    X = np.column_stack([x_levels, np.zeros(3)])
+    Y = np.array([[0.0], [0.5], [1.0]])
+    mt = make_model('maxt_frank', band=(0.1, 0.6), s=10.0)
+    mt.fit(X, Y)
+    grid = np.column_stack([np.linspace(0.6, 1.0, 9), np.zeros(9)])
+    pred = mt.predict(grid)[:, 0]
+    assert np.all(np.diff(pred) >= -1e-12)
+    assert len(np.unique(np.round(pred, 9))) > 3
+
+
+def test_maxt_refinement_lowers_training_error_on_an_unsolvable_system():
+    rng = np.random.default_rng(5)
+    X, W_true = _scene(seed=5, arm_lo=0.7)
+    Yc = maxt(X, W_true, 10.0)
+    lo, hi = float(Yc.min()) - 0.01, float(Yc.max()) + 0.01
+    Y = np.clip((Yc - lo) / (hi - lo) + rng.normal(0, 0.08, size=Yc.shape), 0, 1)
+    plain = make_model('maxt_frank', band=(lo, hi))
+    refined = make_model('maxt_frank', band=(lo, hi), refine_epochs=40, refine_lr=0.2)
+    e0 = plain.fit(X, Y)
+    e1 = refined.fit(X, Y)
+    assert e1.epochs == 41
+    assert np.all(np.diff(e1.history) <= 1e-12)
+    assert float(np.mean(e1.train_rmse)) < float(np.mean(e0.train_rmse))
+    assert refined.weights.min() >= 0.0 and refined.weights.max() <= 1.0
+
+
+@pytest.mark.parametrize('kind', FUZZY)
+def test_incremental_equals_batch(kind):
+    X, W_true = _scene(seed=6)
+    Y = np.clip((_maxmin_naive(X, W_true) - 0.2) / 0.35, 0, 1)
+    batch = make_model(kind)
+    batch.fit(X, Y)
+    inc = make_model(kind)
+    for x, y in zip(X, Y, strict=True):
+        inc.partial_fit(x, y)
+    assert inc.band == pytest.approx(batch.band)
+    np.testing.assert_allclose(inc.weights, batch.weights, atol=1e-12)
+    np.testing.assert_allclose(inc.predict(X), batch.predict(X), atol=1e-12)
+
+
+def test_incremental_alpha_is_minimum_over_examples_with_fixed_band():
+    X, W_true = _scene(seed=7)
+    Y = (_maxmin_naive(X, W_true) - 0.2) / 0.35
+    model = make_model('maxmin_alpha', band=(0.2, 0.55))
+    running = np.ones((X.shape[1], 2))
+    for x, y in zip(X, Y, strict=True):
+        model.partial_fit(x, y)
+        yc = 0.2 + 0.35 * y
+        term = np.where(x[:, None] <= yc[None, :], 1.0, yc[None, :])   # eq. 2.9
+        running = np.minimum(running, term)
+        np.testing.assert_allclose(model.weights, running)
+
+
+def test_classic_learns_and_refuses_partial_fit():
+    rng = np.random.default_rng(8)
+    X = rng.uniform(size=(40, 6))
+    A = np.random.default_rng(9).uniform(-0.5, 0.5, size=(6, 2)) / 3
+    Y = 0.5 + (X - 0.5) @ A
+    model = make_model('classic', epochs=2000, seed=1)
+    summary = model.fit(X, Y)
+    assert summary.epochs == 2000
+    assert len(summary.history) == 2000
+    assert summary.history[-1] < summary.history[0]
+    assert np.all(summary.train_rmse < 0.1 * Y.std(axis=0))
+    with pytest.raises(NotImplementedError, match='classic model learns in batch only'):
+        model.partial_fit(X[0], Y[0])
+
+
+@pytest.mark.parametrize('kind', MODEL_KINDS)
+def test_predict_shapes_and_range(kind):
+    X, W_true = _scene(seed=9, p=10, m=12)
+    Y = np.clip((_maxmin_naive(X, W_true) - 0.2) / 0.35, 0, 1)
+    model = make_model(kind, epochs=20) if kind == 'classic' else make_model(kind)
+    assert model.n_inputs is None
+    model.fit(X, Y)
+    assert (model.n_inputs, model.n_outputs) == (12, 2)
+    P = model.predict(X)
+    assert P.shape == (10, 2)
+    assert P.min() >= 0.0 and P.max() <= 1.0
+    assert model.predict(X[3]).shape == (2,)
+    np.testing.assert_allclose(model.predict(X[3]), P[3])
+    assert model.weights.shape == (12, 2)
+
+
+@pytest.mark.parametrize('kind', MODEL_KINDS)
+def test_arrays_round_trip(kind):
+    X, W_true = _scene(seed=10, p=12, m=15)
+    Y = np.clip((_maxmin_naive(X, W_true) - 0.2) / 0.35, 0, 1)
+    opts = {'epochs': 30} if kind == 'classic' else {'threshold': 0.05}
+    model = make_model(kind, **opts)
+    model.fit(X[:8], Y[:8])
+    d = model.to_arrays()
+    assert all(isinstance(v, np.ndarray) and v.dtype != object for v in d.values())
+    clone = EyeArmModel.from_arrays(d)
+    assert clone.kind == kind and clone.options == model.options
+    np.testing.assert_allclose(clone.predict(X), model.predict(X))
+    np.testing.assert_allclose(clone.weights, model.weights)
+    if kind != 'classic':
+        for x, y in zip(X[8:], Y[8:], strict=True):
+            model.partial_fit(x, y)
+            clone.partial_fit(x, y)
+        np.testing.assert_allclose(clone.weights, model.weights)
+    # an unfitted model round-trips too
+    empty = EyeArmModel.from_arrays(make_model(kind).to_arrays())
+    assert empty.n_inputs is None
+
+
+def test_bad_inputs_and_states():
+    with pytest.raises(ValueError, match=r"unknown model kind 'foo'; accepted: \['classic', "):
+        make_model('foo')
+    with pytest.raises(TypeError, match=r"unknown option\(s\) \['epochs'\] for kind "
+                                        r"'maxmin_alpha'"):
+        make_model('maxmin_alpha', epochs=3)
+    with pytest.raises(ValueError, match=r'band must be \(lo, hi\) with 0 <= lo < hi <= 1'):
+        make_model('mbms', band=(0.5, 0.2))
+    with pytest.raises(ValueError, match='s must be a finite number > 0 and != 1, got 1.0'):
+        make_model('maxt_frank', s=1.0)
+    model = make_model('maxmin_alpha')
+    with pytest.raises(NotFittedError, match='maxmin_alpha model is not fitted'):
+        model.predict(np.zeros((1, 3)))
+    with pytest.raises(NotFittedError):
+        _ = model.weights
+    with pytest.raises(ValueError, match=r'X must contain finite values in \[0, 1\]'):
+        model.fit(np.array([[0.5, 1.5]]), np.array([[0.5]]))
+    with pytest.raises(ValueError, match='X and Y must have the same number of rows, got 2 '
+                                         'and 1'):
+        model.fit(np.zeros((2, 3)), np.zeros((1, 1)))
+    X, W_true = _scene(seed=11, p=6, m=10)
+    model.fit(X, np.full((6, 2), 0.5))
+    with pytest.raises(ValueError, match=r"X must have 10 columns, got shape \(1, 7\)"):
+        model.predict(np.zeros(7))
+    with pytest.raises(ValueError, match=r'Y must have 2 columns, got shape \(1, 3\)'):
+        model.partial_fit(X[0], np.zeros(3))
+    with pytest.raises(ValueError, match=r'x and y must be 1-D'):
+        model.partial_fit(X[:1], np.zeros(2))
+
+
+def test_empty_coat_band_is_refused_without_changing_the_model():
+    flat = np.full(6, 0.4)                      # MIN = MAX: no band between noise and arm
+    model = make_model('maxmin_alpha')
+    with pytest.raises(ValueError, match='COAT needs'):
+        model.partial_fit(flat, np.array([0.5]))
+    assert model.n_inputs is None
+    X, W_true = _scene(seed=12, p=6, m=10)
+    model.fit(X, np.full((6, 1), 0.5))
+    before = model.weights
+    with pytest.raises(ValueError, match='COAT needs'):
+        model.partial_fit(np.full(10, 0.5), np.array([0.5]))   # its MAX is below the band
+    np.testing.assert_array_equal(model.weights, before)
+    assert model.predict(X).shape == (6, 1)
+    with pytest.raises(ValueError, match='COAT needs'):
+        model.fit(np.vstack([X, np.full(10, 0.5)]), np.full((7, 1), 0.5))
+    np.testing.assert_array_equal(model.weights, before)
+    # a fixed band needs no band estimate
+    fixed = make_model('maxmin_alpha', band=(0.2, 0.5))
+    fixed.partial_fit(flat, np.array([0.5]))
+    assert fixed.n_inputs == 6
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), p=st.integers(2, 8), m=st.integers(2, 9),
+       kind=st.sampled_from(['maxmin_alpha', 'maxmin_alpha_m', 'maxt_frank']))
+def test_greatest_solution_is_a_subsolution(seed, p, m, kind):
+    # law of the greatest (alpha / alpha_T) solution: X o W <= Y_c for any data, so the
+    # decompressed predictions never exceed the targets
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(size=(p, m))
+    X[:, 0] = rng.uniform(0.9, 1.0, size=p)     # a band exists
+    X[:, 1] = rng.uniform(0.0, 0.05, size=p)
+    Y = rng.uniform(size=(p, 2))
+    model = make_model(kind)
+    model.fit(X, Y)
+    Yc = model.compress(Y)
+    P = _maxmin_naive(X, model.weights) if kind != 'maxt_frank' else maxt(X, model.weights, 10.0)
+    assert np.all(P <= Yc + 1e-9)
+    assert np.all(model.predict(X) <= Y + 1e-9)

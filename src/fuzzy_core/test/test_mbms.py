@@ -1,0 +1,116 @@
+"""Tests of the MBMS incremental learner (Fig. 6.18), worked by hand."""
+
+from fuzzy_core.mbms import MBMS, MBMSConfig
+import numpy as np
+import pytest
+
+
+def _hand_example():
+    # 4 pixels, 1 output, 4 examples; threshold 0.04.
+    # pixel 0: background that never changes -> counter 1 (first darker than ref 0) -> reset
+    # pixel 1: arm in examples 1 and 3, background in 0 and 2
+    # pixel 2: white (0.0) always -> 'same' as the reference 0 every time, counter 0 -> reset
+    # pixel 3: changes at every example -> counter == 4 -> reset
+    X = np.array([
+        [0.10, 0.10, 0.00, 0.20],
+        [0.10, 0.60, 0.00, 0.90],
+        [0.11, 0.10, 0.00, 0.30],
+        [0.10, 0.62, 0.00, 0.95],
+    ])
+    Y = np.array([[0.30], [0.50], [0.40], [0.45]])
+    return X, Y
+
+
+def test_step_by_step_follows_fig_6_18():
+    X, Y = _hand_example()
+    learner = MBMS(4, 1)
+    # example 0: every pixel but the white one is darker than the reference 0
+    learner.partial_fit(X[0], Y[0])
+    np.testing.assert_allclose(learner.reference, [0.10, 0.10, 0.00, 0.20])
+    np.testing.assert_allclose(learner.raw_weights[:, 0], [0.30, 0.30, 0.00, 0.30])
+    np.testing.assert_array_equal(learner.counter, [1, 1, 0, 1])
+    # example 1: pixel 0 same (min(0.3, 0.5) = 0.3), pixel 1 darker (0.6 > 0.1 + 0.04):
+    # becomes reference with weight 0.5, pixel 3 darker: weight 0.5
+    learner.partial_fit(X[1], Y[1])
+    np.testing.assert_allclose(learner.reference, [0.10, 0.60, 0.00, 0.90])
+    np.testing.assert_allclose(learner.raw_weights[:, 0], [0.30, 0.50, 0.00, 0.50])
+    np.testing.assert_array_equal(learner.counter, [1, 2, 0, 2])
+    # example 2: pixel 0 same (|0.11 - 0.10| <= 0.04): min(0.3, 0.4); pixel 1 lighter:
+    # counter only; pixel 3 lighter: counter only
+    learner.partial_fit(X[2], Y[2])
+    np.testing.assert_allclose(learner.reference, [0.10, 0.60, 0.00, 0.90])
+    np.testing.assert_allclose(learner.raw_weights[:, 0], [0.30, 0.50, 0.00, 0.50])
+    np.testing.assert_array_equal(learner.counter, [1, 3, 0, 3])
+    # example 3: pixel 1 same (0.62 within 0.04 of 0.60): min(0.5, 0.45) = 0.45;
+    # pixel 3 same (0.95 within 0.04 of 0.90 is false: 0.05 > 0.04) -> darker: weight 0.45
+    learner.partial_fit(X[3], Y[3])
+    np.testing.assert_allclose(learner.reference, [0.10, 0.60, 0.00, 0.95])
+    np.testing.assert_allclose(learner.raw_weights[:, 0], [0.30, 0.45, 0.00, 0.45])
+    np.testing.assert_array_equal(learner.counter, [1, 3, 0, 4])
+    weights, filt = learner.finalize()
+    # counter < 2 -> pixels 0 and 2 reset; counter == 4 examples -> pixel 3 reset
+    np.testing.assert_array_equal(filt, [0.0, 1.0, 0.0, 0.0])
+    np.testing.assert_allclose(weights[:, 0], [0.0, 0.45, 0.0, 0.0])
+    np.testing.assert_allclose(learner.weights, weights)
+    np.testing.assert_allclose(learner.filter, filt)
+
+
+def test_fit_equals_sequence_and_finalize_is_non_destructive():
+    X, Y = _hand_example()
+    a = MBMS(4, 1)
+    w_fit, f_fit = a.fit(X, Y)
+    b = MBMS(4, 1)
+    for x, y in zip(X, Y, strict=True):
+        b.partial_fit(x, y)
+        b.finalize()            # finalising in between must not change the outcome
+    np.testing.assert_allclose(b.weights, w_fit)
+    np.testing.assert_allclose(b.filter, f_fit)
+
+
+def test_threshold_is_configurable():
+    # with threshold 0.1 the 0.05 step of pixel 3 in example 3 is 'same'
+    X, Y = _hand_example()
+    learner = MBMS(4, 1, MBMSConfig(threshold=0.1))
+    learner.fit(X, Y)
+    assert learner.reference[3] == pytest.approx(0.90)
+    assert learner.counter[3] == 3
+
+
+def test_several_outputs_share_reference_and_counter():
+    rng = np.random.default_rng(3)
+    X = rng.uniform(0, 1, size=(12, 9))
+    Y = rng.uniform(0, 1, size=(12, 3))
+    joint = MBMS(9, 3)
+    joint.fit(X, Y)
+    for j in range(3):
+        single = MBMS(9, 1)
+        single.fit(X, Y[:, j:j + 1])
+        np.testing.assert_allclose(joint.weights[:, j], single.weights[:, 0])
+        np.testing.assert_allclose(joint.filter, single.filter)
+
+
+def test_round_trip_arrays():
+    X, Y = _hand_example()
+    learner = MBMS(4, 1)
+    learner.fit(X[:2], Y[:2])
+    clone = MBMS.from_arrays(learner.to_arrays())
+    learner.fit(X[2:], Y[2:])
+    clone.fit(X[2:], Y[2:])
+    np.testing.assert_allclose(clone.weights, learner.weights)
+    np.testing.assert_array_equal(clone.counter, learner.counter)
+
+
+def test_bad_inputs():
+    learner = MBMS(3, 2)
+    with pytest.raises(ValueError, match=r'x must have shape \(3,\), got \(2,\)'):
+        learner.partial_fit(np.zeros(2), np.zeros(2))
+    with pytest.raises(ValueError, match=r'y must have shape \(2,\), got \(3,\)'):
+        learner.partial_fit(np.zeros(3), np.zeros(3))
+    with pytest.raises(ValueError, match=r'x must contain finite values in \[0, 1\]'):
+        learner.partial_fit(np.array([0.0, 1.5, 0.0]), np.zeros(2))
+    with pytest.raises(ValueError, match='threshold must be a finite number >= 0, got -0.1'):
+        MBMSConfig(threshold=-0.1)
+    with pytest.raises(ValueError, match='n_inputs must be >= 1, got 0'):
+        MBMS(0, 1)
+    with pytest.raises(TypeError, match='n_outputs must be an int, got float'):
+        MBMS(2, 1.0)
