@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
 # The main job: the full apprentice scenario in simulation, writing a report.
-# Wired by the node-graph issue (eye_arm_nodes bringup); until then it says so.
+#
+#   scripts/run_apprentice.sh [--scenario 3d] [--out DIR] [other apprentice_scenario options]
+#
+# Sets the workspace up (idempotent), brings the node graph up as separate processes, and
+# runs: watch (the human imitates the robot, 97 poses: 88 train, 9 test), training of the
+# classic and fuzzy models, a live follow of a demonstration (recorded to MCAP), repeat,
+# sleep. Prints the report's path and the follow errors per joint.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/setup.sh"
-set +u; . "$root/scripts/env.sh"; set -u
-if ! ros2 pkg executables eye_arm_nodes 2>/dev/null | grep -q 'apprentice_scenario'; then
-  echo "run_apprentice: the scenario executable (eye_arm_nodes apprentice_scenario) is not built yet" >&2
-  exit 2
-fi
+set +u
+# shellcheck disable=SC1091
+. "$root/scripts/env.sh"
+set -u
 exec ros2 run eye_arm_nodes apprentice_scenario "$@"

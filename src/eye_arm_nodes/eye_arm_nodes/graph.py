@@ -94,6 +94,10 @@ def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
         nodes.append(('recorder', 'recorder', '/', {'output': options.record,
                                                     'topics': list(RECORDED_TOPICS)}, False))
     fqns = {key: (ns.rstrip('/') + '/' + key) for key, _, ns, _, _ in nodes}
+    unknown = set(options.overrides) - set(fqns)
+    if unknown:
+        raise ValueError(f'overrides for unknown nodes {sorted(unknown)}; nodes: '
+                         + ', '.join(fqns))
     extra = {key: params for key, _, _, params, _ in nodes}
     merged = merged_parameters(
         GraphOptions(options.scenario, options.memory_dir, options.record,

@@ -16,11 +16,11 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from rtx_sim import commands  # noqa: E402
 
 from eye_arm_nodes.brain import EyeArmBrain  # noqa: E402
 from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_json  # noqa: E402
 from eye_arm_nodes.scenarios import get_scenario  # noqa: E402
+from rtx_sim import commands  # noqa: E402
 
 DEG = 180.0  # normalised command unit -> thesis degrees (shoulder, elbow)
 
@@ -55,6 +55,35 @@ class RunRecord:
     follow_model: str = ''
     demo: str = ''
     timings: dict = field(default_factory=dict)
+
+
+def save_record(record: RunRecord) -> Path:
+    """Write ``run.json``: what the report needs besides the memory and the recording."""
+    path = Path(record.run_dir) / 'run.json'
+    atomic_write_json(path, {
+        'format_version': 1, 'scenario': record.scenario,
+        'memory_gen': Path(record.memory_gen).name,
+        'recording': Path(record.recording).name if record.recording else '',
+        'segments': [[s.name, s.start, s.end] for s in record.segments],
+        'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
+        'timings': record.timings})
+    return path
+
+
+def load_record(run_dir: Path) -> RunRecord:
+    """Read ``run.json`` of a run directory back into a :class:`RunRecord`."""
+    run_dir = Path(run_dir)
+    path = run_dir / 'run.json'
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f'{path} cannot be read ({exc}); is {run_dir} a scenario run?') from None
+    return RunRecord(
+        data['scenario'], run_dir, run_dir / 'memory' / data['memory_gen'],
+        run_dir / data['recording'] if data.get('recording') else None,
+        [Segment(n, float(a), float(b)) for n, a, b in data.get('segments', [])],
+        data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
+        data.get('timings', {}))
 
 
 def joint_tracks(recording: Path, scenario: str) -> dict[str, Track]:
@@ -104,8 +133,10 @@ def tracking_errors(master: Track, apprentice: Track, segment: Segment,
     mse = [np.mean((a - master_at(t - lag)) ** 2) for lag in lags]
     best = float(lags[int(np.argmin(mse))])
     aligned = np.sqrt(np.mean((a - master_at(t - best)) ** 2, axis=0))
+    reference = master_at(t)
+    still = np.sqrt(np.mean((reference - reference.mean(axis=0)) ** 2, axis=0))
     return {'n': int(mask.sum()), 'duration': float(t[-1] - t[0]), 'rmse': raw.tolist(),
-            'rmse_aligned': aligned.tolist(), 'lag': best}
+            'rmse_aligned': aligned.tolist(), 'lag': best, 'rmse_still': still.tolist()}
 
 
 def _to_units(values: np.ndarray, joints) -> list[float]:
@@ -248,11 +279,20 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
     if record.recording is not None and Path(record.recording).is_file():
         tracks = joint_tracks(record.recording, record.scenario)
         figures['tracking'] = {}
+        follow = next((seg for seg in record.segments if seg.name == 'follow'), None)
         for seg in record.segments:
-            err = tracking_errors(tracks['master'], tracks['apprentice'], seg)
+            reference = tracks['master']
+            if seg.name == 'repeat' and follow is not None:
+                # a repeat reproduces the demonstration: compare with the master as it moved
+                # during the follow, shifted to the repeat's start
+                shift = seg.start - follow.start
+                reference = Track(reference.t + shift, reference.cmd)
+                tracks['master (demonstration, replayed)'] = reference
+            err = tracking_errors(reference, tracks['apprentice'], seg)
             if 'rmse' in err:
                 err['rmse'] = _to_units(np.array(err['rmse']), sc.joints)
                 err['rmse_aligned'] = _to_units(np.array(err['rmse_aligned']), sc.joints)
+                err['rmse_still'] = _to_units(np.array(err['rmse_still']), sc.joints)
             figures['tracking'][seg.name] = err
         plot_tracking(tracks, record.segments, sc.joints, out / 'tracking.png')
 
@@ -290,16 +330,19 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                   f'Model used to follow: **{record.follow_model}**; demonstration: '
                   f'**{record.demo}**. RMSE between the master\'s and the apprentice\'s '
                   'postures (thesis angles), raw and after removing the follow delay '
-                  '(the lag that minimises the error).', '',
+                  '(the lag that minimises the error). For the repeat, the reference is '
+                  'the master\'s demonstration as it was followed, shifted to the start of '
+                  'the repeat. "still" is the error an apprentice standing at the mean '
+                  'posture would make: the size of the movement.', '',
                   '| segment | duration (s) | lag (s) | ' + ' | '.join(
-                      f'RMSE {j} ({_unit(j)}) | aligned {j}' for j in sc.joints) + ' |',
-                  '|---|---|---|' + '---|' * (2 * len(sc.joints))]
+                      f'RMSE {j} ({_unit(j)}) | aligned {j} | still {j}' for j in sc.joints)
+                  + ' |', '|---|---|---|' + '---|' * (3 * len(sc.joints))]
         for name, err in figures['tracking'].items():
             if 'rmse' not in err:
-                lines.append(f'| {name} | - | - |' + ' - |' * (2 * len(sc.joints)))
+                lines.append(f'| {name} | - | - |' + ' - |' * (3 * len(sc.joints)))
                 continue
-            cells = [f'{err["rmse"][c]:.2f} | {err["rmse_aligned"][c]:.2f}'
-                     for c in range(len(sc.joints))]
+            cells = [f'{err["rmse"][c]:.2f} | {err["rmse_aligned"][c]:.2f} | '
+                     f'{err["rmse_still"][c]:.2f}' for c in range(len(sc.joints))]
             lines.append(f'| {name} | {err["duration"]:.1f} | {err["lag"]:.2f} | '
                          + ' | '.join(cells) + ' |')
         lines += ['', '![tracking](tracking.png)', '']

@@ -20,7 +20,7 @@ import time
 
 from eye_arm_nodes.graph import GraphOptions, apprentice_graph
 from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
-from eye_arm_nodes.report import RunRecord, Segment, write_report
+from eye_arm_nodes.report import RunRecord, Segment, load_record, save_record, write_report
 
 #: Models trained by default: the classic neuron and every fuzzy one.
 DEFAULT_MODELS = ('maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'mbms', 'maxt_frank',
@@ -59,6 +59,8 @@ def parse_args(argv):
     parser.add_argument('--appearance', default='skin', help='the person\'s arm appearance')
     parser.add_argument('--out', default='', help='run directory (default: reports/run-<time>)')
     parser.add_argument('--no-record', action='store_true', help='do not record MCAP')
+    parser.add_argument('--report-only', default='', metavar='RUN_DIR',
+                        help='only write the report again from a finished run directory')
     parser.add_argument('--quiet-nodes', action='store_true',
                         help='do not copy the nodes\' output to the console (logs only)')
     args, _ros_args = parser.parse_known_args(argv)  # ros2 run may append --ros-args
@@ -73,9 +75,9 @@ def default_out() -> Path:
 
 def run(args) -> int:
     """Run the scenario; return the exit status."""
-    from apprentice_msgs.srv import SetBehaviour, TrainModel
     from std_srvs.srv import Trigger
 
+    from apprentice_msgs.srv import SetBehaviour, TrainModel
     from eye_arm_nodes.graph_client import GraphClient, GraphTimeout
 
     t_start = time.monotonic()
@@ -228,6 +230,12 @@ def run(args) -> int:
     from eye_arm_nodes.memory import MemoryStore
     record.memory_gen = MemoryStore(memory_dir).current()
     timings['total'] = time.monotonic() - t_start
+    save_record(record)
+    return summarise(record)
+
+
+def summarise(record: RunRecord) -> int:
+    """Write the report of a run and print its path and the follow errors."""
     report, figures = write_report(record)
     say(f'report: {report}')
     for name, err in figures.get('tracking', {}).items():
@@ -238,11 +246,19 @@ def run(args) -> int:
             aligned = ', '.join(f'{v:.2f}' for v in err['rmse_aligned'])
             say(f'{name} errors per joint (RMSE): {text}; after the {err["lag"]:.2f} s '
                 f'delay: {aligned}')
-    say(f'total {timings["total"]:.0f} s')
+    if 'total' in record.timings:
+        say(f'total {record.timings["total"]:.0f} s')
     return 0
 
 
 def main(argv=None) -> None:
     """Run the main job."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.report_only:
+        try:
+            record = load_record(Path(args.report_only))
+        except ValueError as exc:
+            say(str(exc))
+            sys.exit(2)
+        sys.exit(summarise(record))
     sys.exit(run(args))

@@ -1,0 +1,235 @@
+"""The ROS-free cores of the nodes: conversions, TINMAN's logic, the brain, graph parameters."""
+from __future__ import annotations
+
+import os
+
+from eye_arm_nodes.tinman_core import (
+    RepeatBuffer,
+    TinmanMemory,
+    arm_settled,
+    closed_loop_command,
+    split_poses,
+)
+import numpy as np
+import pytest
+from sensor_msgs.msg import Image, JointState
+
+from eye_arm_nodes import conversions as conv
+
+os.environ.setdefault('MUJOCO_GL', 'egl')
+
+
+def make_image(pixels: np.ndarray, encoding: str, pad: int = 0) -> Image:
+    msg = Image(height=pixels.shape[0], width=pixels.shape[1], encoding=encoding)
+    row = pixels.reshape(pixels.shape[0], -1)
+    if pad:
+        row = np.hstack([row, np.zeros((row.shape[0], pad), np.uint8)])
+    msg.step = row.shape[1]
+    msg.data = row.tobytes()
+    return msg
+
+
+# ---------------------------------------------------------------------- conversions
+def test_mono8_round_trip_and_padded_step():
+    grey = np.arange(6 * 8, dtype=np.uint8).reshape(6, 8)
+    assert np.array_equal(conv.image_to_grey(make_image(grey, 'mono8')), grey)
+    assert np.array_equal(conv.image_to_grey(make_image(grey, 'mono8', pad=3)), grey)
+    back = conv.grey_to_image(Image, grey, Image().header.stamp, 'cam')
+    assert back.step == 8 and back.encoding == 'mono8'
+    assert np.array_equal(conv.image_to_grey(back), grey)
+
+
+def test_rgb_and_bgr_give_the_same_luma():
+    rgb = np.zeros((2, 2, 3), np.uint8)
+    rgb[0, 0] = (255, 0, 0)
+    rgb[0, 1] = (0, 255, 0)
+    rgb[1, 0] = (0, 0, 255)
+    rgb[1, 1] = (10, 20, 30)
+    expected = np.rint(rgb @ np.array([0.299, 0.587, 0.114])).astype(np.uint8)
+    assert np.array_equal(conv.image_to_grey(make_image(rgb, 'rgb8')), expected)
+    assert np.array_equal(conv.image_to_grey(make_image(rgb[..., ::-1].copy(), 'bgr8')),
+                          expected)
+
+
+@pytest.mark.parametrize('mutate,message', [
+    (lambda m: setattr(m, 'encoding', '16UC1'), "encoding '16UC1' is not accepted"),
+    (lambda m: setattr(m, 'height', 0), 'is not accepted; width and height'),
+    (lambda m: setattr(m, 'step', 3), 'smaller than a row'),
+    (lambda m: setattr(m, 'data', b''), 'image data has 0 bytes'),
+])
+def test_bad_images_are_refused_with_the_reason(mutate, message):
+    msg = make_image(np.zeros((4, 4), np.uint8), 'mono8')
+    mutate(msg)
+    with pytest.raises(ValueError, match=message):
+        conv.image_to_grey(msg)
+
+
+def test_wrong_size_is_refused_naming_the_expected_one():
+    msg = make_image(np.zeros((4, 6), np.uint8), 'mono8')
+    with pytest.raises(ValueError, match='expects 256x192'):
+        conv.image_to_grey(msg, (192, 256))
+
+
+def test_eye_checks():
+    from apprentice_msgs.msg import EyeImage
+    eye = conv.array_to_eye(EyeImage, np.full((2, 3), 0.5), EyeImage().header.stamp, 'c')
+    assert conv.eye_to_array(eye).shape == (2, 3)
+    eye.data = [0.5] * 5 + [1.5]
+    with pytest.raises(ValueError, match=r'eye values must lie in \[0, 1\]'):
+        conv.eye_to_array(eye)
+    eye.data = [0.5] * 5
+    with pytest.raises(ValueError, match='needs 6'):
+        conv.eye_to_array(eye)
+
+
+def test_command_and_joint_state_checks():
+    from apprentice_msgs.msg import ArmCommand
+    cmd = conv.array_to_command(ArmCommand, [0.2, 0.4, 0.6])
+    assert cmd.use_z and conv.command_to_array(cmd).tolist() == pytest.approx([0.2, 0.4, 0.6])
+    assert conv.command_to_array(cmd, use_z=False).tolist() == pytest.approx([0.2, 0.4])
+    cmd.elbow = float('nan')
+    with pytest.raises(ValueError, match='NaN or inf'):
+        conv.command_to_array(cmd)
+    js = conv.joint_state(JointState, ['a', 'b'], [1.0, 2.0], [0.0, 0.0],
+                          JointState().header.stamp)
+    assert conv.joint_state_positions(js, ['b', 'a']).tolist() == [2.0, 1.0]
+    with pytest.raises(ValueError, match="lacks \\['c'\\]"):
+        conv.joint_state_positions(js, ['c'])
+
+
+# ---------------------------------------------------------------------- TINMAN's logic
+def test_split_poses_spreads_the_test_poses():
+    poses = np.linspace(0, 1, 97)[:, None].repeat(2, axis=1)
+    plan = split_poses(poses, 9)
+    test_index = [i for i, (_, which) in enumerate(plan) if which == 'test']
+    assert len(plan) == 97 and len(test_index) == 9
+    gaps = np.diff(test_index)
+    assert gaps.min() >= 10 and gaps.max() <= 12          # evenly spread: 97 / 9 ~ 10.8
+    assert test_index[0] >= 3 and test_index[-1] <= 93    # not crowded at the ends
+    with pytest.raises(ValueError, match='n_test must be in'):
+        split_poses(poses, 97)
+
+
+def test_closed_loop_moves_by_the_difference_and_stays_in_the_envelope():
+    env = np.array([[0.1, 0.9], [0.2, 1.0]])
+    c = closed_loop_command(np.array([0.5, 0.5]), np.array([0.7, 0.5]), np.array([0.5, 0.6]),
+                            0.5, env)
+    assert c.tolist() == pytest.approx([0.6, 0.45])
+    c = closed_loop_command(np.array([0.85, 0.5]), np.array([1.0, 0.5]), np.array([0.0, 0.5]),
+                            1.0, env)
+    assert c.tolist() == pytest.approx([0.9, 0.5])
+
+
+def test_arm_settled():
+    assert arm_settled(np.array([0.0, 1.0]), np.array([0.005, 1.0]), np.array([0.01]), 0.01,
+                       0.02)
+    assert not arm_settled(np.array([0.0]), np.array([0.02]), np.array([0.0]), 0.01, 0.02)
+    assert not arm_settled(np.array([0.0]), np.array([0.0]), np.array([0.5]), 0.01, 0.02)
+
+
+def test_repeat_buffer_replays_in_time_and_survives_saving(tmp_path):
+    buffer = RepeatBuffer()
+    for k in range(5):
+        buffer.append(10.0 + 0.5 * k, [0.1 * k, 0.2])
+    assert buffer.command_at(0.0).tolist() == [0.0, 0.2]
+    assert buffer.command_at(1.2).tolist() == pytest.approx([0.2, 0.2])
+    assert buffer.command_at(2.5) is None
+    buffer.save(tmp_path / 'r.npz')
+    again = RepeatBuffer.load(tmp_path / 'r.npz')
+    assert np.allclose(again.arrays()[1], buffer.arrays()[1])
+    (tmp_path / 'bad.npz').write_bytes(b'PK\x03\x04 truncated')
+    with pytest.raises(ValueError, match='not a readable npz'):
+        RepeatBuffer.load(tmp_path / 'bad.npz')
+
+
+def test_tinman_memory_refuses_newer_and_unknown(tmp_path):
+    TinmanMemory(age=3, epoch=7).save(tmp_path / 't.json')
+    assert TinmanMemory.load(tmp_path / 't.json').age == 3
+    (tmp_path / 'n.json').write_text('{"age": 1, "format_version": 99}')
+    with pytest.raises(ValueError, match='newer than this program'):
+        TinmanMemory.load(tmp_path / 'n.json')
+    (tmp_path / 'u.json').write_text('{"age": 1, "format_version": 1, "pickle": 1}')
+    with pytest.raises(ValueError, match='unknown fields'):
+        TinmanMemory.load(tmp_path / 'u.json')
+
+
+# ---------------------------------------------------------------------- graph parameters
+def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
+    from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+    import yaml
+    specs = apprentice_graph(GraphOptions('2d', '/mem', '', {'tinman': {'n_poses': 20}}),
+                             tmp_path)
+    params = yaml.safe_load((tmp_path / 'params.yaml').read_text())
+    assert params['/tinman/tinman']['ros__parameters']['n_poses'] == 20
+    assert params['/tinman/tinman']['ros__parameters']['memory_dir'] == '/mem'
+    assert all(p['ros__parameters']['scenario'] == '2d' for p in params.values())
+    names = [s.name for s in specs]
+    assert names == ['rtx_driver', 'master_arm', 'human_overhead', 'apprentice_overhead',
+                     'eye_arm_neuron', 'tinman']
+    with pytest.raises(ValueError, match='unknown nodes'):
+        apprentice_graph(GraphOptions('2d', overrides={'nobody': {}}), tmp_path)
+
+
+# ---------------------------------------------------------------------- the brain
+def test_brain_learns_from_rendered_images_and_saves(tmp_path):
+    """Pose the simulated person, render, learn; the classic neuron fits the training set."""
+    from eye_arm_nodes.brain import EyeArmBrain
+
+    from rtx_sim import HumanImitator, World, poses
+    world = World('scene_2d')
+    person = HumanImitator(error_std_deg=0.0)
+    brain = EyeArmBrain(('shoulder', 'elbow'))
+    try:
+        for cmd in poses.teaching_poses('2d', 30, seed=1):
+            world.set_joint_positions('human', person.imitate(cmd))
+            brain.add_example('train', brain.see(world.render('human_overhead')), cmd)
+    except RuntimeError as exc:
+        pytest.skip(f'no offscreen GL: {exc}')
+    finally:
+        world.close()
+    X, Y = brain.memory.arrays('train')
+    baseline = np.sqrt(np.mean((Y - Y.mean(axis=0)) ** 2, axis=0))
+    result = brain.train('classic', {'epochs': 2000})
+    assert np.all(result.rmse < 0.5 * baseline)          # learned far more than the mean
+    brain.train('maxmin_alpha')
+    assert brain.active == 'maxmin_alpha'
+    brain.save(tmp_path)
+    again = EyeArmBrain(('shoulder', 'elbow'))
+    again.load(tmp_path)
+    assert sorted(again.models) == ['classic', 'maxmin_alpha']
+    eye = X[0].reshape(12, 16)
+    assert np.allclose(again.predict(eye, 'classic'), brain.predict(eye, 'classic'))
+    with pytest.raises(ValueError, match='holds joints'):
+        EyeArmBrain(('shoulder', 'elbow', 'z')).load(tmp_path)
+    with pytest.raises(ValueError, match='unknown model kind'):
+        brain.train('perceptron')
+
+
+# ---------------------------------------------------------------------- camera backends
+def test_opencv_backend_reads_a_video_file(tmp_path):
+    import cv2
+    from eye_arm_nodes.camera_backends import CameraConfig, OpenCVCamera, make_camera
+    path = tmp_path / 'arm.avi'
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*'MJPG'), 10, (320, 240))
+    if not writer.isOpened():
+        pytest.skip('this OpenCV build writes no MJPG video')
+    for k in range(5):
+        frame = np.full((240, 320, 3), 230, np.uint8)
+        cv2.rectangle(frame, (40 * k, 100), (40 * k + 60, 140), (20, 20, 20), -1)
+        writer.write(frame)
+    writer.release()
+    camera = make_camera('opencv', CameraConfig(name='webcam', device=str(path), loop=False))
+    assert isinstance(camera, OpenCVCamera)
+    frames = []
+    while (frame := camera.read()) is not None:
+        frames.append(frame)
+    camera.close()
+    assert len(frames) == 5
+    assert frames[0].shape == (192, 256) and frames[0].dtype == np.uint8
+    # the dark bar moves right: its mean column grows frame after frame
+    centres = [np.nonzero(f.min(axis=0) < 128)[0].mean() for f in frames]
+    assert all(b > a for a, b in zip(centres, centres[1:], strict=False))
+    with pytest.raises(ValueError, match='does not exist'):
+        make_camera('opencv', CameraConfig(name='x', device=str(tmp_path / 'none.avi')))
+    with pytest.raises(ValueError, match='unknown camera backend'):
+        make_camera('kinect', CameraConfig(name='x'))

@@ -1,0 +1,164 @@
+"""In-process node tests: each node with a test node in one executor, over real DDS.
+
+The system tests in the workspace's tests/ start the nodes as separate processes; here the
+nodes are composed in one process (importing a node module starts nothing), which makes
+their internal counters visible to the assertions.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Image, JointState
+
+from apprentice_msgs.msg import ArmCommand, EyeImage
+from apprentice_msgs.srv import AddExample, SetBehaviour
+
+os.environ.setdefault('MUJOCO_GL', 'egl')
+os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+
+@pytest.fixture
+def graph():
+    """A context, an executor and a probe node; yields a helper to add nodes and spin."""
+    context = Context()
+    rclpy.init(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    probe = rclpy.create_node('probe', context=context)
+    executor.add_node(probe)
+    nodes = []
+
+    class Graph:
+        def add(self, node_class, namespace=''):
+            node = node_class(context=context, namespace=namespace)
+            executor.add_node(node)
+            nodes.append(node)
+            return node
+
+        def spin_until(self, predicate, timeout=15.0):
+            end = time.monotonic() + timeout
+            while not predicate() and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.02)
+            return predicate()
+
+        def call(self, srv_type, name, request):
+            client = probe.create_client(srv_type, name)
+            assert self.spin_until(client.service_is_ready), f'{name} not available'
+            future = client.call_async(request)
+            assert self.spin_until(future.done)
+            return future.result()
+
+    g = Graph()
+    g.probe = probe
+    try:
+        yield g
+    finally:
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        probe.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def test_rtx_driver_moves_to_accepted_commands_and_counts_refusals(graph):
+    from eye_arm_nodes.rtx_driver import RtxDriver
+    driver = graph.add(RtxDriver, '/apprentice')
+    states = []
+    graph.probe.create_subscription(JointState, '/apprentice/joint_states', states.append, 10)
+    pub = graph.probe.create_publisher(ArmCommand, '/apprentice/command', 10)
+    assert graph.spin_until(lambda: bool(states) and pub.get_subscription_count() > 0)
+    q_target = np.array([np.pi / 2 - np.pi * 0.3, np.pi - np.pi * 0.6])  # sec. 6.1.3
+
+    def at_target():
+        pub.publish(ArmCommand(shoulder=0.3, elbow=0.6))
+        q = dict(zip(states[-1].name, states[-1].position, strict=True))
+        return np.allclose([q['apprentice_shoulder'], q['apprentice_elbow']], q_target,
+                           atol=0.01)
+
+    assert graph.spin_until(at_target, timeout=20.0)
+    before = driver.gate.counters.accepted
+    for bad in (ArmCommand(shoulder=float('nan'), elbow=0.5),
+                ArmCommand(shoulder=0.99, elbow=0.5),      # outside the 2D envelope
+                ArmCommand(shoulder=0.3, elbow=-0.2)):
+        pub.publish(bad)
+    assert graph.spin_until(lambda: driver.gate.counters.refused >= 3)
+    assert driver.gate.counters.refused_non_finite == 1
+    assert driver.gate.counters.refused_envelope == 2
+    assert driver.gate.counters.accepted >= before
+    assert np.allclose(driver.world.targets('apprentice')[1:3], q_target, atol=1e-9)
+
+
+def test_neuron_drops_bad_images_and_refuses_bad_examples(graph):
+    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm')
+    eyes = []
+    graph.probe.create_subscription(EyeImage, '/eye_arm/master_eye', eyes.append, 10)
+    pub = graph.probe.create_publisher(Image, '/human_overhead/image_raw',
+                                       qos_profile_sensor_data)
+    assert graph.spin_until(lambda: pub.get_subscription_count() > 0)
+    wrong = Image(height=10, width=10, encoding='mono8', step=10, data=bytes(100))
+    good = Image(height=192, width=256, encoding='mono8', step=256,
+                 data=bytes([200]) * (192 * 256))
+    pub.publish(wrong)
+    assert graph.spin_until(lambda: neuron.dropped == 1)
+    assert graph.spin_until(lambda: (pub.publish(good), bool(eyes))[1])
+    assert (eyes[-1].rows, eyes[-1].cols) == (12, 16)
+    assert np.allclose(eyes[-1].data, 1.0 - 200 / 255.0, atol=1e-3)  # white 0, black 1
+
+    bad_eye = EyeImage(rows=12, cols=16, data=[2.0] * 192)
+    response = graph.call(AddExample, '/eye_arm/add_example',
+                          AddExample.Request(example=_example(bad_eye), set='train'))
+    assert not response.success and 'eye values must lie in [0, 1]' in response.message
+    response = graph.call(AddExample, '/eye_arm/add_example', AddExample.Request(
+        example=_example(eyes[-1]), set='validation'))
+    assert not response.success and "unknown example set 'validation'" in response.message
+    response = graph.call(AddExample, '/eye_arm/add_example', AddExample.Request(
+        example=_example(eyes[-1]), set='train'))
+    assert response.success and response.n_train == 1
+
+
+def _example(eye):
+    from apprentice_msgs.msg import TrainingExample
+    return TrainingExample(eye=eye, command=ArmCommand(shoulder=0.4, elbow=0.7), arm='human',
+                           camera='human_overhead')
+
+
+def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
+    from eye_arm_nodes.tinman import Tinman
+    graph.add(Tinman, '/tinman')
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='dance'))
+    assert not response.success
+    assert response.message.startswith("unknown behaviour 'dance'; accepted: idle, learn")
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='follow', mode='sideways'))
+    assert not response.success and 'open_loop, closed_loop' in response.message
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='sleep'))
+    assert not response.success and 'memory_dir' in response.message
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='repeat'))
+    assert not response.success and 'nothing to repeat' in response.message
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='follow', mode='closed_loop'))
+    assert response.success and response.previous == 'idle'
+
+
+def test_master_arm_modes(graph):
+    from eye_arm_nodes.master_arm import MasterArm
+    master = graph.add(MasterArm, '/master')
+    response = graph.call(SetBehaviour, '/master/set_mode', SetBehaviour.Request(behaviour='fly'))
+    assert not response.success and 'imitate, demonstrate, teleop, hold' in response.message
+    response = graph.call(SetBehaviour, '/master/set_mode',
+                          SetBehaviour.Request(behaviour='demonstrate', mode='juggle'))
+    assert not response.success and 'juggle' in response.message
+    response = graph.call(SetBehaviour, '/master/set_mode',
+                          SetBehaviour.Request(behaviour='demonstrate', mode='wave'))
+    assert response.success and master.mode == 'demonstrate'

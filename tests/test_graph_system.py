@@ -1,0 +1,167 @@
+"""System tests of the apprentice graph: real processes, real DDS, the `ros2` command.
+
+1. A user brings the graph up (``ros2 run eye_arm_nodes bringup``) and drives it from other
+   shells with ``ros2 topic echo``, ``ros2 service call`` and ``ros2 param``.
+2. The main job runs a short scenario end to end (watch, train, follow a demonstration,
+   repeat, sleep) and its report shows the apprentice following the master.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import time
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ROS2 = shutil.which('ros2')
+pytestmark = [pytest.mark.system,
+              pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
+
+
+def env_for(domain: int) -> dict:
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               MUJOCO_GL=env.get('MUJOCO_GL', 'egl'), PYTHONUNBUFFERED='1')
+    return env
+
+
+def ros2(*args, env, timeout=60.0, check=True):
+    result = subprocess.run([ROS2, *args], env=env, capture_output=True, text=True,
+                            timeout=timeout, check=False)
+    if check and result.returncode != 0:
+        raise AssertionError(f'ros2 {" ".join(args)} failed ({result.returncode}):\n'
+                             f'{result.stdout[-2000:]}\n{result.stderr[-2000:]}')
+    return result
+
+
+def wait_output(predicate, what, timeout=120.0, interval=0.5):
+    end = time.monotonic() + timeout
+    last = None
+    while time.monotonic() < end:
+        last = predicate()
+        if last:
+            return last
+        time.sleep(interval)
+    raise AssertionError(f'timed out waiting for {what}')
+
+
+@pytest.fixture(scope='module')
+def bringup(tmp_path_factory):
+    """The 2D graph brought up as a user would, with a short teaching plan."""
+    run_dir = tmp_path_factory.mktemp('bringup')
+    env = env_for(40 + os.getpid() % 60)
+    proc = subprocess.Popen(
+        [ROS2, 'run', 'eye_arm_nodes', 'bringup', '--scenario', '2d',
+         '--memory-dir', str(run_dir / 'memory'), '--run-dir', str(run_dir),
+         '--set', 'tinman.n_poses=14', '--set', 'tinman.n_test=2',
+         '--set', 'tinman.model_kind=maxmin_alpha'],
+        env=env, stdout=open(run_dir / 'bringup.log', 'w'), stderr=subprocess.STDOUT,
+        start_new_session=True)
+    try:
+        yield env, run_dir, proc
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def tinman_state(env) -> str:
+    return ros2('topic', 'echo', '/tinman/state', '--once', env=env, timeout=30,
+                check=False).stdout
+
+
+def test_user_drives_the_graph_with_the_ros2_command(bringup):
+    env, run_dir, proc = bringup
+    # every node of the graph is up, as separate processes
+    names = wait_output(lambda: (lambda out: out if all(
+        n in out for n in ('/apprentice/rtx_driver', '/master/master_arm', '/tinman/tinman',
+                           '/eye_arm/eye_arm_neuron', '/human_overhead/human_overhead',
+                           '/apprentice_overhead/apprentice_overhead')) else None)(
+        ros2('node', 'list', env=env, check=False).stdout), 'the six nodes')
+    assert proc.poll() is None, names
+
+    echo = ros2('topic', 'echo', '/apprentice/joint_states', '--once', env=env, timeout=30)
+    assert 'apprentice_shoulder' in echo.stdout and 'position:' in echo.stdout
+
+    image = ros2('topic', 'echo', '/human_overhead/image_raw', '--once', '--qos-profile',
+                 'sensor_data', '--field', 'encoding', env=env, timeout=30)
+    assert 'mono8' in image.stdout
+
+    # an unknown behaviour is refused with the accepted ones named
+    refused = ros2('service', 'call', '/tinman/set_behaviour',
+                   'apprentice_msgs/srv/SetBehaviour', '{behaviour: dance}', env=env)
+    assert 'success=False' in refused.stdout or 'success: false' in refused.stdout
+    assert 'accepted: idle, learn, watch' in refused.stdout
+
+    # watch: the simulated person imitates the apprentice over 14 poses, then it trains
+    started = ros2('service', 'call', '/tinman/set_behaviour',
+                   'apprentice_msgs/srv/SetBehaviour', '{behaviour: watch}', env=env)
+    assert 'success=True' in started.stdout or 'success: true' in started.stdout
+    wait_output(lambda: "behaviour: watch" in tinman_state(env), 'watch to start', 30)
+    state = wait_output(lambda: (lambda s: s if "behaviour: idle" in s and
+                                 "model_kind: maxmin_alpha" in s else None)(tinman_state(env)),
+                        'watching and training to end', timeout=180)
+    assert 'n_train: 12' in state and 'n_test: 2' in state
+
+    got = ros2('param', 'get', '/eye_arm/eye_arm_neuron', 'active_model', env=env)
+    assert 'maxmin_alpha' in got.stdout
+
+    # follow the master while it demonstrates, then stop; sleep saves a memory generation
+    ros2('service', 'call', '/tinman/set_behaviour', 'apprentice_msgs/srv/SetBehaviour',
+         '{behaviour: follow}', env=env)
+    ros2('service', 'call', '/master/set_mode', 'apprentice_msgs/srv/SetBehaviour',
+         '{behaviour: demonstrate, mode: reach}', env=env)
+    wait_output(lambda: (lambda s: 'n_repeat: 0' not in s and 'behaviour: follow' in s)(
+        tinman_state(env)), 'follow to record commands', 60)
+    ros2('service', 'call', '/tinman/set_behaviour', 'apprentice_msgs/srv/SetBehaviour',
+         '{behaviour: sleep}', env=env)
+    wait_output(lambda: 'asleep: memories saved' in tinman_state(env), 'sleep', 60)
+    assert (run_dir / 'memory' / 'CURRENT').read_text().strip() == 'gen-000001'
+    assert proc.poll() is None
+
+
+def test_short_scenario_end_to_end(tmp_path):
+    """The main job with the thesis' 97 poses, the classic model only, followed and repeated.
+
+    The bound on the follow error is relative to the size of the demonstrated movement: an
+    apprentice that stood still would make an error equal to the movement's RMS about its
+    mean ("still", about 16 deg on the elbow for the wave). Measured on this machine with 97
+    poses (88 training examples, classic model): follow RMSE after the delay 3.9 deg at the
+    shoulder and 5.7 deg at the elbow, i.e. about 0.35 of "still" on the elbow. With 30 poses
+    the classic model's test error reached 35 deg and the follow ratio 0.85: too few
+    examples, which is why the test teaches all 97. The bound, 0.6 of "still" on the elbow and
+    8 deg on the shoulder, leaves room for the imitation noise while failing an apprentice
+    that does not follow.
+    """
+    env = env_for(100 + os.getpid() % 60)
+    out = tmp_path / 'run'
+    result = subprocess.run(
+        [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--models', 'classic',
+         '--follow-model', 'classic', '--out', str(out), '--quiet-nodes'],
+        env=env, capture_output=True, text=True, timeout=900, check=False)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert f'report: {out}' in result.stdout and 'follow errors per joint' in result.stdout
+    figures = json.loads((out / 'figures.json').read_text())
+    follow = figures['tracking']['follow']
+    shoulder, elbow = follow['rmse_aligned']
+    assert elbow < 0.6 * follow['rmse_still'][1], follow
+    assert shoulder < 8.0, follow
+    assert follow['duration'] > 5.0
+    for png in ('weights.png', 'outputs.png', 'tracking.png'):
+        assert (out / png).stat().st_size > 1000
+    # the recording opens as MCAP with the topics of the follow
+    from mcap.reader import make_reader
+    with open(out / 'follow.mcap', 'rb') as handle:
+        summary = make_reader(handle).get_summary()
+    topics = {c.topic for c in summary.channels.values()}
+    assert {'/apprentice/joint_states', '/master/joint_states'} <= topics
+    assert sum(summary.statistics.channel_message_counts.values()) > 100
+    assert (out / 'memory' / 'CURRENT').is_file()
