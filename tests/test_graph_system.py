@@ -116,7 +116,7 @@ def test_user_drives_the_graph_with_the_ros2_command(bringup):
 
     # follow the master while it demonstrates, then stop; sleep saves a memory generation
     ros2('service', 'call', '/tinman/set_behaviour', 'apprentice_msgs/srv/SetBehaviour',
-         '{behaviour: follow}', env=env)
+         '{behaviour: follow, mode: closed_loop}', env=env)
     ros2('service', 'call', '/master/set_mode', 'apprentice_msgs/srv/SetBehaviour',
          '{behaviour: demonstrate, mode: reach}', env=env)
     wait_output(lambda: (lambda s: 'n_repeat: 0' not in s and 'behaviour: follow' in s)(

@@ -230,8 +230,12 @@ def plot_tracking(tracks: dict[str, Track], segments: list[Segment], joints, pat
     for c, joint in enumerate(joints):
         ax = axes[c][0]
         scale = DEG if joint != 'z' else 1.0
+        repeat = next((s for s in segments if s.name == 'repeat'), None)
         for name, track in tracks.items():
-            ax.plot(track.t - t0, track.cmd[:, c] * scale, label=name, lw=1)
+            keep = np.ones(len(track.t), bool)
+            if 'replayed' in name and repeat is not None:  # only where it is the reference
+                keep = (track.t >= repeat.start) & (track.t <= repeat.end)
+            ax.plot(track.t[keep] - t0, track.cmd[keep, c] * scale, label=name, lw=1)
         for seg in segments:
             ax.axvspan(seg.start - t0, seg.end - t0, alpha=0.08,
                        color='tab:green' if seg.name == 'follow' else 'tab:orange')

@@ -162,3 +162,37 @@ def test_master_arm_modes(graph):
     response = graph.call(SetBehaviour, '/master/set_mode',
                           SetBehaviour.Request(behaviour='demonstrate', mode='wave'))
     assert response.success and master.mode == 'demonstrate'
+
+
+def test_camera_node_real_backend_publishes_a_video_file(graph, tmp_path):
+    """The OpenCV backend (a webcam or, here, a video file) feeds image_raw like the sim."""
+    import cv2
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.camera import Camera
+    path = tmp_path / 'person.avi'
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*'MJPG'), 10, (640, 480))
+    if not writer.isOpened():
+        pytest.skip('this OpenCV build writes no MJPG video')
+    for k in range(3):
+        frame = np.full((480, 640, 3), 220, np.uint8)
+        cv2.line(frame, (320, 240), (320 + 100 * k, 400), (10, 10, 10), 30)
+        writer.write(frame)
+    writer.release()
+    images = []
+    graph.probe.create_subscription(Image, '/webcam/image_raw', images.append,
+                                    qos_profile_sensor_data)
+
+    class VideoCamera(Camera):
+        def __init__(self, **kwargs):
+            super().__init__(parameter_overrides=[
+                Parameter('backend', value='opencv'), Parameter('device', value=str(path)),
+                Parameter('camera', value='webcam'), Parameter('rate', value=30.0)], **kwargs)
+
+    camera = graph.add(VideoCamera, '/webcam')
+    assert graph.spin_until(lambda: len(images) >= 4)
+    msg = images[-1]
+    assert (msg.width, msg.height, msg.encoding, msg.step) == (256, 192, 'mono8', 256)
+    assert camera.frames >= 4
+    grey = np.frombuffer(bytes(msg.data), np.uint8)
+    assert grey.min() < 80 < 200 < grey.max()   # the dark arm on the light background
