@@ -20,8 +20,8 @@ colcon test --base-paths src --event-handlers console_cohesion+ summary+ \
 echo "[test] colcon test-result"
 colcon test-result --verbose || status=1
 
-echo "[test] workspace system tests (tests/)"
-python -m pytest tests -ra -p no:cacheprovider "$@" || status=1
+echo "[test] the ros2 command's unit tests and the workspace system tests (tests/)"
+python -m pytest tools/ros2cli_lite/test tests -ra -p no:cacheprovider "$@" || status=1
 
 echo "[test] all tests took $(( $(date +%s) - start )) s; $([ $status = 0 ] && echo PASSED || echo FAILED)"
 exit $status

@@ -1,0 +1,535 @@
+"""System test of the ``ros2`` command the workspace ships (``tools/ros2cli_lite``).
+
+Everything goes through ``ros2`` processes started with ``subprocess``: a throw-away ament
+prefix made at test time holds a small node of our own (``tests/fixtures/ros2cli``), which
+``ros2 run`` starts once per module with ``-p``, ``-r`` and ``--params-file``; then the
+``topic``, ``service``, ``param``, ``node``, ``pkg`` and ``interface`` verbs are exercised
+against it, and bad inputs are checked for their one-line messages and exit codes.
+
+The same cases run against a real ros2cli where one is installed (``/opt/ros/<distro>``
+sourced or sourceable, or a ``ros2`` on PATH that is not ros2cli_lite and can import
+``ros2cli``); elsewhere that parametrisation is skipped with the reason. Cases that check a
+ros2cli_lite extension or message are skipped for the real ros2cli.
+
+Discovery is waited for by polling with generous timeouts; nothing asserts on durations.
+The child processes use their own ``ROS_DOMAIN_ID`` (from the pid) and localhost discovery.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+import glob
+import json
+import os
+from pathlib import Path
+import queue
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import yaml
+
+pytestmark = pytest.mark.system
+
+FIXTURES = Path(__file__).resolve().parent / 'fixtures' / 'ros2cli'
+PACKAGE = 'ros2cli_fixture'
+DOMAIN_ID = str(120 + os.getpid() % 100)
+CALL_TIMEOUT = 60.0
+DISCOVERY_TIMEOUT = 40.0
+
+
+@dataclass
+class Ros2:
+    """One ``ros2`` implementation under test and how to run it."""
+
+    name: str
+    executable: str
+    env: dict[str, str]
+    python: str
+    lite: bool
+    prefix: Path | None = None
+    procs: list[subprocess.Popen] = field(default_factory=list)
+
+    def child_env(self) -> dict[str, str]:
+        env = dict(self.env)
+        env['ROS_DOMAIN_ID'] = DOMAIN_ID
+        env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
+        env['PYTHONUNBUFFERED'] = '1'
+        if self.prefix is not None:
+            parts = [str(self.prefix)] + [
+                p for p in env.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+            env['AMENT_PREFIX_PATH'] = os.pathsep.join(parts)
+        return env
+
+    def run(self, *args: str, timeout: float = CALL_TIMEOUT) -> subprocess.CompletedProcess:
+        """Run ``ros2 <args>`` to completion and return its result (text output)."""
+        return subprocess.run([self.executable, *args], env=self.child_env(),
+                              capture_output=True, text=True, timeout=timeout, check=False)
+
+    def start(self, *args: str, stdout=subprocess.PIPE) -> subprocess.Popen:
+        """Start ``ros2 <args>`` in the background, in its own process group."""
+        proc = subprocess.Popen([self.executable, *args], env=self.child_env(), text=True,
+                                stdout=stdout, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        self.procs.append(proc)
+        return proc
+
+
+def interrupt(proc: subprocess.Popen, sig: int = signal.SIGINT) -> None:
+    """Send ``sig`` to the process group of ``proc``, as Ctrl-C in a terminal does."""
+    try:
+        os.killpg(proc.pid, sig)
+    except ProcessLookupError:
+        pass
+
+
+def stop(proc: subprocess.Popen) -> None:
+    """Interrupt a background process group; kill it if it does not end."""
+    if proc.poll() is None:
+        interrupt(proc)
+        try:
+            proc.wait(timeout=20)
+            return
+        except subprocess.TimeoutExpired:
+            pass
+    interrupt(proc, signal.SIGKILL)
+    proc.wait(timeout=10)
+
+
+def _is_lite_script(path: str) -> bool:
+    try:
+        head = Path(path).read_text(errors='replace')[:4000]
+    except OSError:
+        return False
+    return 'ros2cli_lite' in head
+
+
+def _lite() -> Ros2 | str:
+    exe = Path(sys.executable).parent / 'ros2'
+    if not exe.exists() or not _is_lite_script(str(exe)):
+        return ('ros2cli_lite is not installed next to this Python: pip install --no-deps '
+                '--no-build-isolation -e tools/ros2cli_lite')
+    return Ros2('ros2cli_lite', str(exe), dict(os.environ), sys.executable, lite=True)
+
+
+def _sourced_env(setup: str) -> dict[str, str] | None:
+    try:
+        out = subprocess.run(['bash', '-c', f'source "{setup}" >/dev/null 2>&1 && env -0'],
+                             capture_output=True, timeout=60, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    pairs = (item.split(b'=', 1) for item in out.split(b'\0') if b'=' in item)
+    return {k.decode(): v.decode(errors='replace') for k, v in pairs}
+
+
+def _real() -> Ros2 | str:
+    candidates: list[tuple[str, dict[str, str]]] = []
+    on_path = shutil.which('ros2')
+    if on_path and not _is_lite_script(on_path):
+        candidates.append((on_path, dict(os.environ)))
+    for setup in sorted(glob.glob('/opt/ros/*/setup.bash')):
+        exe = str(Path(setup).parent / 'bin' / 'ros2')
+        if Path(exe).exists():
+            env = _sourced_env(setup)
+            if env is not None:
+                candidates.append((exe, env))
+    for exe, env in candidates:
+        python = shutil.which('python3', path=env.get('PATH')) or 'python3'
+        probe = subprocess.run([python, '-c', 'import ros2cli, rclpy'], env=env,
+                               capture_output=True, timeout=60, check=False)
+        if probe.returncode == 0:
+            return Ros2('ros2cli', exe, env, python, lite=False)
+    return 'no real ros2cli found (no /opt/ros/*/bin/ros2, no importable ros2cli on PATH)'
+
+
+@pytest.fixture(scope='module', params=['ros2cli_lite', 'ros2cli'])
+def ros2(request, tmp_path_factory) -> Ros2:
+    """The implementation under test, with the throw-away ament prefix installed."""
+    impl = _lite() if request.param == 'ros2cli_lite' else _real()
+    if isinstance(impl, str):
+        pytest.skip(impl)
+    prefix = tmp_path_factory.mktemp(f'prefix_{impl.name}')
+    index = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages'
+    index.mkdir(parents=True)
+    (index / PACKAGE).write_text('')
+    (prefix / 'share' / PACKAGE).mkdir(parents=True)
+    lib = prefix / 'lib' / PACKAGE
+    lib.mkdir(parents=True)
+    for name in ('fixture_talker', 'fixture_exit'):
+        script = lib / name
+        script.write_text(f'#!{impl.python}\n' + (FIXTURES / f'{name}.py').read_text())
+        script.chmod(0o755)
+    impl.prefix = prefix
+    yield impl
+    for proc in impl.procs:
+        stop(proc)
+    if not impl.lite:
+        impl.run('daemon', 'stop')
+
+
+def wait_until(probe: Callable[[], object], what: str,
+               timeout: float = DISCOVERY_TIMEOUT) -> object:
+    """Poll ``probe`` until it returns something truthy; fail with ``what`` on timeout."""
+    end = time.monotonic() + timeout
+    last = None
+    while time.monotonic() < end:
+        last = probe()
+        if last:
+            return last
+        time.sleep(0.2)
+    pytest.fail(f'timed out after {timeout} s waiting for {what}')
+
+
+def assert_clean_error(result: subprocess.CompletedProcess, *fragments: str) -> None:
+    """The command failed with the fragments in its output and without a traceback."""
+    text = result.stdout + result.stderr
+    assert result.returncode != 0, text
+    assert 'Traceback' not in text, text
+    for fragment in fragments:
+        assert fragment in text, (fragment, text)
+
+
+@pytest.fixture(scope='module')
+def talker(ros2: Ros2, tmp_path_factory) -> subprocess.Popen:
+    """The fixture node, started once per module with ``ros2 run`` and ROS arguments."""
+    log = tmp_path_factory.mktemp('talker') / 'talker.log'
+    with open(log, 'w') as out:
+        proc = ros2.start('run', PACKAGE, 'fixture_talker', '--ros-args',
+                          '-p', 'greeting:=howdy', '-p', 'rate_hz:=20.0',
+                          '-r', 'chatter:=talk',
+                          '--params-file', str(FIXTURES / 'params.yaml'), stdout=out)
+    wait_until(lambda: proc.poll() is not None or '/fixture_talker' in
+               ros2.run('node', 'list').stdout.split(), 'the fixture node in `node list`')
+    assert proc.poll() is None, log.read_text()
+    yield proc
+    stop(proc)
+
+
+# ----------------------------------------------------------------------------- run
+
+def test_run_remaps_topic_and_sets_parameters(ros2, talker):
+    topics = wait_until(lambda: (r := ros2.run('topic', 'list')).returncode == 0
+                        and '/talk' in r.stdout.split() and r.stdout, 'the remapped /talk')
+    assert '/chatter' not in topics.split()
+    assert ros2.run('param', 'get', '/fixture_talker', 'greeting').stdout.strip() == \
+        'String value is: howdy'
+    assert ros2.run('param', 'get', '/fixture_talker', 'rate_hz').stdout.strip() == \
+        'Double value is: 20.0'
+    assert ros2.run('param', 'get', '/fixture_talker', 'label').stdout.strip() == \
+        'String value is: from_file'
+
+
+def test_run_passes_arguments_and_exit_code(ros2):
+    result = ros2.run('run', PACKAGE, 'fixture_exit', '7', 'a b', '--ros-args', '-p', 'x:=1')
+    assert result.returncode == 7, result.stderr
+    # (ros2cli adds a line about the failure exit code after the node's own output)
+    assert json.loads(result.stdout.splitlines()[0]) == {
+        'argv': ['7', 'a b', '--ros-args', '-p', 'x:=1'], 'prefix': None}
+
+
+def test_run_prefix_option(ros2):
+    result = ros2.run('run', '--prefix', 'env FIXTURE_PREFIX_SEEN=1', PACKAGE, 'fixture_exit',
+                      '0')
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.splitlines()[0]) == {'argv': ['0'], 'prefix': '1'}
+
+
+def test_run_signal_reaches_the_node(ros2, tmp_path):
+    log = tmp_path / 'sig.log'
+    with open(log, 'w') as out:
+        proc = ros2.start('run', PACKAGE, 'fixture_talker', '--ros-args',
+                          '-r', '__node:=signal_talker', '-r', 'chatter:=signal_chatter',
+                          stdout=out)
+    wait_until(lambda: proc.poll() is not None or '/signal_talker' in
+               ros2.run('node', 'list').stdout.split(), 'the second node in `node list`')
+    assert proc.poll() is None, log.read_text()
+    if ros2.lite:
+        # `ros2 run` has become the node: SIGTERM to that one pid reaches the node itself.
+        proc.send_signal(signal.SIGTERM)
+    else:
+        interrupt(proc)  # ros2cli runs the node as a child: Ctrl-C reaches the whole group
+    assert proc.wait(timeout=30) == 0
+    assert 'fixture_talker: shutdown' in log.read_text()
+    wait_until(lambda: '/signal_talker' not in ros2.run('node', 'list').stdout.split(),
+               'the stopped node to leave the graph')
+
+
+# ----------------------------------------------------------------------------- topic
+
+def test_topic_list_with_types(ros2, talker):
+    wanted = {'/talk [std_msgs/msg/String]', '/numbers [std_msgs/msg/Float64MultiArray]',
+              '/fixture_in [std_msgs/msg/String]'}
+    wait_until(lambda: (r := ros2.run('topic', 'list', '-t')).returncode == 0
+               and wanted <= set(r.stdout.splitlines()), 'the node topics in `topic list -t`')
+
+
+def test_topic_type_and_info(ros2, talker):
+    assert ros2.run('topic', 'type', '/talk').stdout.strip() == 'std_msgs/msg/String'
+    info = ros2.run('topic', 'info', '/talk')
+    assert info.returncode == 0, info.stderr
+    assert info.stdout.splitlines()[:2] == ['Type: std_msgs/msg/String', 'Publisher count: 1']
+    verbose = ros2.run('topic', 'info', '-v', '/talk').stdout
+    assert 'Node name: fixture_talker' in verbose
+    assert 'Endpoint type: PUBLISHER' in verbose
+
+
+def test_topic_echo_once(ros2, talker):
+    for args in (('/talk',), ('/talk', 'std_msgs/msg/String'), ('/talk', 'std_msgs/String')):
+        result = ros2.run('topic', 'echo', *args, '--once')
+        assert result.returncode == 0, result.stderr
+        assert re.fullmatch(r'data: howdy \d+\n---\n', result.stdout), result.stdout
+
+
+def test_topic_echo_field(ros2, talker):
+    result = ros2.run('topic', 'echo', '/talk', 'std_msgs/msg/String', '--once',
+                      '--field', 'data')
+    assert result.returncode == 0, result.stderr
+    assert re.fullmatch(r'howdy \d+\n---\n', result.stdout), result.stdout
+
+
+def test_topic_echo_truncates_long_arrays(ros2, talker):
+    cut = ros2.run('topic', 'echo', '/numbers', '--once', '--truncate-length', '3')
+    assert cut.returncode == 0, cut.stderr
+    doc = yaml.safe_load(cut.stdout.split('---')[0])
+    assert doc['data'] == [0.0, 1.0, 2.0, '...']
+    default = yaml.safe_load(ros2.run('topic', 'echo', '/numbers', '--once').stdout
+                             .split('---')[0])
+    assert default['data'] == [float(i) for i in range(128)] + ['...']
+    noarr = yaml.safe_load(ros2.run('topic', 'echo', '/numbers', '--once', '--no-arr').stdout
+                           .split('---')[0])
+    assert noarr['data'] == '<sequence type: double, length: 200>'
+
+
+def test_topic_pub_reaches_the_node(ros2, talker):
+    result = ros2.run('topic', 'pub', '--once', '/fixture_in', 'std_msgs/msg/String',
+                      '{data: from_cli}')
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "publishing #1: std_msgs.msg.String(data='from_cli')" in result.stdout
+    call = ros2.run('service', 'call', '/fixture_talker/last_received',
+                    'std_srvs/srv/Trigger')
+    assert "message='from_cli'" in call.stdout, call.stdout + call.stderr
+
+
+def test_topic_pub_times(ros2, talker):
+    result = ros2.run('topic', 'pub', '-t', '3', '-r', '20', '/fixture_in', 'std_msgs/String',
+                      'data: three')
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert re.findall(r'publishing #(\d+)', result.stdout) == ['1', '2', '3']
+
+
+def read_lines_until(proc: subprocess.Popen, done: Callable[[list[str]], bool],
+                     timeout: float = DISCOVERY_TIMEOUT) -> list[str]:
+    """Collect the output lines of a running process until ``done(lines)`` or timeout."""
+    found: queue.Queue = queue.Queue()
+    reader = threading.Thread(target=lambda: [found.put(line) for line in proc.stdout],
+                              daemon=True)
+    reader.start()
+    lines: list[str] = []
+    end = time.monotonic() + timeout
+    while not done(lines) and (left := end - time.monotonic()) > 0:
+        try:
+            lines.append(found.get(timeout=min(left, 0.5)).rstrip('\n'))
+        except queue.Empty:
+            if proc.poll() is not None and found.empty():
+                break
+    return lines
+
+
+def test_topic_hz_prints_consistent_statistics(ros2, talker):
+    proc = ros2.start('topic', 'hz', '/talk')
+    try:
+        lines = read_lines_until(proc, lambda lines: bool(lines) and lines[-1].startswith(
+            '\tmin:') and any(x.startswith('average rate:') for x in lines))
+    finally:
+        stop(proc)
+    lines = [x for x in lines if x.startswith(('average rate:', '\tmin:'))]
+    assert len(lines) >= 2, lines
+    rate = float(re.fullmatch(r'average rate: (\d+\.\d{3})', lines[-2]).group(1))
+    stats = re.fullmatch(r'\tmin: (\d+\.\d{3})s max: (\d+\.\d{3})s std dev: (\d+\.\d{5})s '
+                         r'window: (\d+)', lines[-1])
+    assert stats, lines[-1]
+    low, high, std = (float(v) for v in stats.groups()[:3])
+    assert int(stats.group(4)) >= 1
+    # The mean interval (1 / rate) lies between the shortest and longest interval.
+    assert low - 1e-3 <= 1.0 / rate <= high + 1e-3
+    # A population standard deviation is at most half the range of the values.
+    assert std <= (high - low) / 2 + 1e-3
+
+
+# ----------------------------------------------------------------------------- service
+
+def test_service_list_type_and_call(ros2, talker):
+    wanted = {'/fixture_talker/set_flag [std_srvs/srv/SetBool]',
+              '/fixture_talker/last_received [std_srvs/srv/Trigger]',
+              '/fixture_talker/get_parameters [rcl_interfaces/srv/GetParameters]'}
+    wait_until(lambda: (r := ros2.run('service', 'list', '-t')).returncode == 0
+               and wanted <= set(r.stdout.splitlines()), 'the node services in `service list`')
+    assert ros2.run('service', 'type', '/fixture_talker/set_flag').stdout.strip() == \
+        'std_srvs/srv/SetBool'
+    call = ros2.run('service', 'call', '/fixture_talker/set_flag', 'std_srvs/srv/SetBool',
+                    '{data: true}')
+    assert call.returncode == 0, call.stderr
+    assert 'requester: making request: std_srvs.srv.SetBool_Request(data=True)' in call.stdout
+    assert ("response:\nstd_srvs.srv.SetBool_Response(success=True, message='flag is True')"
+            in call.stdout)
+
+
+# ----------------------------------------------------------------------------- param
+
+def test_param_list_set_get_dump(ros2, talker):
+    listed = ros2.run('param', 'list', '/fixture_talker')
+    assert listed.returncode == 0, listed.stderr
+    for name in ('count_start', 'enabled', 'greeting', 'label', 'rate_hz', 'use_sim_time'):
+        assert f'  {name}' in listed.stdout.splitlines()
+    result = ros2.run('param', 'set', '/fixture_talker', 'count_start', '42')
+    assert result.stdout.strip() == 'Set parameter successful', result.stderr
+    assert ros2.run('param', 'get', '/fixture_talker', 'count_start').stdout.strip() == \
+        'Integer value is: 42'
+    assert ros2.run('param', 'get', '/fixture_talker', 'enabled').stdout.strip() == \
+        'Boolean value is: True'
+    dump = yaml.safe_load(ros2.run('param', 'dump', '/fixture_talker').stdout)
+    params = dump['/fixture_talker']['ros__parameters']
+    assert params['count_start'] == 42
+    assert params['greeting'] == 'howdy'
+    assert params['rate_hz'] == 20.0
+
+
+def test_param_set_out_of_range_is_refused(ros2, talker):
+    result = ros2.run('param', 'set', '/fixture_talker', 'rate_hz', '500.0')
+    assert 'Setting parameter failed' in result.stderr, result.stdout + result.stderr
+    if ros2.lite:
+        assert result.returncode != 0
+    assert ros2.run('param', 'get', '/fixture_talker', 'rate_hz').stdout.strip() == \
+        'Double value is: 20.0'
+
+
+# ----------------------------------------------------------------------------- node
+
+def test_node_list_and_info(ros2, talker):
+    wait_until(lambda: '/fixture_talker' in ros2.run('node', 'list').stdout.splitlines(),
+               '/fixture_talker in `node list`')
+    info = ros2.run('node', 'info', '/fixture_talker')
+    assert info.returncode == 0, info.stderr
+    lines = info.stdout.splitlines()
+    assert lines[0] == '/fixture_talker'
+    for expected in ('  Subscribers:', '    /fixture_in: std_msgs/msg/String', '  Publishers:',
+                     '    /talk: std_msgs/msg/String', '  Service Servers:',
+                     '    /fixture_talker/set_flag: std_srvs/srv/SetBool', '  Service Clients:',
+                     '  Action Servers:', '  Action Clients:'):
+        assert expected in lines, (expected, info.stdout)
+
+
+# ----------------------------------------------------------------------------- pkg
+
+def test_pkg_list_executables_prefix(ros2):
+    assert PACKAGE in ros2.run('pkg', 'list').stdout.splitlines()
+    assert ros2.run('pkg', 'executables', PACKAGE).stdout.splitlines() == [
+        f'{PACKAGE} fixture_exit', f'{PACKAGE} fixture_talker']
+    full = ros2.run('pkg', 'executables', PACKAGE, '--full-path').stdout.splitlines()
+    assert full == [str(ros2.prefix / 'lib' / PACKAGE / n)
+                    for n in ('fixture_exit', 'fixture_talker')]
+    assert ros2.run('pkg', 'prefix', PACKAGE).stdout.strip() == str(ros2.prefix)
+
+
+# ----------------------------------------------------------------------------- interface
+
+def test_interface_list_and_show(ros2):
+    listed = ros2.run('interface', 'list').stdout.splitlines()
+    assert 'Messages:' in listed and 'Services:' in listed
+    assert '    std_msgs/msg/String' in listed
+    assert '    std_srvs/srv/SetBool' in listed
+    show = ros2.run('interface', 'show', 'std_srvs/srv/SetBool').stdout.splitlines()
+    assert [line.split('#')[0].strip() for line in show if line.split('#')[0].strip()] == [
+        'bool data', '---', 'bool success', 'string message']
+    pose = ros2.run('interface', 'show', 'geometry_msgs/msg/Pose', '--no-comments').stdout
+    assert pose.splitlines() == [
+        'Point position', '\tfloat64 x', '\tfloat64 y', '\tfloat64 z',
+        'Quaternion orientation', '\tfloat64 x 0', '\tfloat64 y 0', '\tfloat64 z 0',
+        '\tfloat64 w 1']
+
+
+# ----------------------------------------------------------------------------- bad input
+
+def test_error_unknown_package(ros2):
+    assert_clean_error(ros2.run('run', 'no_such_pkg', 'talker'),
+                       "Package 'no_such_pkg' not found")
+
+
+def test_error_unknown_executable(ros2):
+    assert_clean_error(ros2.run('run', PACKAGE, 'no_such_exe'), 'No executable found')
+
+
+def test_error_unknown_type(ros2):
+    assert_clean_error(ros2.run('topic', 'pub', '--once', '/x', 'no_such_msgs/msg/Foo', '{}'),
+                       'The passed message type is invalid')
+    assert_clean_error(ros2.run('topic', 'echo', '/x', 'std_msgs/msg/NoSuchType'),
+                       'The passed message type is invalid')
+
+
+def test_error_unknown_topic_echo(ros2):
+    if not ros2.lite:
+        pytest.skip('ros2cli waits without a bound for an unknown topic with a given type')
+    assert_clean_error(ros2.run('topic', 'echo', '/no_such_topic', '--timeout', '2'),
+                       'WARNING: topic [/no_such_topic] does not appear to be published yet',
+                       'Could not determine the type for the passed topic')
+
+
+def test_error_unknown_topic_info(ros2):
+    assert_clean_error(ros2.run('topic', 'info', '/no_such_topic'),
+                       "Unknown topic '/no_such_topic'")
+
+
+def test_error_bad_yaml(ros2):
+    if not ros2.lite:
+        pytest.skip('the message is a ros2cli_lite one')
+    assert_clean_error(ros2.run('topic', 'pub', '--once', '/x', 'std_msgs/msg/String',
+                                '{data: [unclosed'),
+                       'The passed value is not valid YAML')
+    assert_clean_error(ros2.run('service', 'call', '/x', 'std_srvs/srv/SetBool', 'just text'),
+                       'The passed value needs to be a dictionary in YAML format')
+
+
+def test_error_unknown_field(ros2):
+    result = ros2.run('topic', 'pub', '--once', '/x', 'std_msgs/msg/String', '{dta: hello}')
+    assert_clean_error(result, 'Failed to populate field', 'dta')
+    if ros2.lite:
+        assert "unknown field 'dta' of std_msgs/msg/String; valid fields: data" in result.stderr
+        nested = ros2.run('topic', 'pub', '--once', '/x', 'geometry_msgs/msg/Pose',
+                          '{position: {x: 1.0, w: 2.0}}')
+        assert_clean_error(nested, "unknown field 'w' in field 'position' of "
+                                   'geometry_msgs/msg/Point; valid fields: x, y, z')
+
+
+def test_error_service_call_timeout(ros2):
+    if not ros2.lite:
+        pytest.skip('ros2cli waits for the service without a bound')
+    assert_clean_error(ros2.run('service', 'call', '/no_such_service', 'std_srvs/srv/Trigger',
+                                '--timeout', '2'),
+                       "Service '/no_such_service' did not become available within 2 s")
+
+
+def test_error_param_on_unknown_node(ros2):
+    assert_clean_error(ros2.run('param', 'get', '/no_such_node', 'greeting'), 'Node not found')
+    assert_clean_error(ros2.run('param', 'set', '/no_such_node', 'greeting', 'x'),
+                       'Node not found')
+
+
+def test_error_unknown_node_info(ros2):
+    assert_clean_error(ros2.run('node', 'info', '/no_such_node'),
+                       "Unable to find node '/no_such_node'")
+
+
+def test_help(ros2):
+    result = ros2.run('--help')
+    assert result.returncode == 0
+    for command in ('run', 'pkg', 'topic', 'service', 'node', 'interface', 'param'):
+        assert command in result.stdout
+    topic_help = ros2.run('topic', 'echo', '--help')
+    assert topic_help.returncode == 0 and '--once' in topic_help.stdout

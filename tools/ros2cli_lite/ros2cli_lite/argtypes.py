@@ -1,0 +1,68 @@
+"""Argument types and shared options of the ``ros2`` verbs."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def positive_float(text: str) -> float:
+    """Argparse type: a float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a positive number, got {text!r}') from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f'expected a positive number, got {text!r}')
+    return value
+
+
+def nonnegative_float(text: str) -> float:
+    """Argparse type: a float >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number >= 0, got {text!r}') from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f'expected a number >= 0, got {text!r}')
+    return value
+
+
+def positive_int(text: str) -> int:
+    """Argparse type: an int > 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a positive integer, got {text!r}') from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f'expected a positive integer, got {text!r}')
+    return value
+
+
+def nonnegative_int(text: str) -> int:
+    """Argparse type: an int >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected an integer >= 0, got {text!r}') from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f'expected an integer >= 0, got {text!r}')
+    return value
+
+
+def add_discovery_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--spin-time`` and ``--no-daemon`` (accepted for ros2cli compatibility)."""
+    from ros2cli_lite.session import DEFAULT_SPIN_TIME
+    parser.add_argument(
+        '--spin-time', type=nonnegative_float, default=DEFAULT_SPIN_TIME, metavar='SECONDS',
+        help='Minimum time to spin for discovery before listing (default: %(default)s)')
+    parser.add_argument(
+        '--no-daemon', action='store_true',
+        help='Accepted for compatibility: ros2cli_lite never uses a daemon')
+
+
+def discovery_from_args(args: argparse.Namespace) -> object:
+    """Build the :class:`~ros2cli_lite.session.DiscoveryConfig` of a parsed command."""
+    from ros2cli_lite.session import DEFAULT_LOOKUP_TIMEOUT, DEFAULT_SPIN_TIME, DiscoveryConfig
+    spin = getattr(args, 'spin_time', DEFAULT_SPIN_TIME)
+    return DiscoveryConfig(spin_time=spin, max_time=max(3.0, 2 * spin),
+                           lookup_timeout=max(DEFAULT_LOOKUP_TIMEOUT, spin))

@@ -1,0 +1,104 @@
+"""Entry point of the ``ros2`` command: argument parsing, dispatch and error reporting.
+
+Every verb module registers its sub-commands on the parser; rclpy and the message
+packages are imported by the verbs only after the arguments are parsed, so ``ros2 --help``
+and ``ros2 pkg list`` start quickly. Errors print one line on stderr and give a non-zero
+exit code; ``ros2 --debug ...`` (or ``ROS2CLI_LITE_DEBUG=1``) shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+
+from ros2cli_lite import __version__
+from ros2cli_lite.errors import CliError
+
+DESCRIPTION = (
+    'ros2 is an extensible command-line tool for ROS 2.\n\n'
+    'This is ros2cli_lite, a small rclpy implementation of the ros2cli verbs run, pkg,\n'
+    'topic, service, node, interface and param for ROS 2 installed from PyPI wheels.')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the full argument parser of the ``ros2`` command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        With one sub-parser per command and per verb.
+
+    Examples
+    --------
+    >>> build_parser().parse_args(['pkg', 'prefix', 'std_msgs']).package_name
+    'std_msgs'
+    """
+    from ros2cli_lite.verbs import interface, node, param, pkg, run, service, topic
+    parser = argparse.ArgumentParser(
+        prog='ros2', description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--version', action='version', version=f'ros2cli_lite {__version__}')
+    parser.add_argument('--debug', action='store_true',
+                        help='Show the Python traceback of an error')
+    commands = parser.add_subparsers(
+        title='Commands', metavar='<command>', dest='command',
+        description='Call `ros2 <command> -h` for more detailed usage.')
+    for module in (interface, node, param, pkg, run, service, topic):
+        module.register(commands)
+    parser.set_defaults(_help_parser=parser)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``ros2`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code: 0 on success, 1 on a reported error, 2 on a usage error, 130 on
+        Ctrl-C; ``ros2 run`` replaces the process with the node and exits with its code.
+    """
+    try:
+        sys.stdout.reconfigure(line_buffering=True)
+    except (AttributeError, ValueError):
+        pass
+    parser = build_parser()
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    debug = args.debug or os.environ.get('ROS2CLI_LITE_DEBUG', '') not in ('', '0')
+    logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING,
+                        format='%(levelname)s %(name)s: %(message)s')
+    func = getattr(args, 'func', None)
+    if func is None:
+        args._help_parser.print_help()
+        return 0
+    try:
+        result = func(args)
+    except CliError as exc:
+        if debug:
+            raise
+        print(exc.message, file=sys.stderr)
+        return exc.returncode
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+    except Exception as exc:  # noqa: BLE001 - the top level must never show a traceback
+        if debug:
+            raise
+        print(f'Error: {type(exc).__name__}: {exc} (run with --debug for a traceback)',
+              file=sys.stderr)
+        return 1
+    return int(result or 0)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

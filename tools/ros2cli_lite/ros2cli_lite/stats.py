@@ -1,0 +1,120 @@
+"""Receive-rate statistics of ``ros2 topic hz``.
+
+The rate is the inverse of the mean interval between consecutive arrivals over a sliding
+window of the last ``window`` intervals; min, max and the population standard deviation are
+of the same intervals, in seconds.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RateStats:
+    """The statistics printed by ``ros2 topic hz``.
+
+    Parameters
+    ----------
+    rate : float
+        Mean rate in Hz (0.0 when the mean interval is 0).
+    min_s, max_s, std_s : float
+        Shortest, longest interval and population standard deviation, in seconds.
+    window : int
+        Number of intervals used.
+    """
+
+    rate: float
+    min_s: float
+    max_s: float
+    std_s: float
+    window: int
+
+    def format(self) -> str:
+        r"""Return the two lines ros2cli prints (without a final newline).
+
+        Returns
+        -------
+        str
+            ``average rate: R\n\tmin: As max: Bs std dev: Cs window: N``.
+
+        Examples
+        --------
+        >>> RateStats(10.0, 0.1, 0.1, 0.0, 3).format()
+        'average rate: 10.000\n\tmin: 0.100s max: 0.100s std dev: 0.00000s window: 3'
+        """
+        return (f'average rate: {self.rate:.3f}\n\tmin: {self.min_s:.3f}s '
+                f'max: {self.max_s:.3f}s std dev: {self.std_s:.5f}s window: {self.window}')
+
+
+def interval_stats(intervals_ns: np.ndarray) -> RateStats:
+    """Compute rate statistics from inter-arrival intervals.
+
+    Parameters
+    ----------
+    intervals_ns : numpy.ndarray, shape (n,)
+        Intervals between consecutive messages in nanoseconds, ``n >= 1``, all ``>= 0``.
+
+    Returns
+    -------
+    RateStats
+        ``rate = 1e9 / mean``, min, max and population standard deviation in seconds.
+
+    Examples
+    --------
+    >>> s = interval_stats(np.array([1e8, 3e8]))
+    >>> [round(v, 9) for v in (s.rate, s.min_s, s.max_s, s.std_s)]
+    [5.0, 0.1, 0.3, 0.1]
+    """
+    arr = np.asarray(intervals_ns, dtype=np.float64)
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f'intervals_ns must be a non-empty 1-D array, got shape {arr.shape}')
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError('intervals_ns must be finite and >= 0')
+    mean = float(arr.mean())
+    rate = 1e9 / mean if mean > 0.0 else 0.0
+    return RateStats(rate, float(arr.min()) * 1e-9, float(arr.max()) * 1e-9,
+                     float(arr.std()) * 1e-9, int(arr.size))
+
+
+class RateWindow:
+    """Sliding window of inter-arrival intervals.
+
+    Parameters
+    ----------
+    window : int
+        The number of most recent intervals kept, ``>= 1``.
+
+    Examples
+    --------
+    >>> w = RateWindow(2)
+    >>> for t in (0, 100, 300, 600):
+    ...     w.add(t)
+    >>> list(w.intervals)
+    [200, 300]
+    """
+
+    def __init__(self, window: int) -> None:
+        if isinstance(window, bool) or not isinstance(window, int):
+            raise TypeError(f'window must be an int, got {type(window).__name__}')
+        if window < 1:
+            raise ValueError(f'window must be >= 1, got {window}')
+        self.intervals: deque[int] = deque(maxlen=window)
+        self.last_ns: int | None = None
+
+    def add(self, stamp_ns: int) -> None:
+        """Record one arrival time in nanoseconds (a time going back resets the window)."""
+        if self.last_ns is not None and stamp_ns >= self.last_ns:
+            self.intervals.append(stamp_ns - self.last_ns)
+        elif self.last_ns is not None:
+            self.intervals.clear()
+        self.last_ns = stamp_ns
+
+    def stats(self) -> RateStats | None:
+        """Return the statistics, or None before two arrivals."""
+        if not self.intervals:
+            return None
+        return interval_stats(np.fromiter(self.intervals, dtype=np.float64))

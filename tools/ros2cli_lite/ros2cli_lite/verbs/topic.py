@@ -1,0 +1,512 @@
+"""``ros2 topic list | info | type | find | echo | pub | hz``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import TYPE_CHECKING, Any
+
+from ros2cli_lite.argtypes import (
+    add_discovery_arguments,
+    discovery_from_args,
+    nonnegative_float,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+)
+from ros2cli_lite.errors import CliError
+from ros2cli_lite.session import RosSession, absolute
+
+if TYPE_CHECKING:
+    from ros2cli_lite import msgconv
+
+QOS_PROFILES = ('system_default', 'sensor_data', 'services_default', 'parameters',
+                'parameter_events', 'action_status_default', 'best_available')
+DEFAULT_TRUNCATE_LENGTH = 128
+DEFAULT_WINDOW_SIZE = 10000
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add the ``topic`` command to the ``ros2`` parser."""
+    parser = commands.add_parser('topic', help='Various topic related sub-commands')
+    parser.add_argument('--include-hidden-topics', action='store_true',
+                        help='Consider hidden topics as well')
+    verbs = parser.add_subparsers(title='Commands', metavar='', dest='verb')
+    parser.set_defaults(_help_parser=parser)
+
+    p = verbs.add_parser('list', help='Output a list of available topics')
+    p.add_argument('-t', '--show-types', action='store_true',
+                   help='Additionally show the topic type')
+    p.add_argument('-c', '--count-topics', action='store_true',
+                   help='Only display the number of topics discovered')
+    p.add_argument('-v', '--verbose', action='store_true',
+                   help='List full details about each topic')
+    p.add_argument('--include-hidden-topics', action='store_true', default=argparse.SUPPRESS,
+                   help='Consider hidden topics as well')
+    add_discovery_arguments(p)
+    p.set_defaults(func=list_main, _help_parser=p)
+
+    p = verbs.add_parser('info', help='Print information about a topic')
+    p.add_argument('topic_name', help="Name of the ROS topic to get info (e.g. '/chatter')")
+    p.add_argument('-v', '--verbose', action='store_true',
+                   help='Print detailed information like the node name, node namespace, '
+                        'topic type, GUID and QoS Profile of the publishers and subscribers')
+    add_discovery_arguments(p)
+    p.set_defaults(func=info_main, _help_parser=p)
+
+    p = verbs.add_parser('type', help='Print a topic\'s type')
+    p.add_argument('topic_name', help="Name of the ROS topic to get type (e.g. '/chatter')")
+    add_discovery_arguments(p)
+    p.set_defaults(func=type_main, _help_parser=p)
+
+    p = verbs.add_parser('find', help='Output a list of available topics of a given type')
+    p.add_argument('topic_type', help="Name of the ROS topic type (e.g. 'std_msgs/msg/String')")
+    p.add_argument('-c', '--count-topics', action='store_true',
+                   help='Only display the number of topics discovered')
+    add_discovery_arguments(p)
+    p.set_defaults(func=find_main, _help_parser=p)
+
+    p = verbs.add_parser('echo', help='Output messages from a topic')
+    p.add_argument('topic_name', help="Name of the ROS topic to listen to (e.g. '/chatter')")
+    p.add_argument('message_type', nargs='?',
+                   help="Type of the ROS message (e.g. 'std_msgs/msg/String')")
+    _add_qos_arguments(p, 'subscribe', 'sensor_data')
+    p.add_argument('--csv', action='store_true',
+                   help='Output all recursive fields separated by commas (e.g. for plotting)')
+    p.add_argument('--field', type=str, default=None,
+                   help="Echo a selected field of a message. Use '.' to select sub-fields "
+                        "(e.g. 'ros2 topic echo /odom --field pose.pose.position')")
+    p.add_argument('--full-length', '-f', action='store_true',
+                   help="Output all elements for arrays, bytes, and string with a length > "
+                        "'--truncate-length', by default they are truncated after "
+                        "'--truncate-length' elements with '...'")
+    p.add_argument('--truncate-length', '-l', type=nonnegative_int,
+                   default=DEFAULT_TRUNCATE_LENGTH,
+                   help='The length to truncate arrays, bytes, and string to '
+                        f'(default: {DEFAULT_TRUNCATE_LENGTH})')
+    p.add_argument('--no-arr', action='store_true', help="Don't print array fields of messages")
+    p.add_argument('--no-str', action='store_true', help="Don't print string fields of messages")
+    p.add_argument('--flow-style', action='store_true',
+                   help='Print collections in the block style (not available with csv format)')
+    p.add_argument('--once', action='store_true',
+                   help='Print the first message received and then exit')
+    p.add_argument('--timeout', metavar='N', type=positive_float, default=None,
+                   help='Stop after N seconds; without a message type, also the longest wait '
+                        'for the topic to appear. Exits 1 if no message arrived')
+    add_discovery_arguments(p)
+    p.set_defaults(func=echo_main, _help_parser=p)
+
+    p = verbs.add_parser('pub', help='Publish a message to a topic')
+    p.add_argument('topic_name', help="Name of the ROS topic to publish to (e.g. '/chatter')")
+    p.add_argument('message_type', help="Type of the ROS message (e.g. 'std_msgs/String')")
+    p.add_argument('values', nargs='?', default='{}',
+                   help="Values to fill the message with in YAML format (e.g. 'data: Hello "
+                        "World'), otherwise the message will be published with default values")
+    p.add_argument('-r', '--rate', metavar='N', type=positive_float, default=1.0,
+                   help='Publishing rate in Hz (default: 1)')
+    p.add_argument('-p', '--print', metavar='N', type=nonnegative_int, default=1,
+                   help='Only print every N-th published message (default: 1, 0: never)')
+    group = p.add_mutually_exclusive_group()
+    group.add_argument('-1', '--once', action='store_true',
+                       help='Publish one message and exit')
+    group.add_argument('-t', '--times', type=positive_int, metavar='N',
+                       help='Publish this number of times and then exit')
+    p.add_argument('-w', '--wait-matching-subscriptions', type=nonnegative_int, default=None,
+                   metavar='N',
+                   help='Wait until finding the specified number of matching subscriptions. '
+                        "Defaults to 1 when using '-1'/'--once'/'--times', otherwise 0")
+    p.add_argument('--max-wait-time-secs', type=positive_float, default=None, metavar='S',
+                   help='Longest wait for the matching subscriptions (default: forever)')
+    p.add_argument('--keep-alive', metavar='N', type=nonnegative_float, default=0.1,
+                   help='Keep publishing node alive for N seconds after the last msg '
+                        '(default: 0.1)')
+    p.add_argument('-n', '--node-name', help='Name of the created publishing node')
+    _add_qos_arguments(p, 'publish', 'system_default')
+    p.set_defaults(func=pub_main, _help_parser=p)
+
+    p = verbs.add_parser('hz', help='Print the average receiving rate to screen')
+    p.add_argument('topic_name', help="Name of the ROS topic to listen to (e.g. '/chatter')")
+    p.add_argument('--window', '-w', dest='window_size', type=positive_int,
+                   default=DEFAULT_WINDOW_SIZE, metavar='WINDOW',
+                   help='window size, in # of messages, for calculating rate '
+                        f'(default: {DEFAULT_WINDOW_SIZE})')
+    p.add_argument('--wall-time', dest='use_wtime', action='store_true',
+                   help='Accepted for compatibility: rates always use the wall clock here')
+    p.add_argument('--timeout', metavar='N', type=positive_float, default=None,
+                   help='Stop after N seconds (ros2cli_lite extension); exits 1 if the topic '
+                        'never appeared or no rate could be computed')
+    add_discovery_arguments(p)
+    p.set_defaults(func=hz_main, _help_parser=p)
+
+
+def _add_qos_arguments(parser: argparse.ArgumentParser, entity: str, default: str) -> None:
+    parser.add_argument(
+        '--qos-profile', choices=QOS_PROFILES, default=None,
+        help=f'Quality of service preset profile to {entity} with (default: {default}'
+             + ('; reliability and durability adapted to the publishers' if entity ==
+                'subscribe' else '') + ')')
+    parser.add_argument('--qos-depth', metavar='N', type=nonnegative_int, default=None,
+                        help='Queue size setting to override the preset')
+    parser.add_argument('--qos-history', choices=('system_default', 'keep_last', 'keep_all'),
+                        default=None, help='History of samples setting to override the preset')
+    parser.add_argument('--qos-reliability', choices=('system_default', 'reliable',
+                                                      'best_effort'),
+                        default=None, help='Quality of service reliability setting')
+    parser.add_argument('--qos-durability', choices=('system_default', 'transient_local',
+                                                     'volatile'),
+                        default=None, help='Quality of service durability setting')
+    parser.set_defaults(_qos_default=default)
+
+
+def qos_from_args(args: argparse.Namespace, session: RosSession | None = None,
+                  topic: str | None = None) -> Any:
+    """Build the QoS profile of a command.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with the ``--qos-*`` options.
+    session : RosSession, optional
+        When given with ``topic`` and no explicit ``--qos-profile``, the reliability and
+        durability follow the topic's publishers (reliable / transient local only if all of
+        them offer it), as ros2cli's echo does.
+    topic : str, optional
+        The topic name.
+
+    Returns
+    -------
+    rclpy.qos.QoSProfile
+        The profile.
+    """
+    from rclpy.qos import (
+        QoSDurabilityPolicy,
+        QoSHistoryPolicy,
+        QoSPresetProfiles,
+        QoSProfile,
+        QoSReliabilityPolicy,
+    )
+    name = args.qos_profile or args._qos_default
+    base = QoSPresetProfiles.get_from_short_key(name)
+    profile = QoSProfile(history=base.history, depth=base.depth, reliability=base.reliability,
+                         durability=base.durability, lifespan=base.lifespan,
+                         deadline=base.deadline, liveliness=base.liveliness,
+                         liveliness_lease_duration=base.liveliness_lease_duration)
+    if session is not None and topic is not None and args.qos_profile is None:
+        infos = session.node.get_publishers_info_by_topic(absolute(topic))
+        if infos:
+            reliable = all(i.qos_profile.reliability == QoSReliabilityPolicy.RELIABLE
+                           for i in infos)
+            latched = all(i.qos_profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL
+                          for i in infos)
+            profile.reliability = (QoSReliabilityPolicy.RELIABLE if reliable
+                                   else QoSReliabilityPolicy.BEST_EFFORT)
+            profile.durability = (QoSDurabilityPolicy.TRANSIENT_LOCAL if latched
+                                  else QoSDurabilityPolicy.VOLATILE)
+    if args.qos_depth is not None:
+        profile.depth = args.qos_depth
+    if args.qos_history is not None:
+        profile.history = QoSHistoryPolicy.get_from_short_key(args.qos_history)
+    if args.qos_reliability is not None:
+        profile.reliability = QoSReliabilityPolicy.get_from_short_key(args.qos_reliability)
+    if args.qos_durability is not None:
+        profile.durability = QoSDurabilityPolicy.get_from_short_key(args.qos_durability)
+    return profile
+
+
+def _include_hidden(args: argparse.Namespace) -> bool:
+    return bool(getattr(args, 'include_hidden_topics', False))
+
+
+# ------------------------------------------------------------------------------ list/info
+
+def list_main(args: argparse.Namespace) -> int:
+    """Print the topics (``-t`` with types, ``-c`` count, ``-v`` publishers/subscribers)."""
+    with RosSession(discovery_from_args(args)) as session:
+        session.settle()
+        topics = session.topics(_include_hidden(args))
+        if args.count_topics:
+            print(len(topics))
+            return 0
+        if args.verbose:
+            for title, count, word in (
+                    ('Published topics:', session.node.count_publishers, 'publisher'),
+                    ('Subscribed topics:', session.node.count_subscribers, 'subscriber')):
+                print(title)
+                for name, types in topics.items():
+                    n = count(name)
+                    if n:
+                        print(f" * {name} [{', '.join(types)}] {n} {word}{'s' if n > 1 else ''}")
+                print()
+            return 0
+        for name, types in topics.items():
+            print(f"{name} [{', '.join(types)}]" if args.show_types else name)
+    return 0
+
+
+def _lookup_topic(session: RosSession, topic: str) -> list[str]:
+    types = session.find_topic_types(topic)
+    if not types:
+        raise CliError(f"Unknown topic '{absolute(topic)}'")
+    return types
+
+
+def info_main(args: argparse.Namespace) -> int:
+    """Print the type and publisher/subscription counts (``-v``: endpoints and QoS)."""
+    with RosSession(discovery_from_args(args)) as session:
+        topic = absolute(args.topic_name)
+        types = _lookup_topic(session, topic)
+        node = session.node
+        session.wait_stable(lambda: (node.count_publishers(topic), node.count_subscribers(topic)))
+        end = '\n\n' if args.verbose else '\n'
+        print(f"Type: {types[0] if len(types) == 1 else ', '.join(types)}", end=end)
+        if args.verbose:
+            session.wait_for(lambda: all(
+                i.node_name != '_NODE_NAME_UNKNOWN_'
+                for i in [*node.get_publishers_info_by_topic(topic),
+                          *node.get_subscriptions_info_by_topic(topic)]),
+                session.discovery.lookup_timeout)
+        print(f'Publisher count: {node.count_publishers(topic)}', end=end)
+        if args.verbose:
+            for info in node.get_publishers_info_by_topic(topic):
+                print(info, end=end)
+        print(f'Subscription count: {node.count_subscribers(topic)}', end=end)
+        if args.verbose:
+            for info in node.get_subscriptions_info_by_topic(topic):
+                print(info, end=end)
+    return 0
+
+
+def type_main(args: argparse.Namespace) -> int:
+    """Print the type(s) of a topic."""
+    with RosSession(discovery_from_args(args)) as session:
+        for type_name in _lookup_topic(session, args.topic_name):
+            print(type_name)
+    return 0
+
+
+def find_main(args: argparse.Namespace) -> int:
+    """Print the topics of one type."""
+    from ros2cli_lite import msgconv
+    wanted = '/'.join(msgconv.split_type_name(args.topic_type, 'msg'))
+    with RosSession(discovery_from_args(args)) as session:
+        session.settle()
+        names = [n for n, t in session.topics(_include_hidden(args)).items() if wanted in t]
+    if args.count_topics:
+        print(len(names))
+    else:
+        for name in names:
+            print(name)
+    return 0
+
+
+# ------------------------------------------------------------------------------ echo
+
+def _resolve_message_class(session: RosSession, topic: str, type_name: str | None,
+                           timeout: float | None, blocking: bool) -> type:
+    from ros2cli_lite import msgconv
+    if type_name is not None:
+        return msgconv.import_type(type_name, 'msg')
+    name = absolute(topic)
+    start = time.monotonic()
+    if timeout is None:
+        types = session.find_topic_types(name)
+    else:
+        types = session.find_topic_types(
+            name, timeout=min(session.discovery.lookup_timeout, timeout))
+    if not types:
+        print(f'WARNING: topic [{name}] does not appear to be published yet')
+        if blocking or timeout is not None:
+            left = None if timeout is None else max(0.0, timeout - (time.monotonic() - start))
+            types = session.wait_for(lambda: session.topics(True).get(name), left)
+    if not types:
+        raise CliError('Could not determine the type for the passed topic')
+    if len(types) > 1:
+        raise CliError(f"Cannot echo topic '{topic}', as it contains more than one type: "
+                       f"[{', '.join(types)}]")
+    return msgconv.import_type(types[0], 'msg')
+
+
+def _csv_line(value: Any) -> str:
+    # As ros2cli: a comma goes before a part only once the line is non-empty.
+    if isinstance(value, (dict, list)):
+        line = ''
+        for item in (value.values() if isinstance(value, dict) else value):
+            part = _csv_line(item)
+            line = f'{line},{part}' if line else part
+        return line
+    return str(value)
+
+
+def format_echo(value: Any, options: msgconv.YamlOptions, csv: bool = False) -> str:
+    r"""Return the text ``ros2 topic echo`` prints for one message (or selected field).
+
+    Parameters
+    ----------
+    value : Any
+        A message, or the value of the ``--field`` sub-field.
+    options : msgconv.YamlOptions
+        Truncation, abbreviation and style.
+    csv : bool
+        One comma-separated line instead of YAML.
+
+    Returns
+    -------
+    str
+        YAML text followed by ``---`` (with ``csv``, the line alone), ending with a newline.
+
+    Examples
+    --------
+    >>> from std_msgs.msg import String
+    >>> from ros2cli_lite.msgconv import YamlOptions
+    >>> format_echo(String(data='hi'), YamlOptions())
+    'data: hi\n---\n'
+    """
+    from ros2cli_lite import msgconv
+    if csv:
+        return _csv_line(msgconv.value_to_plain(value, None, options)) + '\n'
+    if hasattr(value, 'get_fields_and_field_types'):
+        return msgconv.message_to_yaml(value, options) + '---\n'
+    plain = msgconv.value_to_plain(value, None, options)
+    if isinstance(plain, list):
+        return msgconv.dump_yaml(plain, options.flow_style) + '---\n'
+    return f'{plain}\n---\n'
+
+
+def echo_main(args: argparse.Namespace) -> int:
+    """Subscribe and print messages until Ctrl-C, ``--once`` or ``--timeout``."""
+    from ros2cli_lite import msgconv
+    options = msgconv.YamlOptions(
+        truncate_length=None if args.full_length else args.truncate_length,
+        no_arr=args.no_arr, no_str=args.no_str, flow_style=args.flow_style)
+    topic = absolute(args.topic_name)
+    start = time.monotonic()
+    given = msgconv.import_type(args.message_type, 'msg') if args.message_type else None
+    if given is not None and args.field:
+        msgconv.check_field_path(given, args.field)
+    with RosSession(discovery_from_args(args)) as session:
+        if given is None:
+            msg_class = _resolve_message_class(session, topic, None, args.timeout,
+                                               blocking=False)
+        else:
+            msg_class = given
+            session.find_topic_types(topic, timeout=session.discovery.spin_time)
+        parts = msgconv.check_field_path(msg_class, args.field) if args.field else None
+        qos = qos_from_args(args, session, topic)
+        received = 0
+
+        def callback(msg: Any) -> None:
+            nonlocal received
+            if args.once and received:
+                return
+            received += 1
+            value = msgconv.get_field(msg, parts) if parts else msg
+            sys.stdout.write(format_echo(value, options, args.csv))
+            sys.stdout.flush()
+
+        session.node.create_subscription(msg_class, topic, callback, qos)
+        while not (args.once and received):
+            if args.timeout is not None and time.monotonic() - start >= args.timeout:
+                break
+            session.spin_once(0.05)
+    if not received and args.timeout is not None:
+        raise CliError(f'No message received on [{topic}] within {args.timeout:g} s')
+    return 0
+
+
+# ------------------------------------------------------------------------------ pub
+
+def pub_main(args: argparse.Namespace) -> int:
+    """Publish a message once, N times or at a rate until Ctrl-C."""
+    from ros2cli_lite import msgconv
+    msg_class = msgconv.import_type(args.message_type, 'msg')
+    values = msgconv.parse_yaml_values(args.values)
+
+    def make() -> Any:
+        try:
+            return msgconv.fill_message(msg_class(), values)
+        except ValueError as exc:
+            raise CliError(f'Failed to populate field: {exc}') from exc
+
+    msg = make()
+    refresh = any(word in str(args.values) for word in ('now', 'auto'))
+    times = 1 if args.once else args.times
+    wait_subs = args.wait_matching_subscriptions
+    if wait_subs is None:
+        wait_subs = 1 if times else 0
+    with RosSession(node_name=args.node_name) as session:
+        publisher = session.node.create_publisher(msg_class, absolute(args.topic_name),
+                                                  qos_from_args(args))
+        if wait_subs:
+            print(f'Waiting for at least {wait_subs} matching subscription(s)...')
+            found = session.wait_for(lambda: publisher.get_subscription_count() >= wait_subs,
+                                     args.max_wait_time_secs)
+            if not found:
+                raise CliError(
+                    f'Timed out waiting for subscribers: Expected {wait_subs} subscribers but '
+                    f'only got {publisher.get_subscription_count()} subscribers')
+        print('publisher: beginning loop')
+        period = 1.0 / args.rate
+        count = 0
+        next_time = time.monotonic()
+        while times is None or count < times:
+            if refresh and count:
+                msg = make()
+            publisher.publish(msg)
+            count += 1
+            if args.print and count % args.print == 0:
+                print(f'publishing #{count}: {msg!r}\n')
+            if times is not None and count >= times:
+                break
+            next_time += period
+            while (left := next_time - time.monotonic()) > 0:
+                session.spin_once(min(left, 0.05))
+        session.spin_for(args.keep_alive)
+        _wait_for_acks(publisher)
+    return 0
+
+
+def _wait_for_acks(publisher: Any, timeout: float = 2.0) -> None:
+    """Give a reliable publisher up to ``timeout`` s for its subscribers to acknowledge."""
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSReliabilityPolicy
+    if publisher.qos_profile.reliability == QoSReliabilityPolicy.RELIABLE:
+        publisher.wait_for_all_acked(Duration(seconds=timeout))
+
+
+# ------------------------------------------------------------------------------ hz
+
+def hz_main(args: argparse.Namespace) -> int:
+    """Print the receive rate about once a second until Ctrl-C (or ``--timeout``)."""
+    from ros2cli_lite.stats import RateWindow
+    topic = absolute(args.topic_name)
+    start = time.monotonic()
+    window = RateWindow(args.window_size)
+    printed = False
+    with RosSession(discovery_from_args(args)) as session:
+        msg_class = _resolve_message_class(session, topic, None, args.timeout, blocking=True)
+        args.qos_profile = None
+        args.qos_depth = args.qos_history = args.qos_reliability = args.qos_durability = None
+        args._qos_default = 'sensor_data'
+        qos = qos_from_args(args, session, topic)
+        fresh = False
+
+        def callback(_raw: bytes) -> None:
+            nonlocal fresh
+            window.add(time.monotonic_ns())
+            fresh = True
+
+        session.node.create_subscription(msg_class, topic, callback, qos, raw=True)
+        last_print = time.monotonic()
+        while args.timeout is None or time.monotonic() - start < args.timeout:
+            session.spin_once(0.05)
+            now = time.monotonic()
+            if fresh and now - last_print >= 1.0:
+                stats = window.stats()
+                if stats is not None:
+                    print(stats.format(), flush=True)
+                    printed = True
+                    last_print, fresh = now, False
+    if not printed:
+        raise CliError(f'No rate computed for [{topic}] within {args.timeout:g} s')
+    return 0

@@ -1,0 +1,59 @@
+"""Rate statistics of ``ros2 topic hz`` against a plain-Python reference."""
+
+import math
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from ros2cli_lite.stats import RateStats, RateWindow, interval_stats
+
+
+def reference(intervals):
+    n = len(intervals)
+    mean = sum(intervals) / n
+    std = math.sqrt(sum((x - mean) ** 2 for x in intervals) / n)
+    return (1e9 / mean if mean > 0 else 0.0, min(intervals) * 1e-9, max(intervals) * 1e-9,
+            std * 1e-9, n)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.integers(0, 10**10), min_size=1, max_size=50))
+def test_interval_stats_matches_reference(intervals):
+    got = interval_stats(np.array(intervals, dtype=float))
+    want = reference(intervals)
+    assert got.window == want[4]
+    for a, b in zip((got.rate, got.min_s, got.max_s, got.std_s), want[:4], strict=True):
+        assert a == pytest.approx(b, rel=1e-9, abs=1e-12)
+    if got.rate > 0:
+        # the mean interval lies between the shortest and the longest one
+        assert got.min_s - 1e-12 <= 1.0 / got.rate <= got.max_s + 1e-12
+
+
+def test_format_matches_ros2cli_layout():
+    assert RateStats(9.9987, 0.0999, 0.1004, 0.000123456, 42).format() == (
+        'average rate: 9.999\n\tmin: 0.100s max: 0.100s std dev: 0.00012s window: 42')
+
+
+def test_window_keeps_the_latest_intervals_and_resets_on_time_going_back():
+    window = RateWindow(3)
+    assert window.stats() is None
+    for stamp in (0, 10, 30, 60, 100):
+        window.add(stamp)
+    assert list(window.intervals) == [20, 30, 40]
+    window.add(50)
+    assert list(window.intervals) == [] and window.stats() is None
+    window.add(70)
+    assert list(window.intervals) == [20]
+
+
+def test_validation():
+    with pytest.raises(ValueError, match=r'intervals_ns must be a non-empty 1-D array, got '
+                                         r'shape \(0,\)'):
+        interval_stats(np.array([]))
+    with pytest.raises(ValueError, match='intervals_ns must be finite and >= 0'):
+        interval_stats(np.array([1.0, -2.0]))
+    with pytest.raises(ValueError, match='window must be >= 1, got 0'):
+        RateWindow(0)
+    with pytest.raises(TypeError, match='window must be an int, got float'):
+        RateWindow(2.0)
