@@ -16,6 +16,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    extras_require={'test': ['pytest']},
     maintainer='Robot apprentice maintainers',
     maintainer_email='apprentice@example.org',
     description='The robot apprentice node graph: cameras, arms, eye-arm neuron, TINMAN.',
@@ -30,6 +31,7 @@ setup(
             'recorder = eye_arm_nodes.recorder:main',
             'bringup = eye_arm_nodes.bringup:main',
             'apprentice_scenario = eye_arm_nodes.scenario:main',
+            'experiments = eye_arm_nodes.experiments.cli:main',
         ],
     },
 )

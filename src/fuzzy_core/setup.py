@@ -13,6 +13,7 @@ setup(
     ],
     install_requires=['setuptools', 'numpy'],
     zip_safe=True,
+    extras_require={'test': ['pytest']},
     maintainer='Robot apprentice maintainers',
     maintainer_email='apprentice@example.org',
     description='Fuzzy neural theory (t-norms, S-T neurons, FRE solvers) in numpy.',

@@ -16,6 +16,7 @@ setup(
     ],
     install_requires=['setuptools', 'numpy', 'mujoco', 'opencv-python-headless'],
     zip_safe=False,
+    extras_require={'test': ['pytest']},
     maintainer='Robot apprentice maintainers',
     maintainer_email='apprentice@example.org',
     description='MuJoCo models of the UMI RTX and a human arm, cameras and the robot eye.',

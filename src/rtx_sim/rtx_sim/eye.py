@@ -14,7 +14,8 @@ import numpy as np
 __all__ = ['Eye', 'eye']
 
 
-def _validate_params(rows: int, cols: int, soft_light_offset: float) -> None:
+def _validate_params(rows: int, cols: int, soft_light_offset: float,
+                     background_level: float | None = None) -> None:
     for name, value in (('rows', rows), ('cols', cols)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
             raise TypeError(f'{name} must be an int, got {type(value).__name__}')
@@ -22,10 +23,13 @@ def _validate_params(rows: int, cols: int, soft_light_offset: float) -> None:
             raise ValueError(f'{name} must be >= 1, got {value}')
     if not 0.0 <= float(soft_light_offset) < 1.0:
         raise ValueError(f'soft_light_offset must be in [0, 1), got {soft_light_offset}')
+    if background_level is not None and not 0.0 <= float(background_level) < 1.0:
+        raise ValueError(f'background_level must be None or in [0, 1), got {background_level}')
 
 
-def _validate(image: object, rows: int, cols: int, soft_light_offset: float) -> np.ndarray:
-    _validate_params(rows, cols, soft_light_offset)
+def _validate(image: object, rows: int, cols: int, soft_light_offset: float,
+              background_level: float | None = None) -> np.ndarray:
+    _validate_params(rows, cols, soft_light_offset, background_level)
     if not isinstance(image, np.ndarray):
         raise TypeError(
             f'image must be a numpy.ndarray of dtype uint8 and shape (H, W), '
@@ -52,6 +56,7 @@ def eye(
     cols: int = 16,
     soft_light_offset: float = 0.0,
     invert: bool = True,
+    background_level: float | None = None,
 ) -> np.ndarray:
     """Turn a grey camera image into the low-resolution eye image.
 
@@ -68,6 +73,12 @@ def eye(
         rest is stretched back to [0, 1].
     invert : bool, optional
         True (default): white -> 0, black -> 1. False: white -> 1, black -> 0.
+    background_level : float or None, optional
+        Automatic gain (None = off): before the block averages, every grey level is
+        multiplied by one gain so that the image's median grey, the background that fills
+        most of the view, reads this level in the eye's scale (``1 - grey / 255``), then
+        clipped to 0..255. A change of illumination that scales the scene's brightness is
+        undone; saturated (white) pixels stay saturated.
 
     Returns
     -------
@@ -91,6 +102,9 @@ def eye(
     inverting, with a ceiling of 250: ``x = 1 - min(250, mean + 50) / 255``, which darkens
     nothing but clears a light background to ~0. ``soft_light_offset`` is the same idea in
     normalised units (``50 / 255 ~ 0.196`` there), with a rescale so that black still reads 1.
+    ``background_level`` is not in the thesis (which does not say how its camera handled the
+    illumination): it stands for a camera's automatic gain control, ``g = (255 (1 - b)) /
+    median(image)``, and was added for the lighting test of chapter 6's experiments.
 
     Examples
     --------
@@ -99,10 +113,17 @@ def eye(
     >>> e = eye(img)
     >>> e.shape, float(e[0, 0]), float(e[0, 1])
     ((12, 16), 1.0, 0.0)
+    >>> dim = np.full((192, 256), 100, dtype=np.uint8)
+    >>> round(float(eye(dim, background_level=0.2)[0, 0]), 6)
+    0.2
     """
-    img = _validate(image, rows, cols, soft_light_offset)
+    img = _validate(image, rows, cols, soft_light_offset, background_level)
     h, w = img.shape
-    blocks = img.reshape(rows, h // rows, cols, w // cols).astype(np.float64)
+    pixels = img.astype(np.float64)
+    if background_level is not None:
+        target = 255.0 * (1.0 - float(background_level))
+        pixels = np.clip(pixels * (target / max(float(np.median(pixels)), 1.0)), 0.0, 255.0)
+    blocks = pixels.reshape(rows, h // rows, cols, w // cols)
     mean = blocks.mean(axis=(1, 3)) / 255.0
     x = 1.0 - mean if invert else mean
     offset = float(soft_light_offset)
@@ -123,6 +144,8 @@ class Eye:
         Background level removed, in [0, 1).
     invert : bool
         White -> 0 and black -> 1 when True.
+    background_level : float or None
+        Automatic gain: the level the image's median grey is scaled to (None = off).
 
     Examples
     --------
@@ -134,11 +157,13 @@ class Eye:
     cols: int = 16
     soft_light_offset: float = 0.0
     invert: bool = True
+    background_level: float | None = None
 
     def __post_init__(self) -> None:
-        _validate_params(self.rows, self.cols, self.soft_light_offset)
+        _validate_params(self.rows, self.cols, self.soft_light_offset, self.background_level)
 
     def __call__(self, image: np.ndarray) -> np.ndarray:
         """Return the eye image of ``image`` (shape (rows, cols), values in [0, 1])."""
-        return eye(image, self.rows, self.cols, self.soft_light_offset, self.invert)
+        return eye(image, self.rows, self.cols, self.soft_light_offset, self.invert,
+                   self.background_level)
 

@@ -1,0 +1,201 @@
+"""Experiment 4: arms of a different appearance (thesis sec. 6.5, Figs. 6.29-6.33).
+
+(a) learn on bare skin, test on skin, grey, black and the second arm (Fig. 6.30);
+(b) learn on grey, black and arm2, test on those and on the unseen skin arm (Fig. 6.31);
+(c) learn on the robot's own arm, track the person (Figs. 6.32, 6.33).
+The same imitated postures are rendered for every appearance, so the comparison is paired.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+import time
+
+from fuzzy_core.eye_arm import make_model
+import numpy as np
+
+from eye_arm_nodes.experiments.common import (
+    DataSet,
+    ExperimentConfig,
+    Result,
+    collect_2d,
+    errors_si,
+    fit_and_score,
+    fmt,
+    plot_bars,
+    plot_maps,
+)
+from rtx_sim import SceneOptions
+
+NAME = 'appearance'
+ARMS = ('skin', 'grey', 'black', 'arm2')
+KINDS = ('classic', 'maxmin_alpha', 'maxmin_mbms', 'maxt_frank')
+
+
+def _score(model, data: DataSet) -> list[float]:
+    te = ~data.train
+    return errors_si(model.predict(data.X[te]), data.Y[te], data.joints)
+
+
+def run(cfg: ExperimentConfig, out: Path) -> Result:
+    """Run experiment 4 and write its figures into ``out``.
+
+    Parameters
+    ----------
+    cfg : ExperimentConfig
+        Sizes and seeds.
+    out : pathlib.Path
+        Output folder.
+
+    Returns
+    -------
+    Result
+        Claims, verdicts and numbers.
+
+    Notes
+    -----
+    Thesis sec. 6.5: the MAX-MIN model "is insensitive to the color of the arm", the
+    classic one "greatly affected"; training on a variety helps the classic model and does
+    not affect the fuzzy one; a model learned on the robot's own arm tracks the person.
+    Goal of the issue: MAX-MIN RMSE on unseen appearances <= 1.25 x its RMSE on the arm it
+    learned from.
+    """
+    t0 = time.monotonic()
+    res = Result(NAME, '4. Arms of a different appearance (sec. 6.5)')
+    data = {a: collect_2d(cfg, options=SceneOptions(appearance=a)) for a in ARMS}
+    fig = res.figures
+    # (a) learn on skin -------------------------------------------------------------
+    a_tab: dict[str, dict[str, list[float]]] = {}
+    ratio: dict[str, dict[str, float]] = {}
+    models_skin = {}
+    for kind in KINDS:
+        model, scores, _ = fit_and_score(kind, data['skin'], cfg)
+        models_skin[kind] = model
+        a_tab[kind] = {a: _score(model, data[a]) for a in ARMS}
+        base = float(np.sqrt(np.mean(np.square(a_tab[kind]['skin']))))
+        ratio[kind] = {a: round(float(np.sqrt(np.mean(np.square(a_tab[kind][a])))) / base, 3)
+                       for a in ARMS if a != 'skin'}
+    fig['learn_skin_test_rmse'] = a_tab
+    fig['learn_skin_ratio_to_skin'] = ratio
+    plot_bars({a: {k: float(np.mean(a_tab[k][a])) for k in KINDS} for a in ARMS},
+              'test RMSE, mean of joints (deg)', str(out / 'fig6_30_learn_skin.png'),
+              'Fig. 6.30: learned on skin, tested on every arm')
+    # (b) learn on a variety --------------------------------------------------------
+    variety = ('grey', 'black', 'arm2')
+    tr = data['skin'].train
+    Xv = np.vstack([data[a].X[tr] for a in variety])
+    Yv = np.vstack([data[a].Y[tr] for a in variety])
+    b_tab: dict[str, dict[str, list[float]]] = {}
+    for kind in KINDS:
+        opts = {'epochs': cfg.classic_epochs, 'seed': cfg.seed} if kind == 'classic' else {}
+        model = make_model(kind, **opts)
+        model.fit(Xv, Yv)
+        b_tab[kind] = {a: _score(model, data[a]) for a in ARMS}
+    fig['learn_variety_test_rmse'] = b_tab
+    plot_bars({a: {k: float(np.mean(b_tab[k][a])) for k in KINDS} for a in ARMS},
+              'test RMSE, mean of joints (deg)', str(out / 'fig6_31_learn_variety.png'),
+              'Fig. 6.31: learned on grey, black, arm2; skin unseen')
+    # (c) learn on its own arm ------------------------------------------------------
+    own = collect_2d(cfg, own_arm=True)
+    c_tab: dict[str, dict[str, list[float]]] = {}
+    own_models = {}
+    for kind in KINDS:
+        model, scores, _ = fit_and_score(kind, own, cfg)
+        own_models[kind] = model
+        c_tab[kind] = {'own_arm': scores['test']}
+        c_tab[kind].update({f'human_{a}': _score(model, data[a]) for a in ARMS})
+    fig['learn_own_arm_test_rmse'] = c_tab
+    w_robot = own_models['maxmin_mbms'].weights
+    w_human = models_skin['maxmin_mbms'].weights
+    corr = [round(float(np.corrcoef(w_robot[:, j], w_human[:, j])[0, 1]), 3) for j in range(2)]
+    fig['robot_human_weight_correlation'] = {'shoulder': corr[0], 'elbow': corr[1]}
+    fig['eye_max_level'] = {a: round(float(np.median(data[a].X.max(axis=1))), 3)
+                            for a in ARMS}
+    fig['eye_max_level']['robot'] = round(float(np.median(own.X.max(axis=1))), 3)
+    sh = own.shape
+    plot_maps([('Fig. 6.32 robot: shoulder', w_robot[:, 0]),
+               ('Fig. 6.32 robot: elbow', w_robot[:, 1]),
+               ('Fig. 6.33 human: shoulder', w_human[:, 0]),
+               ('Fig. 6.33 human: elbow', w_human[:, 1])]
+              + [(f'Fig. 6.29 {a}', data[a].X[len(data[a].X) // 2]) for a in ARMS]
+              + [('robot arm', own.X[len(own.X) // 2])], sh,
+              str(out / 'fig6_29_32_33_appearance.png'))
+    res.images = ['fig6_30_learn_skin.png', 'fig6_31_learn_variety.png',
+                  'fig6_29_32_33_appearance.png']
+
+    # claims ------------------------------------------------------------------------
+    worst_mm = max(ratio['maxmin_alpha'].values())
+    worst_cl = max(ratio['classic'].values())
+    res.claim('Learned on skin: the classic model "is greatly affected by the color of the '
+              'arm", the MAX-MIN neurons "are insensitive" (Fig. 6.30).',
+              'RMSE on each arm / RMSE on skin: MAX-MIN alpha '
+              + ', '.join(f'{a} {v:.2f}' for a, v in ratio['maxmin_alpha'].items())
+              + '; MAX-MIN+MBMS '
+              + ', '.join(f'{a} {v:.2f}' for a, v in ratio['maxmin_mbms'].items())
+              + '; classic ' + ', '.join(f'{a} {v:.2f}' for a, v in ratio['classic'].items())
+              + '.',
+              'yes' if worst_mm < worst_cl and worst_mm <= 1.25 else
+              ('partly' if worst_mm < worst_cl else 'no'),
+              'Colour: a MAX-MIN output is max_i min(x_i, w_i); a darker sleeve only raises '
+              'pixels already above the weights\' thresholds, so the winning pixel and the '
+              'output hardly move (grey, black), whereas the classic neuron sums every grey '
+              'level times a signed weight. Shape: arm2 is 10 % longer and 12 % thinner; '
+              'the MAX-MIN model works on the contour and the tip (sec. 6.3.6), so a longer '
+              'arm reads as another posture - the thesis limits the transfer to arms of '
+              'similar length (sec. 6.5.3).')
+    fig['goal_ratio_max'] = 1.25
+    fig['goal_met'] = bool(worst_mm <= 1.25)
+    res.claim('Goal of the issue: MAX-MIN RMSE on unseen appearances <= 1.25 x its RMSE on '
+              'the arm it learned from (classic beside it).',
+              f'worst ratio MAX-MIN alpha {worst_mm:.2f}, classic {worst_cl:.2f}.',
+              'yes' if worst_mm <= 1.25 else 'no',
+              '' if worst_mm <= 1.25 else 'Met for the colours (grey, black), not for arm2, '
+              'whose different length and girth move the contour and tip the MAX-MIN '
+              'neurons read (see the previous row).')
+    skin_b = {k: b_tab[k]['skin'] for k in KINDS}
+    skin_a = {k: a_tab[k]['skin'] for k in KINDS}
+    cl_gain = float(np.mean(a_tab['classic']['skin'])) - float(np.mean(b_tab['classic']['skin']))
+    mm_change = float(np.mean(b_tab['maxmin_alpha']['skin'])) - float(np.mean(
+        a_tab['maxmin_alpha']['skin']))
+    fig['variety_effect_deg'] = {'classic_unseen_skin_vs_own_skin_model': round(cl_gain, 3),
+                                 'maxmin_alpha_change_on_skin': round(mm_change, 3)}
+    mean_unseen_cl_a = float(np.mean([np.mean(a_tab['classic'][a]) for a in variety]))
+    mean_seen_cl_b = float(np.mean([np.mean(b_tab['classic'][a]) for a in variety]))
+    fig['classic_mean_rmse_on_grey_black_arm2'] = {'learned_skin': round(mean_unseen_cl_a, 3),
+                                                   'learned_variety': round(mean_seen_cl_b, 3)}
+    res.claim('Learning from a variety of arms "improves the performance of the classic '
+              'model, while it didn\'t affect the fuzzy" one (Fig. 6.31).',
+              f'classic mean RMSE on grey/black/arm2: {mean_unseen_cl_a:.2f} deg learned on '
+              f'skin, {mean_seen_cl_b:.2f} deg learned on them; on the unseen skin arm: '
+              f'classic {fmt(skin_b["classic"])}, MAX-MIN alpha {fmt(skin_b["maxmin_alpha"])} '
+              f'(learned on skin itself: classic {fmt(skin_a["classic"])}, MAX-MIN '
+              f'{fmt(skin_a["maxmin_alpha"])}).',
+              'yes' if mean_seen_cl_b < mean_unseen_cl_a and abs(mm_change) < 2.0 else 'partly',
+              '' if mean_seen_cl_b < mean_unseen_cl_a and abs(mm_change) < 2.0 else
+              'The variety changes the MAX-MIN model too: its weights are the minimum over '
+              'three times more equations, and the COAT band is set by the lightest arm.')
+    own_mm = c_tab['maxmin_mbms']
+    h = own_mm['human_skin']
+    dark = own_mm['human_black']
+    tracks_skin = max(h) <= 1.5 * max(own_mm['own_arm'])
+    tracks_dark = max(dark) <= 1.5 * max(own_mm['own_arm'])
+    lv = fig['eye_max_level']
+    res.claim('A model learned on the robot\'s own arm can track a different arm; robot and '
+              'human weight maps "show the same representation" (Figs. 6.32, 6.33).',
+              f'learned on its own arm, MAX-MIN+MBMS test on own arm {fmt(own_mm["own_arm"])}; '
+              f'on the person: skin {fmt(h)}, grey {fmt(own_mm["human_grey"])}, black '
+              f'{fmt(dark)}, arm2 {fmt(own_mm["human_arm2"])}; classic on the skin arm '
+              f'{fmt(c_tab["classic"]["human_skin"])}; correlation of robot and human (skin) '
+              f'weights shoulder {corr[0]:.2f}, elbow {corr[1]:.2f}; median darkest eye '
+              f'pixel: robot {lv["robot"]:.3f}, skin {lv["skin"]:.3f}, black {lv["black"]:.3f}.',
+              'yes' if tracks_skin and min(corr) > 0.5 else ('partly' if tracks_dark else 'no'),
+              '' if tracks_skin and min(corr) > 0.5 else
+              'A MAX-MIN output can never exceed the darkest pixel of the image (a law, '
+              'tested). The simulated RTX is dark (its thresholds span the band up to its own '
+              'grey level) and the bare skin arm much lighter, so on skin the outputs are '
+              'capped far below the high commands; an arm at least as dark as the robot (the '
+              'black sleeve) is tracked much better. The thesis needed "adjustment by scaling '
+              'by a constant" for arms of other lengths; an arm of other darkness needs the '
+              'same for its grey levels. The two arms also differ in shape (RTX links against '
+              'a human arm and hand), which lowers the weight correlation.')
+    res.seconds = round(time.monotonic() - t0, 2)
+    return res

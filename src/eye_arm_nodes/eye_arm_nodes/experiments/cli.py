@@ -1,0 +1,114 @@
+"""experiments: run the chapter-6 experiments of the thesis and write one report.
+
+    ros2 run eye_arm_nodes experiments [--only NAME[,NAME]] [--quick] [--out DIR]
+
+Each experiment is seeded and reproducible; the report (``report.md``, PNGs and
+``figures.json`` with every number of the report) goes to ``--out`` (default
+``reports/experiments-<UTC time>`` under ``$APPRENTICE_ROOT`` or the current folder). The
+total wall time is printed at the end.
+"""
+from __future__ import annotations
+
+import argparse
+from datetime import datetime, timezone
+import importlib
+import logging
+import os
+from pathlib import Path
+import shlex
+import sys
+import time
+
+from eye_arm_nodes.experiments.common import ExperimentConfig
+
+#: Experiment names in report order, with their modules.
+EXPERIMENTS = {
+    'classic_vs_fuzzy': 'eye_arm_nodes.experiments.classic_vs_fuzzy',
+    'coat': 'eye_arm_nodes.experiments.coat',
+    'resolution': 'eye_arm_nodes.experiments.resolution',
+    'appearance': 'eye_arm_nodes.experiments.appearance',
+    'structured_noise': 'eye_arm_nodes.experiments.structured_noise',
+    'three_d': 'eye_arm_nodes.experiments.three_d',
+    'live_follow': 'eye_arm_nodes.experiments.live_follow',
+}
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """Parse the command line.
+
+    Parameters
+    ----------
+    argv : list of str
+        Arguments without the program name.
+
+    Returns
+    -------
+    argparse.Namespace
+        ``only`` (list of names), ``quick``, ``out``, ``seed``, ``epochs``.
+    """
+    parser = argparse.ArgumentParser(prog='experiments', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--only', default='',
+                        help='comma-separated experiments to run (default: all): '
+                             + ', '.join(EXPERIMENTS))
+    parser.add_argument('--quick', action='store_true',
+                        help='few poses and epochs (for tests; verdicts not meaningful)')
+    parser.add_argument('--out', default='', help='output folder')
+    parser.add_argument('--seed', type=int, default=0, help='seed of poses and errors')
+    parser.add_argument('--epochs', type=int, default=8000,
+                        help='batch epochs of the classic model (thesis: 8000)')
+    args, _ros = parser.parse_known_args(argv)
+    names = [n.strip() for n in args.only.split(',') if n.strip()] or list(EXPERIMENTS)
+    unknown = [n for n in names if n not in EXPERIMENTS]
+    if unknown:
+        parser.error(f'unknown experiment(s) {unknown}; accepted: {", ".join(EXPERIMENTS)}')
+    args.only = names
+    return args
+
+
+def default_out() -> Path:
+    """``reports/experiments-<UTC time>`` under ``$APPRENTICE_ROOT`` (or the cwd)."""
+    root = Path(os.environ.get('APPRENTICE_ROOT', '.'))
+    return root / 'reports' / datetime.now(timezone.utc).strftime('experiments-%Y%m%d-%H%M%S')
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the selected experiments and write the report.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status (0 on success).
+    """
+    from eye_arm_nodes.experiments.report import write_report
+
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format='%(levelname)s %(name)s: %(message)s')
+    cfg = ExperimentConfig(quick=args.quick, seed=args.seed, classic_epochs=args.epochs)
+    out = Path(args.out) if args.out else default_out()
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    results = []
+    for name in args.only:
+        print(f'[experiments] {name} ...', flush=True)
+        module = importlib.import_module(EXPERIMENTS[name])
+        result = module.run(cfg, out)
+        results.append(result)
+        verdicts = ', '.join(c['agree'] for c in result.claims)
+        print(f'[experiments] {name} done in {result.seconds:.1f} s: {verdicts}', flush=True)
+    total = time.monotonic() - t0
+    command = 'experiments ' + shlex.join(argv)
+    report, figures = write_report(results, cfg, out, command.strip(), total)
+    print(f'[experiments] report: {report}')
+    print(f'[experiments] figures: {figures}')
+    print(f'[experiments] total wall time {total:.1f} s')
+    return 0
+
+
+if __name__ == '__main__':  # pragma: no cover
+    sys.exit(main())

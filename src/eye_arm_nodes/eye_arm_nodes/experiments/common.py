@@ -1,0 +1,531 @@
+"""Shared machinery of the chapter-6 experiments: data sets, fits, errors, figures.
+
+The 2D and 3D image-command pairs are made as the node graph makes them, but without
+processes: the robot takes each teaching pose (:func:`rtx_sim.poses.teaching_poses`), the
+master copies it (a person with :class:`rtx_sim.HumanImitator` in 2D; a second RTX with the
+same Gaussian error on its normalised commands in 3D, as ``master_arm`` does), the master
+camera renders and the eye (:class:`rtx_sim.Eye`) reduces the image.  The only difference
+from the graph is that the master is placed kinematically at its imitated posture instead of
+being driven there by its actuators (the graph waits until it is still, so the posture is
+the same within the settle tolerance).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import logging
+import time
+from typing import Any
+
+import matplotlib
+
+matplotlib.use('Agg')
+from fuzzy_core.eye_arm import EyeArmModel, make_model  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from rtx_sim import Eye, HumanImitator, SceneOptions, World, commands, poses  # noqa: E402
+
+__all__ = [
+    'DataSet',
+    'ExperimentConfig',
+    'Result',
+    'collect_2d',
+    'collect_3d',
+    'errors_si',
+    'fit_and_score',
+    'split_mask',
+]
+
+_LOG = logging.getLogger(__name__)
+
+#: Normalised command -> thesis degrees (shoulder, elbow).
+DEG = 180.0
+#: Normalised z -> millimetres of column travel.
+Z_MM = 1000.0 * (commands.ZED_STROKE_3D[1] - commands.ZED_STROKE_3D[0])
+
+
+@dataclass
+class ExperimentConfig:
+    """Settings shared by every experiment.
+
+    Attributes
+    ----------
+    quick : bool
+        Few poses and few classic epochs (for tests); the claims are then not meaningful.
+    seed : int
+        Seed of poses, imitation errors and weight initialisation.
+    error_std_deg : float
+        Imitation error of the master per joint (deg), as the graph's default (4 deg).
+    classic_epochs : int
+        Batch epochs of the classic model (8000 in the thesis).
+    n_poses_2d, n_test_2d : int
+        Teaching poses and held-out poses in 2D (97 and 9 in the thesis).
+    n_poses_3d, n_test_3d : int
+        3D (175 training examples in the thesis: 190 poses, 15 held out).
+    """
+
+    quick: bool = False
+    seed: int = 0
+    error_std_deg: float = 4.0
+    classic_epochs: int = 8000
+    n_poses_2d: int = 97
+    n_test_2d: int = 9
+    n_poses_3d: int = 190
+    n_test_3d: int = 15
+
+    def __post_init__(self) -> None:
+        """Shrink the sizes in quick mode and validate."""
+        if self.quick:
+            self.classic_epochs = min(self.classic_epochs, 300)
+            self.n_poses_2d = min(self.n_poses_2d, 24)
+            self.n_test_2d = min(self.n_test_2d, 4)
+            self.n_poses_3d = min(self.n_poses_3d, 30)
+            self.n_test_3d = min(self.n_test_3d, 5)
+        if self.error_std_deg < 0:
+            raise ValueError(f'error_std_deg must be >= 0, got {self.error_std_deg}')
+        for name in ('n_poses_2d', 'n_poses_3d'):
+            if getattr(self, name) < 4:
+                raise ValueError(f'{name} must be >= 4, got {getattr(self, name)}')
+        for name, total in (('n_test_2d', self.n_poses_2d), ('n_test_3d', self.n_poses_3d)):
+            if not 1 <= getattr(self, name) <= total - 2:
+                raise ValueError(f'{name} must be in [1, {total - 2}], got '
+                                 f'{getattr(self, name)}')
+        if self.classic_epochs < 1:
+            raise ValueError(f'classic_epochs must be >= 1, got {self.classic_epochs}')
+
+
+@dataclass
+class DataSet:
+    """Image-command pairs of one condition.
+
+    Attributes
+    ----------
+    X : numpy.ndarray, shape (p, m)
+        Eye images, flattened, in [0, 1] (1 = black).
+    Y : numpy.ndarray, shape (p, n)
+        The robot's commands (the targets of the thesis protocol).
+    H : numpy.ndarray, shape (p, n)
+        The master's actual posture as commands (robot command plus imitation error).
+    train : numpy.ndarray of bool, shape (p,)
+        True for training pairs, False for held-out ones.
+    shape : tuple of int
+        Eye image shape (rows, cols).
+    images : numpy.ndarray of uint8, shape (p, H, W)
+        The camera images.
+    joints : tuple of str
+        Output names.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    H: np.ndarray
+    train: np.ndarray
+    shape: tuple[int, int]
+    images: np.ndarray
+    joints: tuple[str, ...] = ('shoulder', 'elbow')
+
+    def subset(self, mask: np.ndarray) -> DataSet:
+        """Return the pairs where ``mask`` is true (same fields)."""
+        return DataSet(self.X[mask], self.Y[mask], self.H[mask], self.train[mask], self.shape,
+                       self.images[mask], self.joints)
+
+
+@dataclass
+class Result:
+    """One experiment's outcome, for the report.
+
+    Attributes
+    ----------
+    name : str
+        Short identifier (``--only`` name).
+    title : str
+        Section title.
+    claims : list of dict
+        Each ``{'claim', 'measured', 'agree', 'why'}``: the thesis' claim, our measurement
+        (text generated from ``figures``), ``'yes'``, ``'no'`` or ``'partly'``, and why.
+    figures : dict
+        Every number of the section (goes to ``figures.json``).
+    images : list of str
+        PNG file names written in the output folder.
+    seconds : float
+        Wall time of the experiment.
+    """
+
+    name: str
+    title: str
+    claims: list[dict] = field(default_factory=list)
+    figures: dict = field(default_factory=dict)
+    images: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def claim(self, claim: str, measured: str, agree: str, why: str = '') -> None:
+        """Add a claim / measurement / verdict row."""
+        if agree not in ('yes', 'no', 'partly'):
+            raise ValueError(f"agree must be 'yes', 'no' or 'partly', got {agree!r}")
+        self.claims.append({'claim': claim, 'measured': measured, 'agree': agree, 'why': why})
+
+
+def split_mask(p: int, n_test: int) -> np.ndarray:
+    """Training mask with ``n_test`` held-out pairs spread evenly through the pose list.
+
+    Parameters
+    ----------
+    p : int
+        Number of poses.
+    n_test : int
+        Held-out poses, ``0 <= n_test < p``.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (p,)
+        True for training poses.
+
+    Notes
+    -----
+    Same rule as TINMAN's ``split_poses`` (sec. 6.1.4: 9 of 97 pairs, about 10 %, spread
+    over the workspace): test indices ``round(linspace(p/(2 t), p - p/(2 t), t))``.
+
+    Examples
+    --------
+    >>> np.flatnonzero(~split_mask(10, 2)).tolist()
+    [2, 8]
+    """
+    if not 0 <= n_test < p:
+        raise ValueError(f'n_test must be in [0, {p - 1}] for {p} poses, got {n_test}')
+    mask = np.ones(p, dtype=bool)
+    if n_test:
+        idx = np.round(np.linspace(p / (2 * n_test), p - p / (2 * n_test), n_test)).astype(int)
+        mask[idx] = False
+    return mask
+
+
+def imitated_postures_2d(P: np.ndarray, error_std_deg: float, seed: int
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """The person's joint positions copying robot commands, and their actual commands.
+
+    Parameters
+    ----------
+    P : numpy.ndarray, shape (p, 2)
+        Robot commands.
+    error_std_deg : float
+        Imitation error (deg).
+    seed : int
+        Seed of the errors.
+
+    Returns
+    -------
+    Q : numpy.ndarray, shape (p, 3)
+        The person's joints (rad).
+    H : numpy.ndarray, shape (p, 2)
+        The person's posture as thesis commands.
+    """
+    person = HumanImitator(error_std_deg=error_std_deg, seed=seed)
+    Q = person.imitate(P)
+    return Q, commands.to_normalized('human', Q[:, :2])
+
+
+def render_2d(Q: np.ndarray, arm: str = 'human', options: SceneOptions | None = None,
+              eye_shape: tuple[int, int] = (12, 16)) -> tuple[np.ndarray, np.ndarray]:
+    """Render an arm of the 2D scene in each posture and reduce with the eye.
+
+    Parameters
+    ----------
+    Q : numpy.ndarray, shape (p, k)
+        Joint positions of ``arm``: the person's (shoulder, elbow, wrist), or the RTX's
+        (shoulder, elbow) (its zed and wrist stay at home).
+    arm : {'human', 'apprentice'}
+        Which arm (the person under ``human_overhead``, the robot's own arm under
+        ``apprentice_overhead``).
+    options : SceneOptions, optional
+        Appearance, distractors, lighting.
+    eye_shape : tuple of int
+        Eye resolution.
+
+    Returns
+    -------
+    images : numpy.ndarray of uint8, shape (p, 192, 256)
+    X : numpy.ndarray, shape (p, rows * cols)
+    """
+    if arm not in ('human', 'apprentice'):
+        raise ValueError(f"arm must be 'human' or 'apprentice', got {arm!r}")
+    eye = Eye(rows=eye_shape[0], cols=eye_shape[1])
+    camera = f'{arm}_overhead'
+    world = World('scene_2d', options or SceneOptions())
+    try:
+        base = world.keyframe_positions(arm)
+        names = world.joint_names(arm)
+        idx = [names.index(f'{arm}_shoulder'), names.index(f'{arm}_elbow')]
+        images = []
+        for q in np.atleast_2d(Q):
+            full = base.copy()
+            if arm == 'human':
+                full[:len(q)] = q
+            else:
+                full[idx] = q[:2]
+            world.set_joint_positions(arm, full)
+            images.append(world.render(camera))
+    finally:
+        world.close()
+    images = np.stack(images)
+    return images, np.stack([eye(img).ravel() for img in images])
+
+
+def collect_2d(cfg: ExperimentConfig, n_poses: int | None = None, n_test: int | None = None,
+               options: SceneOptions | None = None, eye_shape: tuple[int, int] = (12, 16),
+               own_arm: bool = False, seed_offset: int = 0) -> DataSet:
+    """Image-command pairs of the 2D "human imitates the robot" protocol.
+
+    Parameters
+    ----------
+    cfg : ExperimentConfig
+        Seed, imitation error, default sizes.
+    n_poses, n_test : int, optional
+        Teaching poses and held-out ones (default ``cfg.n_poses_2d``, ``cfg.n_test_2d``).
+    options : SceneOptions, optional
+        The person's appearance, distractors, lighting.
+    eye_shape : tuple of int
+        (12, 16) or (24, 32).
+    own_arm : bool
+        Learn from the robot's own arm (no imitation error, ``apprentice_overhead``).
+    seed_offset : int
+        Added to the seed of the poses and errors (an independent session).
+
+    Returns
+    -------
+    DataSet
+        Pairs in pose order with the train/test split of TINMAN.
+    """
+    n = cfg.n_poses_2d if n_poses is None else n_poses
+    t = cfg.n_test_2d if n_test is None else n_test
+    P = poses.teaching_poses('2d', n, seed=cfg.seed + seed_offset)
+    if own_arm:
+        Q, H = commands.to_joint('rtx', P), P.copy()
+        images, X = render_2d(Q, 'apprentice', options, eye_shape)
+    else:
+        Q, H = imitated_postures_2d(P, cfg.error_std_deg, cfg.seed + seed_offset)
+        images, X = render_2d(Q, 'human', options, eye_shape)
+    return DataSet(X, P, H, split_mask(n, t), eye_shape, images)
+
+
+def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16)) -> DataSet:
+    """Image-command pairs of the 3D protocol: a second RTX imitates the apprentice.
+
+    Parameters
+    ----------
+    cfg : ExperimentConfig
+        Seed, imitation error, sizes.
+    eye_shape : tuple of int
+        Eye resolution.
+
+    Returns
+    -------
+    DataSet
+        ``Y``, ``H`` are (shoulder, elbow, z) commands.
+
+    Notes
+    -----
+    As ``master_arm`` does for a second RTX (sec. 6.7): the master's command is the
+    robot's plus ``N(0, (error_std_deg / 180)^2)`` on each normalised joint, clipped to
+    [0, 1]; the master is seen by ``master_oblique``.
+    """
+    P = poses.teaching_poses('3d', cfg.n_poses_3d, seed=cfg.seed)
+    rng = np.random.default_rng(cfg.seed)
+    H = np.clip(P + rng.normal(0.0, cfg.error_std_deg / 180.0, P.shape), 0.0, 1.0)
+    eye = Eye(rows=eye_shape[0], cols=eye_shape[1])
+    world = World('scene_3d')
+    try:
+        base = world.keyframe_positions('master')
+        names = world.joint_names('master')
+        idx = [names.index(f'master_{j}') for j in ('shoulder', 'elbow', 'zed')]
+        limits = world.joint_limits('master')
+        images = []
+        for h in H:
+            full = base.copy()
+            full[idx] = commands.to_joint('rtx', h)
+            world.set_joint_positions('master', np.clip(full, limits[:, 0], limits[:, 1]))
+            images.append(world.render('master_oblique'))
+    finally:
+        world.close()
+    images = np.stack(images)
+    X = np.stack([eye(img).ravel() for img in images])
+    return DataSet(X, P, H, split_mask(len(P), cfg.n_test_3d), eye_shape, images,
+                   ('shoulder', 'elbow', 'z'))
+
+
+def errors_si(pred: np.ndarray, target: np.ndarray, joints: tuple[str, ...]) -> list[float]:
+    """RMSE per joint in degrees (shoulder, elbow) or millimetres (z).
+
+    Parameters
+    ----------
+    pred, target : numpy.ndarray, shape (p, n)
+        Normalised commands.
+    joints : tuple of str
+        Names of the n outputs.
+
+    Returns
+    -------
+    list of float
+        One RMSE per joint.
+
+    Examples
+    --------
+    >>> errors_si(np.array([[0.5, 0.5]]), np.array([[0.5, 0.6]]), ('shoulder', 'elbow'))
+    [0.0, 18.0]
+    """
+    pred = np.asarray(pred, dtype=float)
+    target = np.asarray(target, dtype=float)
+    if pred.shape != target.shape or pred.ndim != 2 or pred.shape[1] != len(joints):
+        raise ValueError(f'pred and target must both have shape (p, {len(joints)}), got '
+                         f'{pred.shape} and {target.shape}')
+    rmse = np.sqrt(np.mean((pred - target) ** 2, axis=0))
+    scale = np.array([Z_MM if j == 'z' else DEG for j in joints])
+    return [round(float(v), 4) for v in rmse * scale]
+
+
+def fit_and_score(kind: str, data: DataSet, cfg: ExperimentConfig,
+                  **options: Any) -> tuple[EyeArmModel, dict, list[float]]:
+    """Fit one model on the training pairs and score it on both sets.
+
+    Parameters
+    ----------
+    kind : str
+        A :data:`fuzzy_core.eye_arm.MODEL_KINDS` entry.
+    data : DataSet
+        Pairs with their split.
+    cfg : ExperimentConfig
+        Classic epochs and seed.
+    **options
+        Model options (override the defaults set here).
+
+    Returns
+    -------
+    model : EyeArmModel
+        The fitted model.
+    scores : dict
+        ``train``/``test`` RMSE per joint against the robot's commands, ``test_vs_master``
+        against the master's actual posture, ``epochs`` and ``fit_seconds``.
+    history : list of float
+        Training RMSE (normalised) after each epoch.
+    """
+    if kind == 'classic':
+        options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
+    model = make_model(kind, **options)
+    tr, te = data.train, ~data.train
+    t0 = time.perf_counter()
+    summary = model.fit(data.X[tr], data.Y[tr])
+    seconds = time.perf_counter() - t0
+    scores = {
+        'train': errors_si(model.predict(data.X[tr]), data.Y[tr], data.joints),
+        'test': errors_si(model.predict(data.X[te]), data.Y[te], data.joints),
+        'test_vs_master': errors_si(model.predict(data.X[te]), data.H[te], data.joints),
+        'epochs': int(summary.epochs),
+        'fit_seconds': round(seconds, 3),
+    }
+    return model, scores, list(summary.history)
+
+
+def fmt(values: list[float], joints: tuple[str, ...] = ('shoulder', 'elbow')) -> str:
+    """Text like ``shoulder 2.10 deg, elbow 3.40 deg`` (z in mm)."""
+    return ', '.join(f'{j} {v:.2f} {"mm" if j == "z" else "deg"}'
+                     for j, v in zip(joints, values, strict=True))
+
+
+def plot_outputs(panels: list[tuple[str, np.ndarray, np.ndarray]], joints: tuple[str, ...],
+                 path: str) -> None:
+    """Outputs against targets, one row per panel and one column per joint (Figs. 6.6-6.8).
+
+    Parameters
+    ----------
+    panels : list of (title, targets (p, n), outputs (p, n))
+        Normalised commands; plotted in example order as the thesis does.
+    joints : tuple of str
+        Output names.
+    path : str
+        PNG file.
+    """
+    fig, axes = plt.subplots(len(panels), len(joints), figsize=(4.2 * len(joints),
+                                                                 2.6 * len(panels)),
+                             squeeze=False)
+    for r, (title, target, out) in enumerate(panels):
+        for j, name in enumerate(joints):
+            ax = axes[r][j]
+            k = np.arange(len(target))
+            ax.plot(k, target[:, j], 'o-', color='k', ms=3, lw=0.8, label='target')
+            ax.plot(k, out[:, j], 'x--', color='tab:red', ms=4, lw=0.8, label='output')
+            ax.set_ylim(-0.05, 1.05)
+            ax.set_title(f'{title}: {name}', fontsize=9)
+            ax.set_xlabel('example', fontsize=8)
+            if r == 0 and j == 0:
+                ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def plot_maps(maps: list[tuple[str, np.ndarray]], shape: tuple[int, int], path: str,
+              cols: int = 4) -> None:
+    """Weight maps or images as grey pictures, dark = high (thesis convention).
+
+    Parameters
+    ----------
+    maps : list of (title, values (rows * cols,))
+        One map per panel.
+    shape : tuple of int
+        (rows, cols) of the eye.
+    path : str
+        PNG file.
+    cols : int
+        Panels per row.
+    """
+    n = len(maps)
+    ncol = min(cols, n)
+    nrow = int(np.ceil(n / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.2 * ncol, 2.7 * nrow), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis('off')
+    for ax, (title, values) in zip(axes.ravel(), maps, strict=False):
+        v = np.asarray(values, dtype=float).reshape(shape)
+        signed = v.min() < 0
+        im = ax.imshow(v, cmap='RdBu_r' if signed else 'gray_r', interpolation='nearest',
+                       vmin=-np.abs(v).max() if signed else None,
+                       vmax=np.abs(v).max() if signed else None)
+        ax.set_title(title, fontsize=8)
+        fig.colorbar(im, ax=ax, fraction=0.035)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def plot_bars(groups: dict[str, dict[str, float]], ylabel: str, path: str,
+              title: str = '') -> None:
+    """Grouped bar chart: ``groups[group][series] = value``.
+
+    Parameters
+    ----------
+    groups : dict
+        Outer keys on the x axis, inner keys are the bars.
+    ylabel : str
+        Axis label.
+    path : str
+        PNG file.
+    title : str
+        Figure title.
+    """
+    names = list(groups)
+    series = list(dict.fromkeys(s for g in groups.values() for s in g))
+    width = 0.8 / max(1, len(series))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.3 * len(names) * max(1, len(series)) / 2),
+                                    3.4))
+    x = np.arange(len(names))
+    for i, s in enumerate(series):
+        ax.bar(x + i * width - 0.4 + width / 2, [groups[g].get(s, np.nan) for g in names],
+               width, label=s)
+    ax.set_xticks(x)
+    ax.set_xticklabels(names, fontsize=8)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

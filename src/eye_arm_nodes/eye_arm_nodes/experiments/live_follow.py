@@ -1,0 +1,160 @@
+"""Experiment 7: live follow of a demonstrated trajectory through the node graph.
+
+Runs the main job (:mod:`eye_arm_nodes.scenario`, every node its own process over DDS) in
+a child process: the apprentice watches the person imitate it, trains, then follows a
+demonstration live while the run is recorded to MCAP.  From the run's ``figures.json`` it
+takes the follow RMSE per joint and the apprentice's response lag; from the recording it
+measures the latency image -> command: the ``ArmCommand`` on ``/eye_arm/master_command``
+carries the camera image's stamp, so the recorder's receive time minus that stamp is the
+time from the image to the command (camera, eye, neuron and two DDS hops).
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from eye_arm_nodes.experiments.common import ExperimentConfig, Result, fmt
+
+NAME = 'live_follow'
+#: Child process running the scenario's ``main``.
+_LAUNCH = 'import sys; from eye_arm_nodes.scenario import main; main(sys.argv[1:])'
+
+
+def command_latencies(recording: Path, topic: str = '/eye_arm/master_command') -> np.ndarray:
+    """Receive time minus header stamp of every recorded command (seconds).
+
+    Parameters
+    ----------
+    recording : pathlib.Path
+        MCAP file written by the ``recorder`` node.
+    topic : str
+        Topic of stamped commands.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        Latencies in seconds, in log-time order.
+    """
+    from eye_arm_nodes.mcap_io import read_messages
+    out = []
+    for _, _, log_ns, msg in read_messages(recording, [topic]):
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        out.append((log_ns - stamp) * 1e-9)
+    return np.asarray(out, dtype=float)
+
+
+def _scenario_args(cfg: ExperimentConfig, run_dir: Path) -> list[str]:
+    if cfg.quick:
+        return ['--poses', '16', '--test-poses', '3', '--models', 'maxmin_mbms',
+                '--out', str(run_dir), '--quiet-nodes', '--demo', 'wave']
+    return ['--poses', str(cfg.n_poses_2d), '--test-poses', str(cfg.n_test_2d),
+            '--models', 'classic,maxmin_mbms,maxmin_alpha', '--epochs',
+            str(min(cfg.classic_epochs, 3000)), '--out', str(run_dir), '--quiet-nodes',
+            '--demo', 'wave']
+
+
+def run(cfg: ExperimentConfig, out: Path, timeout: float = 1200.0) -> Result:
+    """Run the node graph's follow and measure tracking errors and latency.
+
+    Parameters
+    ----------
+    cfg : ExperimentConfig
+        Sizes (quick: 16 poses, one fuzzy model).
+    out : pathlib.Path
+        Output folder; the run goes to ``out / 'live_follow_run'``.
+    timeout : float
+        Seconds allowed for the child process.
+
+    Returns
+    -------
+    Result
+        Claims, verdicts and numbers (a failed run is reported as such, not hidden).
+
+    Notes
+    -----
+    Thesis sec. 6.4: "the postures looked very similar" (qualitative).  The child uses
+    ``ROS_DOMAIN_ID`` from the environment, or ``20 + pid % 70`` when it is unset, so that
+    it does not meet other graphs on the host.
+    """
+    t0 = time.monotonic()
+    res = Result(NAME, '7. Live follow through the node graph (sec. 6.4)')
+    run_dir = (out / 'live_follow_run').resolve()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    env.setdefault('ROS_DOMAIN_ID', str(20 + os.getpid() % 70))
+    args = _scenario_args(cfg, run_dir)
+    fig = res.figures
+    fig['scenario_args'] = args
+    fig['ros_domain_id'] = int(env['ROS_DOMAIN_ID'])
+    log = run_dir / 'scenario_console.log'
+    with open(log, 'wb') as handle:
+        try:
+            proc = subprocess.run([sys.executable, '-c', _LAUNCH, *args], env=env,
+                                  stdout=handle, stderr=subprocess.STDOUT, timeout=timeout,
+                                  check=False)
+            status = proc.returncode
+        except subprocess.TimeoutExpired:
+            status = -1
+    fig['exit_status'] = status
+    figures_path = run_dir / 'figures.json'
+    if status != 0 or not figures_path.is_file():
+        res.claim('The robot follows the master live through the node graph (sec. 6.4).',
+                  f'the scenario failed (exit status {status}); see '
+                  f'live_follow_run/scenario_console.log.', 'no',
+                  'The node graph run did not complete, so nothing was measured.')
+        res.seconds = round(time.monotonic() - t0, 2)
+        return res
+    run_fig = json.loads(figures_path.read_text())
+    follow = run_fig.get('tracking', {}).get('follow', {})
+    fig['follow_model'] = run_fig.get('follow_model')
+    fig['models_test_rmse'] = {k: v.get('test', {}).get('rmse')
+                               for k, v in run_fig.get('models', {}).items()}
+    fig['follow'] = {k: follow.get(k) for k in ('n', 'duration', 'rmse', 'rmse_aligned', 'lag')}
+    recording = run_dir / 'follow.mcap'
+    lat = command_latencies(recording) if recording.is_file() else np.zeros(0)
+    if lat.size:
+        fig['latency_ms'] = {'count': int(lat.size),
+                             'median': round(float(np.median(lat)) * 1e3, 2),
+                             'p95': round(float(np.percentile(lat, 95)) * 1e3, 2),
+                             'max': round(float(lat.max()) * 1e3, 2)}
+    res.images = []
+    for name in ('tracking.png', 'outputs.png'):
+        if (run_dir / name).is_file():
+            res.images.append(f'live_follow_run/{name}')
+    rmse = follow.get('rmse')
+    if rmse:
+        aligned = follow['rmse_aligned']
+        res.claim('Following the master with the learned model, "the postures looked very '
+                  'similar" (sec. 6.4, qualitative; counted as agreeing here when the '
+                  'lag-aligned RMSE is at most 10 deg per joint).',
+                  f'follow of the "wave" demonstration with {fig["follow_model"]}: RMSE '
+                  f'{fmt(rmse)}; after removing the response lag of {follow["lag"]:.2f} s: '
+                  f'{fmt(aligned)}.',
+                  'yes' if max(aligned) <= 10.0 else 'partly',
+                  '' if max(aligned) <= 10.0 else 'The follow error is close to the held-out '
+                  'error of the model (models_test_rmse): the live loop adds little beyond '
+                  'the lag, the model\'s own error dominates.')
+    else:
+        res.claim('Following the master live (sec. 6.4).',
+                  'no tracking errors in the run\'s figures.json.', 'no',
+                  'The recording had too few samples in the follow segment.')
+    if lat.size:
+        la = fig['latency_ms']
+        res.claim('Latency image -> command (no thesis figure; issue 7 asks for it).',
+                  f'{la["count"]} commands: median {la["median"]:.1f} ms, 95th percentile '
+                  f'{la["p95"]:.1f} ms, max {la["max"]:.1f} ms (recorder receive time minus '
+                  f'the image stamp).', 'yes',
+                  'The camera node stamps an image after rendering it (camera.py), so the '
+                  'render time (about 28 ms a frame here) comes before the stamp and is not '
+                  'counted; the apprentice\'s response lag of the previous row includes it and '
+                  'the drive\'s motion. A node-graph run depends on process timing, so these '
+                  'figures (and the follow RMSE above) change from run to run, unlike '
+                  'experiments 1-6.')
+    res.seconds = round(time.monotonic() - t0, 2)
+    return res

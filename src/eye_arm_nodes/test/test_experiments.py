@@ -1,0 +1,276 @@
+"""Tests of the chapter-6 experiments: machinery, report/JSON shape and robust claims.
+
+The experiments run in quick mode (few poses and epochs): their verdicts are not the
+thesis' but the machinery, the report and the laws below must hold at any size.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+import re
+
+from eye_arm_nodes.experiments import cli
+from eye_arm_nodes.experiments.common import (
+    ExperimentConfig,
+    Result,
+    collect_2d,
+    errors_si,
+    split_mask,
+)
+from eye_arm_nodes.tinman_core import split_poses
+import numpy as np
+import pytest
+
+try:
+    from rtx_sim import World
+    World('scene_2d').render('human_overhead')
+    HAVE_GL = True
+except Exception:  # noqa: BLE001 - any GL failure means: skip rendering tests
+    HAVE_GL = False
+
+needs_gl = pytest.mark.skipif(not HAVE_GL, reason='no offscreen OpenGL (set MUJOCO_GL=egl)')
+OFFLINE = ['classic_vs_fuzzy', 'coat', 'resolution', 'appearance', 'structured_noise',
+           'three_d']
+
+
+# ---------------------------------------------------------------- small pieces
+@pytest.mark.parametrize('p, t', [(97, 9), (10, 2), (24, 4), (5, 1), (7, 0)])
+def test_split_mask_matches_tinman_split(p, t):
+    poses = np.zeros((p, 2))
+    expected = np.array([s == 'train' for _, s in split_poses(poses, t)])
+    np.testing.assert_array_equal(split_mask(p, t), expected)
+    assert (~split_mask(p, t)).sum() == t
+
+
+def test_split_mask_rejects_bad_sizes():
+    with pytest.raises(ValueError, match=r'n_test must be in \[0, 3\] for 4 poses, got 4'):
+        split_mask(4, 4)
+
+
+def test_errors_si_hand_worked():
+    pred = np.array([[0.5, 0.5, 0.0], [0.5, 0.7, 0.1]])
+    target = np.array([[0.5, 0.6, 0.0], [0.5, 0.6, 0.0]])
+    # elbow: both 0.1 off -> 18 deg; z: errors 0, 0.1 -> sqrt(0.005) * 600 mm
+    got = errors_si(pred, target, ('shoulder', 'elbow', 'z'))
+    assert got[0] == 0.0
+    assert got[1] == pytest.approx(18.0)
+    assert got[2] == pytest.approx(np.sqrt(0.005) * 600.0, abs=1e-3)
+
+
+def test_errors_si_rejects_shape_mismatch():
+    with pytest.raises(ValueError, match=r'pred and target must both have shape \(p, 2\)'):
+        errors_si(np.zeros((3, 2)), np.zeros((3, 3)), ('shoulder', 'elbow'))
+
+
+def test_config_quick_and_validation():
+    cfg = ExperimentConfig(quick=True)
+    assert cfg.n_poses_2d < 97 and cfg.classic_epochs <= 300
+    with pytest.raises(ValueError, match='error_std_deg must be >= 0, got -1'):
+        ExperimentConfig(error_std_deg=-1)
+    with pytest.raises(ValueError, match=r'n_test_2d must be in \[1, 8\], got 9'):
+        ExperimentConfig(n_poses_2d=10, n_test_2d=9)
+
+
+def test_result_rejects_unknown_verdict():
+    with pytest.raises(ValueError, match="agree must be 'yes', 'no' or 'partly', got 'maybe'"):
+        Result('x', 'X').claim('c', 'm', 'maybe')
+
+
+def test_cli_rejects_unknown_experiment(capsys):
+    with pytest.raises(SystemExit):
+        cli.parse_args(['--only', 'nonsense'])
+    assert 'unknown experiment' in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- the report
+def _numbers(obj, out):
+    """Every numeric leaf and every number written in a key, recursively."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            out.extend(float(x) for x in re.findall(r'\d+(?:\.\d+)?', str(k)))
+            _numbers(v, out)
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            _numbers(v, out)
+    elif isinstance(obj, bool):
+        return
+    elif isinstance(obj, (int, float)):
+        out.append(float(obj))
+
+
+_REFS = re.compile(r'(?:Figs?\.|eqs?\.|secs?\.)\s*\d+(?:\.\d+)*(?:[-,]\s*\d+(?:\.\d+)*)*')
+
+
+def _shown_in(token: str, leaves: list[float]) -> bool:
+    decimals = len(token.split('.')[1]) if '.' in token else 0
+    value = float(token)
+    tol = 0.5 * 10 ** -decimals + 1e-9
+    return any(abs(v - value) <= tol or abs(100 * v - value) <= tol for v in leaves)
+
+
+@pytest.fixture(scope='module')
+def quick_report(tmp_path_factory):
+    if not HAVE_GL:
+        pytest.skip('no offscreen OpenGL')
+    out = tmp_path_factory.mktemp('experiments')
+    status = cli.main(['--quick', '--only', ','.join(OFFLINE), '--out', str(out)])
+    assert status == 0
+    return out, json.loads((out / 'figures.json').read_text())
+
+
+@needs_gl
+def test_report_and_json_shape(quick_report):
+    out, data = quick_report
+    assert sorted(data['experiments']) == sorted(OFFLINE)  # JSON keys are sorted
+    assert data['config']['quick'] is True
+    assert data['total_seconds'] > 0
+    text = (out / 'report.md').read_text()
+    assert 'Total wall time' in text
+    for name, exp in data['experiments'].items():
+        assert exp['claims'], name
+        for c in exp['claims']:
+            assert set(c) == {'claim', 'measured', 'agree', 'why'}
+            assert c['agree'] in ('yes', 'no', 'partly')
+            assert c['measured'] in text
+        for img in exp['images']:
+            assert (out / img).is_file() and (out / img).stat().st_size > 1000, img
+            assert f']({img})' in text
+
+
+@needs_gl
+def test_every_measured_number_is_in_the_json(quick_report):
+    _, data = quick_report
+    for name, exp in data['experiments'].items():
+        leaves: list[float] = []
+        _numbers(exp['figures'], leaves)
+        _numbers(data['config'], leaves)
+        for c in exp['claims']:
+            text = _REFS.sub('', c['measured'])
+            for token in re.findall(r'\d+(?:\.\d+)?', text):
+                assert _shown_in(token, leaves), f'{name}: {token} of {c["measured"]!r}'
+
+
+@needs_gl
+def test_only_runs_the_named_experiment(tmp_path):
+    assert cli.main(['--quick', '--only', 'coat', '--out', str(tmp_path)]) == 0
+    data = json.loads((tmp_path / 'figures.json').read_text())
+    assert list(data['experiments']) == ['coat']
+
+
+@needs_gl
+def test_runs_are_reproducible(tmp_path):
+    for d in ('a', 'b'):
+        assert cli.main(['--quick', '--only', 'coat,three_d', '--out', str(tmp_path / d)]) == 0
+    a, b = (json.loads((tmp_path / d / 'figures.json').read_text())['experiments']
+            for d in ('a', 'b'))
+
+    def strip_times(obj):
+        if isinstance(obj, dict):
+            return {k: strip_times(v) for k, v in obj.items()
+                    if k not in ('seconds', 'fit_seconds')}
+        if isinstance(obj, list):
+            return [strip_times(v) for v in obj]
+        return obj
+
+    assert strip_times(a) == strip_times(b)
+    assert a['three_d']['figures']['scores']['classic']['test']
+
+
+# ---------------------------------------------------------------- robust claims
+@needs_gl
+def test_raw_targets_unsolvable_and_coat_meets_more_equations(quick_report):
+    _, data = quick_report
+    f = data['experiments']['coat']['figures']
+    assert f['raw']['solvable'] is False
+    assert f['compressed_margin_0.05']['equations_met'] > f['raw']['equations_met']
+    assert sum(f['compressed_margin_0.05']['columns_failing_6_3'].values()) == 0
+    lo, hi = f['target_band']
+    assert f['band'][0] < lo < hi < f['band'][1]
+
+
+@needs_gl
+def test_alpha_m_gives_the_alpha_output_on_training_images():
+    # sec. 6.3.2: replacing the 1's by MAX_k Y cannot change min(x, w) for training images,
+    # since a 1 sits only where every training x is <= its target <= MAX_k Y.
+    from fuzzy_core.eye_arm import make_model
+    cfg = ExperimentConfig(quick=True)
+    data = collect_2d(cfg)
+    X, Y = data.X[data.train], data.Y[data.train]
+    a = make_model('maxmin_alpha')
+    am = make_model('maxmin_alpha_m')
+    a.fit(X, Y)
+    am.fit(X, Y)
+    np.testing.assert_allclose(am.predict(X), a.predict(X), atol=1e-12)
+    assert np.all(am.weights <= a.weights)
+
+
+@needs_gl
+def test_mbms_filter_ignores_objects_outside_the_envelope(quick_report):
+    _, data = quick_report
+    f = data['experiments']['structured_noise']['figures']
+    assert f['pixels_changed']['outside']['pixels_changed'] > 0
+    assert f['pixels_changed']['outside']['changed_inside_filter'] == 0
+    assert max(f['output_shift_rmse_deg']['maxmin_mbms']['outside']) == 0.0
+
+
+@needs_gl
+def test_maxmin_output_capped_by_darkest_pixel():
+    # a MAX-MIN output can never exceed the darkest pixel of its image (in the compressed
+    # scale): the law behind the appearance findings.
+    from fuzzy_core.eye_arm import make_model
+    data = collect_2d(ExperimentConfig(quick=True))
+    model = make_model('maxmin_alpha')
+    model.fit(data.X[data.train], data.Y[data.train])
+    lo, hi = model.band
+    comp = lo + (hi - lo) * model.predict(data.X)
+    assert np.all(comp <= data.X.max(axis=1)[:, None] + 1e-12)
+
+
+def test_command_latencies_from_a_recording(tmp_path: Path):
+    from eye_arm_nodes.experiments.live_follow import command_latencies
+    from eye_arm_nodes.mcap_io import McapRecorderWriter
+    from rclpy.serialization import serialize_message
+
+    from apprentice_msgs.msg import ArmCommand
+    path = tmp_path / 'r.mcap'
+    writer = McapRecorderWriter()
+    writer.open(path)
+    writer.add_topic('/eye_arm/master_command', 'apprentice_msgs/msg/ArmCommand')
+    stamps = [(5, 0), (5, 500_000_000), (6, 0)]
+    delays_ns = [30_000_000, 45_000_000, 12_000_000]
+    for (sec, nsec), d in zip(stamps, delays_ns, strict=True):
+        msg = ArmCommand()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
+        writer.write('/eye_arm/master_command', serialize_message(msg),
+                     sec * 1_000_000_000 + nsec + d)
+    writer.close()
+    np.testing.assert_allclose(command_latencies(path), [0.030, 0.045, 0.012], atol=1e-9)
+
+
+# ---------------------------------------------------------------- the eye's automatic gain
+def test_eye_auto_gain_undoes_a_uniform_dimming():
+    from rtx_sim import Eye
+    rng = np.random.default_rng(0)
+    img = np.full((192, 256), 220.0)
+    img[40:120, 60:140] = rng.uniform(40, 120, (80, 80))   # a dark "arm" on a light floor
+    bright = img.astype(np.uint8)
+    dim = np.round(img * 0.55).astype(np.uint8)             # every grey level x 0.55
+    agc = Eye(background_level=1.0 - 220.0 / 255.0)
+    np.testing.assert_allclose(agc(dim), agc(bright), atol=2.5 / 255.0)
+    # without the gain the floor reads 1 - 121/255 instead of 1 - 220/255
+    assert Eye()(dim)[0, 0] == pytest.approx(1.0 - 121.0 / 255.0)
+    assert agc(bright)[0, 0] == pytest.approx(1.0 - 220.0 / 255.0)
+
+
+def test_eye_default_is_unchanged_and_gain_validated():
+    from rtx_sim.eye import eye
+
+    from rtx_sim import Eye
+    img = np.arange(192 * 256, dtype=np.int64).reshape(192, 256) % 256
+    img = img.astype(np.uint8)
+    blocks = img.reshape(12, 16, 16, 16).astype(float).mean(axis=(1, 3))
+    np.testing.assert_allclose(Eye()(img), 1.0 - blocks / 255.0)
+    np.testing.assert_array_equal(eye(img, background_level=None), Eye()(img))
+    with pytest.raises(ValueError, match=r'background_level must be None or in \[0, 1\), '
+                                         r'got 1.5'):
+        Eye(background_level=1.5)
