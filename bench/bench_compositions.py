@@ -24,8 +24,9 @@ import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'src' / 'fuzzy_core'))
 
-from fuzzy_core.compositions import maxmin, st  # noqa: E402
 import numpy as np  # noqa: E402
+
+from fuzzy_core.compositions import maxmin, st  # noqa: E402
 
 SIZES = [(88, 192, 3), (200, 300, 200)]
 NAIVE_BUDGET = 300_000  # inner iterations timed at most; the rest is scaled

@@ -9,12 +9,11 @@ from __future__ import annotations
 import array
 import math
 
+from apprentice_msgs import msg as amsg
+from apprentice_msgs import srv as asrv
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-
-from apprentice_msgs import msg as amsg
-from apprentice_msgs import srv as asrv
 
 TIMEOUT_S = 10.0
 

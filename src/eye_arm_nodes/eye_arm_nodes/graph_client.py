@@ -9,6 +9,8 @@ from collections.abc import Callable
 import json
 import time
 
+from apprentice_msgs.msg import TinmanState
+from apprentice_msgs.srv import Evaluate, SetBehaviour, TrainModel
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -16,9 +18,6 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import String
-
-from apprentice_msgs.msg import TinmanState
-from apprentice_msgs.srv import Evaluate, SetBehaviour, TrainModel
 
 
 class GraphTimeout(RuntimeError):

@@ -75,9 +75,9 @@ def default_out() -> Path:
 
 def run(args) -> int:
     """Run the scenario; return the exit status."""
+    from apprentice_msgs.srv import SetBehaviour, TrainModel
     from std_srvs.srv import Trigger
 
-    from apprentice_msgs.srv import SetBehaviour, TrainModel
     from eye_arm_nodes.graph_client import GraphClient, GraphTimeout
 
     t_start = time.monotonic()

@@ -3,6 +3,11 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+import pytest
+from sensor_msgs.msg import Image, JointState
+
+from eye_arm_nodes import conversions as conv
 from eye_arm_nodes.tinman_core import (
     RepeatBuffer,
     TinmanMemory,
@@ -10,11 +15,6 @@ from eye_arm_nodes.tinman_core import (
     closed_loop_command,
     split_poses,
 )
-import numpy as np
-import pytest
-from sensor_msgs.msg import Image, JointState
-
-from eye_arm_nodes import conversions as conv
 
 os.environ.setdefault('MUJOCO_GL', 'egl')
 
@@ -155,8 +155,9 @@ def test_tinman_memory_refuses_newer_and_unknown(tmp_path):
 
 # ---------------------------------------------------------------------- graph parameters
 def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
-    from eye_arm_nodes.graph import GraphOptions, apprentice_graph
     import yaml
+
+    from eye_arm_nodes.graph import GraphOptions, apprentice_graph
     specs = apprentice_graph(GraphOptions('2d', '/mem', '', {'tinman': {'n_poses': 20}}),
                              tmp_path)
     params = yaml.safe_load((tmp_path / 'params.yaml').read_text())
@@ -174,7 +175,6 @@ def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
 def test_brain_learns_from_rendered_images_and_saves(tmp_path):
     """Pose the simulated person, render, learn; the classic neuron fits the training set."""
     from eye_arm_nodes.brain import EyeArmBrain
-
     from rtx_sim import HumanImitator, World, poses
     world = World('scene_2d')
     person = HumanImitator(error_std_deg=0.0)
@@ -208,6 +208,7 @@ def test_brain_learns_from_rendered_images_and_saves(tmp_path):
 # ---------------------------------------------------------------------- camera backends
 def test_opencv_backend_reads_a_video_file(tmp_path):
     import cv2
+
     from eye_arm_nodes.camera_backends import CameraConfig, OpenCVCamera, make_camera
     path = tmp_path / 'arm.avi'
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*'MJPG'), 10, (320, 240))

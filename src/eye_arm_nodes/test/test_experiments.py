@@ -9,6 +9,9 @@ import json
 from pathlib import Path
 import re
 
+import numpy as np
+import pytest
+
 from eye_arm_nodes.experiments import cli
 from eye_arm_nodes.experiments.common import (
     ExperimentConfig,
@@ -18,8 +21,6 @@ from eye_arm_nodes.experiments.common import (
     split_mask,
 )
 from eye_arm_nodes.tinman_core import split_poses
-import numpy as np
-import pytest
 
 try:
     from rtx_sim import World
@@ -227,11 +228,11 @@ def test_maxmin_output_capped_by_darkest_pixel():
 
 
 def test_command_latencies_from_a_recording(tmp_path: Path):
-    from eye_arm_nodes.experiments.live_follow import command_latencies
-    from eye_arm_nodes.mcap_io import McapRecorderWriter
+    from apprentice_msgs.msg import ArmCommand
     from rclpy.serialization import serialize_message
 
-    from apprentice_msgs.msg import ArmCommand
+    from eye_arm_nodes.experiments.live_follow import command_latencies
+    from eye_arm_nodes.mcap_io import McapRecorderWriter
     path = tmp_path / 'r.mcap'
     writer = McapRecorderWriter()
     writer.open(path)
@@ -263,9 +264,8 @@ def test_eye_auto_gain_undoes_a_uniform_dimming():
 
 
 def test_eye_default_is_unchanged_and_gain_validated():
-    from rtx_sim.eye import eye
-
     from rtx_sim import Eye
+    from rtx_sim.eye import eye
     img = np.arange(192 * 256, dtype=np.int64).reshape(192, 256) % 256
     img = img.astype(np.uint8)
     blocks = img.reshape(12, 16, 16, 16).astype(float).mean(axis=(1, 3))

@@ -5,6 +5,13 @@ import os
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
+from apprentice_msgs.msg import ArmCommand, EyeImage, TrainingExample
+from mcap.reader import NonSeekingReader, make_reader
+from mcap_ros2.decoder import DecoderFactory
+import pytest
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+
 from eye_arm_nodes.mcap_io import (
     McapRecorderWriter,
     full_type_name,
@@ -13,13 +20,6 @@ from eye_arm_nodes.mcap_io import (
     read_messages,
     read_summary,
 )
-from mcap.reader import NonSeekingReader, make_reader
-from mcap_ros2.decoder import DecoderFactory
-import pytest
-from rclpy.serialization import serialize_message
-from sensor_msgs.msg import JointState
-
-from apprentice_msgs.msg import ArmCommand, EyeImage, TrainingExample
 
 SEP = '=' * 80
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import os
 import time
 
+from apprentice_msgs.msg import ArmCommand, EyeImage
+from apprentice_msgs.srv import AddExample, SetBehaviour
 import numpy as np
 import pytest
 import rclpy
@@ -16,9 +18,6 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Image, JointState
-
-from apprentice_msgs.msg import ArmCommand, EyeImage
-from apprentice_msgs.srv import AddExample, SetBehaviour
 
 os.environ.setdefault('MUJOCO_GL', 'egl')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))

@@ -11,6 +11,11 @@ import textwrap
 import threading
 import time
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import pytest
+import yaml
+
 from eye_arm_nodes.process_graph import (
     GraphDied,
     NodeSpec,
@@ -18,10 +23,6 @@ from eye_arm_nodes.process_graph import (
     format_parameter,
     resolve_executable,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
-import pytest
-import yaml
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 PKG = 'fake_nodes'

@@ -10,8 +10,7 @@ import sys
 import threading
 import time
 
-from eye_arm_nodes.mcap_io import read_messages, read_summary
-from eye_arm_nodes.recorder import DEFAULT_TOPICS, Recorder, subscription_qos
+from apprentice_msgs.msg import ArmCommand
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import pytest
@@ -28,7 +27,8 @@ from rclpy.qos import (
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from apprentice_msgs.msg import ArmCommand
+from eye_arm_nodes.mcap_io import read_messages, read_summary
+from eye_arm_nodes.recorder import DEFAULT_TOPICS, Recorder, subscription_qos
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 _DOMAIN_BASE = os.getpid() % 100 + 100   # 100..199, distinct from tests/conftest.py (1..100)

@@ -1,8 +1,9 @@
 """Tests of the classic sum-product-logsig layer (Appendix G) and its trainbpx-like rule."""
 
-from fuzzy_core.classic import ClassicConfig, ClassicLayer, logsig
 import numpy as np
 import pytest
+
+from fuzzy_core.classic import ClassicConfig, ClassicLayer, logsig
 
 
 def test_logsig_values_and_symmetry():

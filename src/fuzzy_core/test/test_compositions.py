@@ -2,6 +2,12 @@
 
 import math
 
+from hypothesis import given, settings
+from hypothesis import strategies as st_
+import numpy as np
+import pytest
+
+from fuzzy_core import compositions as C
 from fuzzy_core.compositions import (
     alpha,
     alpha_0,
@@ -15,12 +21,6 @@ from fuzzy_core.compositions import (
     st,
 )
 from fuzzy_core.norms import frank_s, frank_t, get_pair
-from hypothesis import given, settings
-from hypothesis import strategies as st_
-import numpy as np
-import pytest
-
-from fuzzy_core import compositions as C
 
 INF = math.inf
 FAST = settings(max_examples=30, deadline=None)

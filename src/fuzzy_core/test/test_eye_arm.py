@@ -1,12 +1,13 @@
 """Tests of the eye-arm models (the models the robot runs)."""
 
-from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxt
-from fuzzy_core.eye_arm import MODEL_KINDS, EyeArmModel, NotFittedError, make_model
-from fuzzy_core.mbms import MBMS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+
+from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxt
+from fuzzy_core.eye_arm import MODEL_KINDS, EyeArmModel, NotFittedError, make_model
+from fuzzy_core.mbms import MBMS
 
 FUZZY = [k for k in MODEL_KINDS if k != 'classic']
 

@@ -2,6 +2,11 @@
 
 import itertools
 
+from hypothesis import given, settings
+from hypothesis import strategies as st_
+import numpy as np
+import pytest
+
 from fuzzy_core.compositions import maxmin, maxt, st
 from fuzzy_core.fre import (
     CoatTransform,
@@ -12,10 +17,6 @@ from fuzzy_core.fre import (
     is_solution,
     minimal_solutions,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st_
-import numpy as np
-import pytest
 
 FAST = settings(max_examples=25, deadline=None)
 

@@ -1,8 +1,9 @@
 """Tests of fuzzy Hebbian learning (Appendix D)."""
 
-from fuzzy_core.hebbian import FuzzyHebbian, HebbianConfig, hebbian_relation
 import numpy as np
 import pytest
+
+from fuzzy_core.hebbian import FuzzyHebbian, HebbianConfig, hebbian_relation
 
 
 def test_maxmin_case_by_hand():

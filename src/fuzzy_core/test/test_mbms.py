@@ -1,8 +1,9 @@
 """Tests of the MBMS incremental learner (Fig. 6.18), worked by hand."""
 
-from fuzzy_core.mbms import MBMS, MBMSConfig
 import numpy as np
 import pytest
+
+from fuzzy_core.mbms import MBMS, MBMSConfig
 
 
 def _hand_example():

@@ -1,8 +1,9 @@
 """Tests of the fundamental fuzzy neuron layer: forward values, gradients, learning."""
 
-from fuzzy_core.neurons import STLayer, STNeuron, STTrainConfig
 import numpy as np
 import pytest
+
+from fuzzy_core.neurons import STLayer, STNeuron, STTrainConfig
 
 
 def _naive_forward(X, W, s_T, s_S):

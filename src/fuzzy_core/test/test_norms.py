@@ -3,6 +3,12 @@
 from decimal import Decimal, localcontext
 import math
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+
+from fuzzy_core import norms
 from fuzzy_core.norms import (
     NORMS,
     complement,
@@ -18,12 +24,6 @@ from fuzzy_core.norms import (
     get_pair,
     residuum,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
-import numpy as np
-import pytest
-
-from fuzzy_core import norms
 
 INF = math.inf
 unit = st.floats(0.0, 1.0, allow_nan=False)

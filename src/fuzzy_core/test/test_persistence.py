@@ -3,10 +3,11 @@
 import json
 import zipfile
 
-from fuzzy_core.eye_arm import MODEL_KINDS, make_model
-from fuzzy_core.persistence import FORMAT_VERSION, load_model, save_model
 import numpy as np
 import pytest
+
+from fuzzy_core.eye_arm import MODEL_KINDS, make_model
+from fuzzy_core.persistence import FORMAT_VERSION, load_model, save_model
 
 
 def _data(p=10, m=12, n=2, seed=0):

@@ -3,8 +3,9 @@ import math
 import sys
 import types
 
-from fuzzy_core.reproduce import cli
 import numpy as np
+
+from fuzzy_core.reproduce import cli
 
 MINE = ['appendix_c', 'fre_examples', 'posture']
 

@@ -2,6 +2,9 @@
 
 import json
 
+import numpy as np
+import pytest
+
 from fuzzy_core.reproduce import (
     r_appendix_f_gd,
     r_hebbian,
@@ -9,8 +12,6 @@ from fuzzy_core.reproduce import (
     r_shared_weights,
     r_xor,
 )
-import numpy as np
-import pytest
 
 MODULES = [r_appendix_f_gd, r_rules_in_weights, r_shared_weights, r_xor, r_hebbian]
 _CACHE = {}

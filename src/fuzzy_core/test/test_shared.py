@@ -2,6 +2,9 @@
 
 import itertools
 
+import numpy as np
+import pytest
+
 from fuzzy_core.neurons import STTrainConfig
 from fuzzy_core.shared import (
     SharedWeightLayer,
@@ -12,8 +15,6 @@ from fuzzy_core.shared import (
     dnf_minterms,
     synthesize_dnf,
 )
-import numpy as np
-import pytest
 
 CRISP = np.array(list(itertools.product((0.0, 1.0), repeat=2)))
 

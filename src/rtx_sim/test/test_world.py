@@ -3,10 +3,10 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from rtx_sim.imitation import HUMAN_LIMITS
-from rtx_sim.world import MODELS_DIR
 
 from rtx_sim import SCENES, SceneOptions, World, commands
+from rtx_sim.imitation import HUMAN_LIMITS
+from rtx_sim.world import MODELS_DIR
 
 DEG = math.pi / 180.0
 

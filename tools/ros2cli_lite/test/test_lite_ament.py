@@ -5,6 +5,7 @@ from pathlib import Path
 import sys
 
 import pytest
+
 from ros2cli_lite import ament
 from ros2cli_lite.errors import CliError
 

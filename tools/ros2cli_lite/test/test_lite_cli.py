@@ -1,6 +1,7 @@
 """Parsing, dispatch and error reporting of the ``ros2`` entry point (no DDS needed)."""
 
 import pytest
+
 from ros2cli_lite import cli
 from ros2cli_lite.errors import CliError
 from ros2cli_lite.verbs import run
@@ -74,9 +75,10 @@ def test_interface_show_via_main(capsys):
 
 def test_echo_formatting():
     from geometry_msgs.msg import Point
+    from std_msgs.msg import Float64MultiArray, String
+
     from ros2cli_lite.msgconv import YamlOptions
     from ros2cli_lite.verbs.topic import format_echo
-    from std_msgs.msg import Float64MultiArray, String
     opts = YamlOptions()
     assert format_echo(String(data='hi'), opts) == 'data: hi\n---\n'
     assert format_echo(5, opts) == '5\n---\n'

@@ -1,6 +1,7 @@
 """Parsing and expansion of interface definitions for ``ros2 interface show``."""
 
 import pytest
+
 from ros2cli_lite import ament, interfaces
 from ros2cli_lite.errors import CliError
 

@@ -9,9 +9,6 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterDescriptor
-from ros2cli_lite import msgconv
-from ros2cli_lite.errors import CliError
-from ros2cli_lite.msgconv import YamlOptions
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import (
     Byte,
@@ -24,6 +21,10 @@ from std_msgs.msg import (
     UInt8,
 )
 import yaml
+
+from ros2cli_lite import msgconv
+from ros2cli_lite.errors import CliError
+from ros2cli_lite.msgconv import YamlOptions
 
 FULL = YamlOptions(truncate_length=None)
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)

@@ -2,6 +2,7 @@
 
 import pytest
 from rcl_interfaces.msg import ParameterValue
+
 from ros2cli_lite import paramvalues as pv
 
 

@@ -3,6 +3,7 @@
 import os
 
 import pytest
+
 from ros2cli_lite.session import DiscoveryConfig, RosSession
 
 

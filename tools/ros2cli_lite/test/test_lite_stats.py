@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+
 from ros2cli_lite.stats import RateStats, RateWindow, interval_stats
 
 

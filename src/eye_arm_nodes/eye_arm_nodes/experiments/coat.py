@@ -10,8 +10,6 @@ from __future__ import annotations
 from pathlib import Path
 import time
 
-from fuzzy_core.compositions import alpha, maxmin
-from fuzzy_core.fre import check_solvable, coat
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -22,6 +20,8 @@ from eye_arm_nodes.experiments.common import (
     fit_and_score,
     fmt,
 )
+from fuzzy_core.compositions import alpha, maxmin
+from fuzzy_core.fre import check_solvable, coat
 
 NAME = 'coat'
 

@@ -19,10 +19,10 @@ from typing import Any
 import matplotlib
 
 matplotlib.use('Agg')
-from fuzzy_core.eye_arm import EyeArmModel, make_model  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from fuzzy_core.eye_arm import EyeArmModel, make_model  # noqa: E402
 from rtx_sim import Eye, HumanImitator, SceneOptions, World, commands, poses  # noqa: E402
 
 __all__ = [

@@ -11,7 +11,6 @@ from __future__ import annotations
 from pathlib import Path
 import time
 
-from fuzzy_core.eye_arm import make_model
 import numpy as np
 
 from eye_arm_nodes.experiments.common import (
@@ -24,6 +23,7 @@ from eye_arm_nodes.experiments.common import (
     plot_bars,
     plot_maps,
 )
+from fuzzy_core.eye_arm import make_model
 from rtx_sim import Eye, SceneOptions
 
 NAME = 'structured_noise'
