@@ -8,10 +8,13 @@ Performance notes
 -----------------
 All compositions work on row blocks of X so that the ``(block, m, n)`` intermediate stays
 near 64 k elements (cache-sized; memory is bounded for any p). For the Frank S-T
-composition the per-input and per-weight logarithmic terms are computed once (O(pm + mn)),
-and the O(pmn) part costs one ``logaddexp`` (or one ``log1p`` when ``|ln s_T| <= 1``) for
-the synaptic t-norm and one ``expm1``/``exp`` plus one ``log``/``log1p`` for the somatic
-s-norm term, fused in place.
+composition the per-input and per-weight exponential terms are computed once (O(pm + mn)).
+With equal synaptic and somatic parameters (the corresponding norms, ``s_T = s_S = s``) the
+somatic factor of eq. 3.9 is rational in the synaptic product of eq. 3.10, so the O(pmn)
+part is one add, one divide and one ``log1p`` per (k, i, j), fused in place (see
+:func:`_st_same`). For ``s_T != s_S`` it costs one ``logaddexp`` (or one ``log1p`` when
+``|ln s_T| <= 1``) for the synaptic t-norm and one ``expm1``/``exp`` plus one
+``log``/``log1p`` for the somatic s-norm term.
 """
 
 from __future__ import annotations
@@ -309,6 +312,72 @@ def _st_block(Xb: np.ndarray, T: _FrankT, s_s: float) -> np.ndarray:
     return 1.0 - np.clip(_finish(lnP, Ls), 0.0, 1.0)
 
 
+_SAME_S_MAX_LN = 700.0  # |ln s| up to which every term of _st_same stays finite
+
+
+def _st_same(Xa: np.ndarray, Wa: np.ndarray, s: float) -> np.ndarray:
+    """Frank S-T composition with ``s_T = s_S = s`` (``0 < s < inf``, ``s != 1``).
+
+    Parameters
+    ----------
+    Xa : numpy.ndarray
+        Validated inputs, shape (p, m).
+    Wa : numpy.ndarray
+        Validated weights, shape (m, n).
+    s : float
+        Common parameter, ``|ln s| <= 700``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``Y[k, j] = S_s over i of T_s(X[k, i], W[i, j])``, shape (p, n).
+
+    Notes
+    -----
+    With ``c = s - 1``, ``R(v) = (s**v - 1)/c`` and ``q = R(x) R(w)``, eq. 3.6 gives
+    ``s**t = 1 + c q``, so the factor of eq. 3.9 (eqs. 3.7 and 3.10 with ``s_S = s_T``) is
+    ``R(1 - t) = (s**(1 - t) - 1)/c = (1 - q)/(1 + c q) = 1/(1 + r)`` with
+    ``r = s q/(1 - q) = R(w)/(U(x) + V(w))``, where ``V(v) = (1 - R(v))/s =
+    -expm1((v - 1) ln s)/c`` and ``U(x) = V(x)/R(x) = -expm1((x - 1) ln s)/expm1(x ln s)``.
+    ``U``, ``V`` and ``R`` are positive (``U = inf`` at ``x = 0``), so ``r`` has no
+    cancellation, and ``ln P = -sum_i log1p(r_i)`` is accurate to a few ulps of each term
+    for every ``s``. Eq. 3.9 is then ``y = 1 - log_s(1 + c P)``, one final log per output.
+    """
+    L = math.log(s)
+    c = math.expm1(L)
+    WT = np.ascontiguousarray(Wa.T)  # (n, m): the reduction over i runs on the last axis
+    Rw = WT * L
+    np.expm1(Rw, out=Rw)
+    Rw *= 1.0 / c
+    Vw = WT - 1.0
+    Vw *= L
+    np.expm1(Vw, out=Vw)
+    Vw *= -1.0 / c
+    Vw += 0.0  # +0.0 at w = 1 (not -0.0), so that U + V = +0.0 and r = +inf at x = w = 1
+    p, m = Xa.shape
+    n = WT.shape[0]
+    lnP = np.empty((p, n), dtype=np.float64)
+    step = _rows_per_block(m, n)
+    with np.errstate(divide='ignore', over='ignore', under='ignore'):
+        # -U(x) = expm1((x - 1) L) / expm1(x L); -inf at x = 0
+        Un = Xa - 1.0
+        Un *= L
+        np.expm1(Un, out=Un)
+        Ex = Xa * L
+        np.expm1(Ex, out=Ex)
+        Un /= Ex
+        for a in range(0, p, step):
+            A = np.subtract(Vw[None, :, :], Un[a:a + step, None, :])  # U + V
+            np.divide(Rw[None, :, :], A, out=A)  # r, inf where x = w = 1
+            np.log1p(A, out=A)
+            A.sum(axis=-1, out=lnP[a:a + step])
+    np.negative(lnP, out=lnP)
+    Y = _finish(lnP, L)
+    np.clip(Y, 0.0, 1.0, out=Y)
+    np.subtract(1.0, Y, out=Y)
+    return Y
+
+
 def _pair_and_param(t: object, s: object) -> tuple[TNormPair, float | None]:
     """Resolve a t-norm specification and validate its parameter."""
     pair = get_pair(t)  # type: ignore[arg-type]
@@ -449,7 +518,10 @@ def st(X: object, W: object, s_t: float, s_s: float | None = None) -> np.ndarray
     -----
     Thesis eqs. 2.23-2.24 / 2.39, evaluated as the fundamental fuzzy neuron of eqs.
     3.9-3.10: ``y = 1 - log_sS[1 + prod_i (sS**(1 - t_i) - 1) / (sS - 1)**(m - 1)]`` with
-    ``t_i = log_sT[1 + (sT**x_i - 1)(sT**w_i - 1)/(sT - 1)]``.
+    ``t_i = log_sT[1 + (sT**x_i - 1)(sT**w_i - 1)/(sT - 1)]``. When ``s_T = s_S`` the
+    factor ``(s**(1 - t_i) - 1)/(s - 1)`` is rational in ``(s**x_i - 1)(s**w_i - 1)``
+    (eq. 3.6), so ``t_i`` is never formed: one ``log1p`` per (k, i, j) and one final
+    log per output.
 
     Examples
     --------
@@ -460,6 +532,9 @@ def st(X: object, W: object, s_t: float, s_s: float | None = None) -> np.ndarray
     Xa, Wa, vec = _prepare(X, W)
     st_ = check_param(s_t, 's_t', 0.0, math.inf)
     ss_ = st_ if s_s is None else check_param(s_s, 's_s', 0.0, math.inf)
+    if ss_ == st_ and 0.0 < st_ < math.inf and st_ != 1.0 \
+            and abs(math.log(st_)) <= _SAME_S_MAX_LN:
+        return _ret(_st_same(Xa, Wa, st_), vec)
     T = _FrankT(Wa, st_)
     return _ret(_blocked(Xa, Wa, lambda Xb: _st_block(Xb, T, ss_)), vec)
 

@@ -251,3 +251,84 @@ def test_error_texts():
 def test_block_size_is_bounded():
     assert C._rows_per_block(1000, 1000) == 1
     assert C._rows_per_block(192, 3) * 192 * 3 <= C._BLOCK
+
+
+# ------------------------------------------- S-T with corresponding norms (s_T = s_S)
+
+def _st_decimal(X, W, s):
+    """Eqs. 3.9-3.10 in 800-digit decimal arithmetic (s**x - 1 is exact enough at 1e-300)."""
+    from decimal import Decimal, localcontext
+
+    with localcontext() as ctx:
+        ctx.prec = 800
+        S = Decimal(s)
+        ln = S.ln()
+        c = S - 1
+        a = [[(Decimal(float(v)) * ln).exp() - 1 for v in row] for row in X]
+        b = [[(Decimal(float(v)) * ln).exp() - 1 for v in row] for row in W]
+        p, m = X.shape
+        n = W.shape[1]
+        Y = np.zeros((p, n))
+        for k in range(p):
+            for j in range(n):
+                prod = Decimal(1)
+                for i in range(m):
+                    prod *= S / (1 + a[k][i] * b[i][j] / c) - 1  # s**(1 - t_i) - 1
+                Y[k, j] = float(1 - (1 + prod / c ** (m - 1)).ln() / ln)
+    return Y
+
+
+@pytest.mark.parametrize('s', [1e-300, 1e-9, 0.05, 1 - 1e-12, 1 + 1e-9, 3.0, 10.0, 1e6, 1e100,
+                               1e300])
+def test_st_equal_parameters_against_decimal_reference(s):
+    rng = np.random.default_rng(11)
+    X = rng.random((4, 12))
+    W = rng.random((12, 3))
+    X[0, :4] = [0.0, 1.0, 1 - 1e-9, 1e-9]
+    W[:4, 0] = [1.0, 0.0, 1 - 1e-9, 1e-12]
+    X[1] = 1 - 1e-6 * rng.random(12)   # inputs and weights near 1
+    W[:, 1] = 1 - 1e-6 * rng.random(12)
+    X[2] *= 0.2                        # dim inputs: the sum does not saturate
+    W[:, 2] *= 0.2
+    np.testing.assert_allclose(st(X, W, s), _st_decimal(X, W, s), rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize('s', S_VALUES)
+def test_st_crisp_inputs_give_boolean_maxmin_without_warnings(s):
+    # every t-norm/t-conorm pair is Boolean on {0, 1}; an x = w = 1 term gives exactly 1
+    # (the final log_s of eq. 3.9 may leave one ulp on the 0's)
+    X = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
+    W = np.array([[0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 0.0, 1.0]])
+    with np.errstate(all='raise'):
+        Y = st(X, W, s)
+    ref = maxmin(X, W)
+    np.testing.assert_array_equal(Y[ref == 1.0], 1.0)
+    np.testing.assert_allclose(Y, ref, rtol=0, atol=4e-16)
+
+
+@pytest.mark.parametrize('s', [1e-300, 1e-6, 0.3, 1 - 1e-12, 1 + 1e-12, 1.5, 10.0, 1e6, 1e300])
+def test_st_equal_parameters_match_general_kernel(s):
+    # two derivations: t_i formed then S applied (general kernel) vs the rational product
+    rng = np.random.default_rng(5)
+    X = rng.random((300, 17))
+    W = rng.random((17, 5))
+    X[::7] *= 0.1
+    X[::11] = 1 - 1e-3 * X[::11]
+    W[::3] = np.round(W[::3])
+    T = C._FrankT(W, s)
+    general = C._blocked(X, W, lambda Xb: C._st_block(Xb, T, s))
+    with np.errstate(all='raise', under='ignore'):
+        Y = st(X, W, s)
+    assert np.all((Y >= 0.0) & (Y <= 1.0))
+    np.testing.assert_allclose(Y, general, rtol=0, atol=1e-12)
+
+
+def test_st_equal_parameters_blocks_and_vector_rows():
+    rng = np.random.default_rng(3)
+    X = rng.random((700, 13))  # two row blocks
+    W = rng.random((13, 9))
+    assert C._rows_per_block(13, 9) < 700
+    Y = st(X, W, 3.0)
+    for k in (0, 559, 560, 699):
+        np.testing.assert_array_equal(st(X[k], W, 3.0), Y[k])
+    np.testing.assert_allclose(Y[:50], naive_st(X[:50], W, 3.0, 3.0), rtol=0, atol=1e-12)
