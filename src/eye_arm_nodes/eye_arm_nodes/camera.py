@@ -105,12 +105,12 @@ class Camera(Node):
 
     def on_frame(self) -> None:
         """Render or grab a frame and publish it with its camera_info."""
+        stamp = self.get_clock().now().to_msg()  # capture time: the scene as it is now
         grey = self.camera.read()
         if grey is None:
             self.get_logger().warning('no frame from the camera source',
                                       throttle_duration_sec=5.0)
             return
-        stamp = self.get_clock().now().to_msg()
         self.image_pub.publish(grey_to_image(Image, grey, stamp, self.frame_id))
         self.info.header.stamp = stamp
         self.info_pub.publish(self.info)
