@@ -234,3 +234,40 @@ def test_opencv_backend_reads_a_video_file(tmp_path):
         make_camera('opencv', CameraConfig(name='x', device=str(tmp_path / 'none.avi')))
     with pytest.raises(ValueError, match='unknown camera backend'):
         make_camera('kinect', CameraConfig(name='x'))
+
+
+# ---------------------------------------------------------------------- repeat a recording
+def test_repeat_buffer_from_a_recorded_follow(tmp_path):
+    """Only the commands given while TINMAN followed are replayed, in their timing."""
+    from apprentice_msgs.msg import ArmCommand, TinmanState
+    from rclpy.serialization import serialize_message
+
+    from eye_arm_nodes.mcap_io import McapRecorderWriter
+    from eye_arm_nodes.replay import repeat_buffer_from_recording
+    path = tmp_path / 'follow.mcap'
+    writer = McapRecorderWriter()
+    writer.open(str(path))
+    writer.add_topic('/apprentice/command', 'apprentice_msgs/msg/ArmCommand')
+    writer.add_topic('/tinman/state', 'apprentice_msgs/msg/TinmanState')
+
+    def at(t):
+        return int(t * 1e9)
+
+    for t, behaviour in ((100.0, 'watch'), (101.0, 'follow'), (103.0, 'idle')):
+        writer.write('/tinman/state', serialize_message(TinmanState(behaviour=behaviour)),
+                     at(t), at(t))
+    for k in range(30):  # 0.1 s apart from t = 100.5: 5 during watch, 20 in follow, 5 after
+        t = 100.5 + 0.1 * k
+        msg = conv.array_to_command(ArmCommand, [0.3 + 0.01 * k, 0.6])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        writer.write('/apprentice/command', serialize_message(msg), at(t), at(t))
+    writer.close()
+    buffer = repeat_buffer_from_recording(path, 2)
+    times, cmds = buffer.arrays()
+    assert len(buffer) == 20
+    assert cmds[0].tolist() == pytest.approx([0.35, 0.6])
+    assert times[-1] == pytest.approx(1.9, abs=1e-6)
+    with pytest.raises(ValueError, match='not an MCAP recording'):
+        repeat_buffer_from_recording(tmp_path / 'follow.txt', 2)
+    with pytest.raises(ValueError, match='during dance'):
+        repeat_buffer_from_recording(path, 2, behaviour='dance')

@@ -1,0 +1,69 @@
+"""Commands of a recorded follow (MCAP) as a repeat buffer, for TINMAN's repeat."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from eye_arm_nodes.conversions import command_to_array, stamp_to_seconds
+from eye_arm_nodes.tinman_core import RepeatBuffer
+
+COMMAND_TOPIC = '/apprentice/command'
+
+
+def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOPIC,
+                                 behaviour: str = 'follow') -> RepeatBuffer:
+    """Read the commands TINMAN gave while following, from an MCAP recording.
+
+    Parameters
+    ----------
+    path : path
+        An MCAP file recorded by the ``recorder`` node (or rosbag2) holding ``topic``
+        (apprentice_msgs/ArmCommand) and ``/tinman/state``.
+    n_commands : int
+        2 (shoulder, elbow) or 3 (with z).
+    topic : str
+        The command topic.
+    behaviour : str
+        Only the commands given while TINMAN's state said this behaviour are kept (the
+        whole recording when it holds no ``/tinman/state``).
+
+    Returns
+    -------
+    RepeatBuffer
+        Commands with their times (from the header stamps).
+
+    Raises
+    ------
+    ValueError
+        For a missing or corrupt file, or a recording without such commands.
+    """
+    from eye_arm_nodes.mcap_io import read_messages
+    path = Path(path)
+    if path.suffix != '.mcap':
+        raise ValueError(f'{path} is not an MCAP recording (.mcap)')
+    states: list[tuple[float, str]] = []
+    commands: list[tuple[float, np.ndarray]] = []
+    for name, _, log_time_ns, msg in read_messages(path, [topic, '/tinman/state']):
+        if name == topic:
+            try:
+                commands.append((stamp_to_seconds(msg.header.stamp) or log_time_ns * 1e-9,
+                                 command_to_array(msg, use_z=n_commands == 3)))
+            except ValueError:
+                continue
+        else:
+            states.append((log_time_ns * 1e-9, msg.behaviour))
+    if states:
+        times = np.array([t for t, _ in states])
+        kept = []
+        for t, cmd in commands:
+            k = int(np.searchsorted(times, t, side='right')) - 1
+            if k >= 0 and states[k][1] == behaviour:
+                kept.append((t, cmd))
+        commands = kept
+    if not commands:
+        raise ValueError(f'{path} holds no {topic} commands given during {behaviour}')
+    buffer = RepeatBuffer()
+    for t, cmd in sorted(commands, key=lambda item: item[0]):
+        buffer.append(t, cmd)
+    return buffer
