@@ -13,11 +13,11 @@ import math
 from pathlib import Path
 import time
 
-from fuzzy_core.eye_arm import MODEL_KINDS, make_model
-from fuzzy_core.persistence import load_model, save_model
 import numpy as np
 
-from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, check_version
+from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, read_version
+from fuzzy_core.eye_arm import MODEL_KINDS, make_model
+from fuzzy_core.persistence import load_model, save_model
 from rtx_sim import Eye
 
 _LOG = logging.getLogger(__name__)
@@ -182,16 +182,37 @@ class EyeArmBrain:
             state = json.loads(path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
-        check_version(path, int(state.get('format_version', 0)))
-        if tuple(state.get('joints', ())) != self.joints:
-            raise ValueError(f'{path} holds joints {state.get("joints")}, this neuron has '
+        if not isinstance(state, dict):
+            raise ValueError(f'{path} must hold a JSON object; it is refused')
+        read_version(path, state.get('format_version', 0))
+        joints = state.get('joints', ())
+        if not isinstance(joints, list) or tuple(joints) != self.joints:
+            raise ValueError(f'{path} holds joints {joints!r}, this neuron has '
                              f'{list(self.joints)}; it is refused')
+        kinds = state.get('models', [])
+        if not isinstance(kinds, list) or not all(k in MODEL_KINDS for k in kinds):
+            raise ValueError(f'{path}: models must be a list of model kinds '
+                             f'({", ".join(MODEL_KINDS)}), got {kinds!r}; it is refused')
+        epochs_total = state.get('epochs_total', 0)
+        if isinstance(epochs_total, bool) or not isinstance(epochs_total, int) or \
+                epochs_total < 0:
+            raise ValueError(f'{path}: epochs_total must be an int >= 0, got '
+                             f'{epochs_total!r}; it is refused')
+        histories = state.get('histories', {})
+        try:
+            histories = {str(k): [float(x) for x in v] for k, v in dict(histories).items()}
+        except (TypeError, ValueError):
+            raise ValueError(f'{path}: histories must map model kinds to lists of numbers; '
+                             'it is refused') from None
         memory = ExampleMemory.load(directory / 'examples.npz')
+        if memory.n_commands != len(self.joints):
+            raise ValueError(f'{directory / "examples.npz"} holds {memory.n_commands}-value '
+                             f'commands, this neuron learns {len(self.joints)}; it is refused')
         models = {}
-        for kind in state.get('models', []):
+        for kind in kinds:
             loaded = load_model(directory / f'model_{kind}.npz')
             models[kind] = loaded[0] if isinstance(loaded, tuple) else loaded
         self.memory, self.models = memory, models
         self.active = state.get('active', '') if state.get('active') in models else ''
-        self.epochs_total = int(state.get('epochs_total', 0))
-        self.histories = {k: list(map(float, v)) for k, v in state.get('histories', {}).items()}
+        self.epochs_total = epochs_total
+        self.histories = histories

@@ -10,14 +10,6 @@ time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, `
 """
 from __future__ import annotations
 
-from fuzzy_core.eye_arm import MODEL_KINDS
-from rcl_interfaces.msg import SetParametersResult
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import Image
-
 from apprentice_msgs.msg import ArmCommand, EyeImage
 from apprentice_msgs.srv import (
     AddExample,
@@ -27,6 +19,13 @@ from apprentice_msgs.srv import (
     SaveMemory,
     TrainModel,
 )
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Image
+
 from eye_arm_nodes.brain import EyeArmBrain, parse_options
 from eye_arm_nodes.conversions import (
     array_to_command,
@@ -35,9 +34,11 @@ from eye_arm_nodes.conversions import (
     eye_to_array,
     image_to_grey,
 )
+from eye_arm_nodes.memory import MemoryStore
 from eye_arm_nodes.params import declare
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.spin import run_node
+from fuzzy_core.eye_arm import MODEL_KINDS
 
 
 class EyeArmNeuron(Node):
@@ -65,6 +66,13 @@ class EyeArmNeuron(Node):
                             'Images of the robot\'s own arm.', read_only=True)
         declare(self, 'active_model', '', 'Trained model used for predictions.',
                 choices=('', *MODEL_KINDS))
+        self.max_epochs = declare(self, 'max_epochs', 100000,
+                                  'Largest epochs / refine_epochs a train request may ask.',
+                                  (1, 10**7), read_only=True)
+        memory_dir = declare(self, 'memory_dir', '',
+                             'TINMAN\'s memory directory: a (re)started neuron loads its '
+                             'newest complete generation; empty = start empty.',
+                             read_only=True)
         self.image_shape = (height, width)
         self.brain = EyeArmBrain(self.scenario.joints, rows, cols, offset)
         self.dropped = 0
@@ -93,6 +101,27 @@ class EyeArmNeuron(Node):
         self.get_logger().info(f'eye-arm neuron up: eye {rows}x{cols}, joints '
                                f'{", ".join(self.scenario.joints)}, images {master_topic} and '
                                f'{own_topic}')
+        if memory_dir:
+            self._wake(MemoryStore(memory_dir))
+
+    def _wake(self, store: MemoryStore) -> None:
+        """Load the newest generation of ``store`` that loads completely (start-up)."""
+        candidates, problems = store.candidates()
+        for problem in problems:
+            self.get_logger().warning(f'memory: {problem}')
+        for path in candidates:
+            try:
+                self.brain.load(path)
+            except (OSError, ValueError) as exc:
+                self.get_logger().warning(f'memory {path.name} refused: {exc}')
+                continue
+            self.get_logger().info(
+                f'woke with memory {path.name}: {self.brain.memory.count("train")} + '
+                f'{self.brain.memory.count("test")} examples, models '
+                f'{sorted(self.brain.models)}, active {self.brain.active or "none"}')
+            return
+        if candidates:
+            self.get_logger().warning('no memory generation loads completely; starting empty')
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         for p in parameters:
@@ -149,6 +178,10 @@ class EyeArmNeuron(Node):
         """Train a model kind on the stored training examples and make it active."""
         try:
             options = parse_options(request.option_names, request.option_values)
+            for name in ('epochs', 'refine_epochs'):
+                if name in options and options[name] > self.max_epochs:
+                    raise ValueError(f'{name} must be <= max_epochs ({self.max_epochs}), got '
+                                     f'{options[name]}')
             self.get_logger().info(f'training {request.model_kind} on '
                                    f'{self.brain.memory.count("train")} examples {options}')
             result = self.brain.train(request.model_kind, options)

@@ -18,14 +18,14 @@ from __future__ import annotations
 
 import json
 
+from apprentice_msgs.msg import ArmCommand
+from apprentice_msgs.srv import SetBehaviour
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory
 
-from apprentice_msgs.msg import ArmCommand
-from apprentice_msgs.srv import SetBehaviour
 from eye_arm_nodes.conversions import command_to_array, joint_state, joint_state_positions
 from eye_arm_nodes.params import declare
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
@@ -140,6 +140,14 @@ class MasterArm(Node):
             q = np.array([[p.positions[i] for i in index] for p in msg.points], dtype=float)
             if not np.all(np.isfinite(q)) or np.any(np.diff(times) <= 0):
                 raise ValueError('trajectory positions must be finite and times increasing')
+            named = [n for n in self.joint_names if n in msg.joint_names]
+            limits = self.world.joint_limits(self.arm)[[self.joint_names.index(n)
+                                                        for n in named]]
+            outside = (q < limits[:, 0]) | (q > limits[:, 1])
+            if np.any(outside):  # the drives would refuse them mid-demonstration
+                j = int(np.flatnonzero(outside.any(axis=0))[0])
+                raise ValueError(f'trajectory positions of {named[j]} leave its range '
+                                 f'[{limits[j, 0]:.4g}, {limits[j, 1]:.4g}]')
         except (ValueError, IndexError) as exc:
             self.get_logger().warning(f'refused trajectory: {exc}')
             return

@@ -91,6 +91,38 @@ def load_npz(path: Path, required: tuple[str, ...] = ()) -> dict[str, np.ndarray
     return arrays
 
 
+def read_version(path: Path, value: Any) -> int:
+    """Return a file's format version, checked; ``ValueError`` for a refused one.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (named in the messages).
+    value : object
+        The stored version: an int, or a 0-d integral array or float.
+
+    Returns
+    -------
+    int
+        The version, 1 <= version <= :data:`FORMAT_VERSION`.
+
+    Examples
+    --------
+    >>> read_version(Path('m.json'), 1)
+    1
+    """
+    array = np.asarray(value) if isinstance(value, (int, float, np.ndarray, np.generic)) \
+        else None
+    if array is None or isinstance(value, bool) or array.ndim != 0 or \
+            array.dtype.kind not in 'iuf' or not np.isfinite(array) or \
+            not float(array).is_integer():
+        raise ValueError(f'{path} has a malformed format version {value!r}; it is refused')
+    number = float(array)
+    version = int(number)
+    check_version(path, version)
+    return version
+
+
 def check_version(path: Path, version: int) -> None:
     """Refuse files written by a newer format."""
     if version > FORMAT_VERSION:
@@ -185,16 +217,32 @@ class ExampleMemory:
         required = ('format_version', 'n_commands') + tuple(
             f'{s}_{k}' for s in cls.SETS for k in ('eyes', 'commands', 'sources'))
         data = load_npz(path, required)
-        check_version(Path(path), int(data['format_version']))
-        memory = cls(int(data['n_commands']))
+        read_version(Path(path), data['format_version'])
+        n_commands = data['n_commands']
+        if n_commands.shape != () or n_commands.dtype.kind not in 'iu' or \
+                not 1 <= int(n_commands) <= 16:
+            raise ValueError(f'{path}: n_commands must be one integer in 1..16, got '
+                             f'{n_commands.tolist()!r}; it is refused')
+        memory = cls(int(n_commands))
         for s in cls.SETS:
             eyes, cmds, srcs = (data[f'{s}_eyes'], data[f'{s}_commands'],
                                 data[f'{s}_sources'])
+            if eyes.ndim != 3 or cmds.ndim != 2 or srcs.ndim != 1 or \
+                    eyes.dtype.kind not in 'fiu' or cmds.dtype.kind not in 'fiu':
+                raise ValueError(f'{path}: {s} set must hold numeric eyes (p, rows, cols), '
+                                 f'commands (p, n) and sources (p,), got shapes {eyes.shape}, '
+                                 f'{cmds.shape}, {srcs.shape}; it is refused')
             if not (len(eyes) == len(cmds) == len(srcs)):
                 raise ValueError(f'{path}: {s} set has {len(eyes)} eyes, {len(cmds)} commands '
                                  f'and {len(srcs)} sources; it is refused')
+            if eyes.size and (not np.all(np.isfinite(eyes)) or eyes.min() < 0 or
+                              eyes.max() > 1):
+                raise ValueError(f'{path}: {s} eyes must be finite in [0, 1]; it is refused')
             for eye, cmd, src in zip(eyes, cmds, srcs, strict=True):
-                memory.add(s, eye, cmd, str(src))
+                try:
+                    memory.add(s, eye, cmd, str(src))
+                except ValueError as exc:
+                    raise ValueError(f'{path}: {exc}; it is refused') from None
         return memory
 
 
@@ -220,13 +268,55 @@ class MemoryStore:
         pointer = self.root / self.POINTER
         if not pointer.is_file():
             return None
-        name = pointer.read_text().strip()
+        try:
+            name = pointer.read_text().strip()
+        except UnicodeDecodeError:
+            raise ValueError(f'{pointer} is not text; it is refused') from None
         if not name.startswith('gen-') or '/' in name:
             raise ValueError(f'{pointer} names {name!r}, not a generation; it is refused')
         path = self.root / name
         if not path.is_dir():
             raise ValueError(f'{pointer} names {name}, which does not exist; it is refused')
         return path
+
+    def candidates(self) -> tuple[list[Path], list[str]]:
+        """Generations to load, best first, and the problems met finding them.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The ``CURRENT`` generation, then the older committed ones, newest first. When
+            ``CURRENT`` is missing or broken while generations exist, every generation,
+            newest first (a generation is complete once renamed from staging).
+        list of str
+            Messages about a broken ``CURRENT`` pointer (empty when it is sound).
+
+        Notes
+        -----
+        A generation newer than ``CURRENT`` was renamed but its commit (the pointer write)
+        never happened: it is not offered, so that memory loads to the last committed state.
+        A loader tries the candidates in order and keeps the first that loads completely,
+        so a corrupt newest generation falls back to the previous one.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> MemoryStore(tempfile.mkdtemp()).candidates()
+        ([], [])
+        """
+        problems: list[str] = []
+        try:
+            current = self.current()
+        except (ValueError, OSError) as exc:
+            problems.append(str(exc))
+            current = None
+        gens = self.generations()
+        if current is None:
+            if not problems and not (self.root / self.POINTER).exists():
+                return [], problems
+            return gens[::-1], problems
+        older = [g for g in gens if g.name < current.name]
+        return [current] + older[::-1], problems
 
     def generations(self) -> list[Path]:
         """Committed generation directories, oldest first."""

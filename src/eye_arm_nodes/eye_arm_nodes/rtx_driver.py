@@ -11,16 +11,16 @@ from __future__ import annotations
 
 import json
 
+from apprentice_msgs.msg import ArmCommand
+from apprentice_msgs.srv import MoveHome
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from apprentice_msgs.msg import ArmCommand
-from apprentice_msgs.srv import MoveHome
 from eye_arm_nodes.conversions import command_to_array, joint_state
 from eye_arm_nodes.params import declare
-from eye_arm_nodes.safety import CommandGate, Watchdog
+from eye_arm_nodes.safety import CommandGate, MotionShaper, Watchdog
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.sim_clock import RealTimeStepper
 from eye_arm_nodes.spin import run_node
@@ -39,6 +39,9 @@ class RtxDriver(Node):
                            read_only=True)
         rate = declare(self, 'rate', 50.0, 'Control and joint_states rate (Hz).', (1.0, 500.0),
                        read_only=True)
+        status_rate = declare(self, 'status_rate', 1.0,
+                              'Rate of the driver_status counters (Hz).', (0.1, 100.0),
+                              read_only=True)
         timeout = declare(self, 'watchdog_timeout', 0.5,
                           'Hold the arm when no valid command came for this long (s).',
                           (0.05, 60.0))
@@ -52,15 +55,28 @@ class RtxDriver(Node):
         self.joint_names = self.world.joint_names(self.arm)
         self.gate = CommandGate(np.column_stack([low, high])[:scenario.n_commands])
         self.watchdog = Watchdog(timeout)
-        self.stepper = RealTimeStepper(self.world)
+        self.shaper = MotionShaper(
+            self.world.velocity_limits(self.arm), self.world.joint_limits(self.arm),
+            declare(self, 'speed_fraction', 0.9,
+                    'Fraction of the joints\' speed limits the reference moves at.',
+                    (0.05, 1.0), read_only=True),
+            declare(self, 'accel_time', 0.1,
+                    'Seconds from rest to full speed of the reference (0 = no limit).',
+                    (0.0, 5.0), read_only=True))
+        self.shaper.reset(self.world.joint_positions(self.arm))
+        self._commanded = [self.joint_names.index(f'{self.arm}_{j}')
+                           for j in ('shoulder', 'elbow', 'zed')[:scenario.n_commands]]
+        self.stepper = RealTimeStepper(_ShapedWorld(self.world, self.arm, self.shaper))
         self._last_refusal_log = -1e9
 
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self.status_pub = self.create_publisher(String, 'driver_status', 10)
-        self.create_subscription(ArmCommand, 'command', self.on_command, 10)
+        # A deep queue: every command is checked and counted even when a physics step holds
+        # the executor for a while; checking is instantaneous and the newest one wins.
+        self.create_subscription(ArmCommand, 'command', self.on_command, 200)
         self.create_service(MoveHome, 'move_home', self.on_move_home)
         self.create_timer(1.0 / rate, self.on_tick)
-        self.create_timer(1.0, self.on_status)
+        self.create_timer(1.0 / status_rate, self.on_status)
         self.get_logger().info(
             f'{self.arm} RTX driver up ({scenario.name}, joints {", ".join(self.joint_names)}); '
             f'safe envelope {self.gate.envelope.tolist()}')
@@ -81,7 +97,10 @@ class RtxDriver(Node):
             self._refuse(reason)
             return
         try:
-            self.world.set_command(self.arm, cmd)
+            self.world.set_command(self.arm, cmd)   # checks the joint ranges
+            goal = self.shaper.goal.copy()
+            goal[self._commanded] = self.world.targets(self.arm)[self._commanded]
+            self.shaper.set_goal(goal)
         except ValueError as exc:  # inside the envelope but outside a joint range
             self.gate.counters.accepted -= 1
             self.gate.counters.refused_envelope += 1
@@ -99,7 +118,7 @@ class RtxDriver(Node):
     def on_tick(self) -> None:
         """Step the physics in real time and publish the joint states."""
         if self.watchdog.check(self._now()):
-            self.world.set_targets(self.arm, self.world.joint_positions(self.arm))
+            self.shaper.hold()
             self.get_logger().info('watchdog: no command for '
                                    f'{self.watchdog.timeout:.2f} s, holding the arm')
         self.stepper()
@@ -124,8 +143,7 @@ class RtxDriver(Node):
             response.success = False
             response.message = f'unknown pose {pose!r}; accepted: home, park'
             return response
-        target = self.world.keyframe_positions(self.arm, pose)
-        self.world.set_targets(self.arm, target)
+        self.shaper.set_goal(self.world.keyframe_positions(self.arm, pose))
         self.watchdog.kick(self._now())
         response.success, response.message = True, f'moving to {pose}'
         return response
@@ -134,6 +152,22 @@ class RtxDriver(Node):
         """Free the MuJoCo world with the node."""
         self.world.close()
         super().destroy_node()
+
+
+class _ShapedWorld:
+    """The world as the real-time stepper sees it.
+
+    Each control period, the drives get the shaper's next reference, then the physics steps.
+    """
+
+    def __init__(self, world: World, arm: str, shaper: MotionShaper) -> None:
+        self.world, self.arm, self.shaper = world, arm, shaper
+        self.control_period = world.control_period
+
+    def step(self, duration: float) -> None:
+        for _ in range(round(duration / self.control_period)):
+            self.world.set_targets(self.arm, self.shaper.step(self.control_period))
+            self.world.step()
 
 
 def main(args=None) -> None:

@@ -17,12 +17,6 @@ asynchronous: service calls to the neuron and the driver are polled from a timer
 """
 from __future__ import annotations
 
-from fuzzy_core.eye_arm import MODEL_KINDS
-import numpy as np
-from rclpy.node import Node
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Header
-
 from apprentice_msgs.msg import ArmCommand, EyeImage, TinmanState, TrainingExample
 from apprentice_msgs.srv import (
     AddExample,
@@ -33,6 +27,11 @@ from apprentice_msgs.srv import (
     SetBehaviour,
     TrainModel,
 )
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+
 from eye_arm_nodes.conversions import (
     array_to_command,
     command_to_array,
@@ -54,6 +53,7 @@ from eye_arm_nodes.tinman_core import (
     closed_loop_command,
     split_poses,
 )
+from fuzzy_core.eye_arm import MODEL_KINDS
 from rtx_sim import commands, poses
 
 
@@ -98,6 +98,12 @@ class Tinman(Node):
                                    (0.0, 5.0))
         self.phase_timeout = declare(self, 'phase_timeout', 15.0,
                                      'Give up a pose step after this long (s).', (0.5, 600.0))
+        self.repeat_max = declare(self, 'repeat_max', 12000,
+                                  'Most commands the repeat buffer keeps (the newest; 10 min '
+                                  'at 20 Hz).', (1, 10**7))
+        self.service_wait = declare(self, 'service_wait', 30.0,
+                                    'How long wake waits for the neuron\'s load service to '
+                                    'appear (a restarted TINMAN or graph) (s).', (0.0, 600.0))
         rate = declare(self, 'rate', 50.0, 'State machine rate (Hz).', (1.0, 500.0),
                        read_only=True)
         self.heartbeat = 1.0 / declare(self, 'command_rate', 10.0,
@@ -151,7 +157,7 @@ class Tinman(Node):
         self.create_timer(0.2, self.publish_state)
         self.get_logger().info(f'TINMAN awake ({self.scenario.name}, model {self.model_kind}, '
                                f'memory {self.memory_dir or "none"})')
-        if wake_on_start and self.store is not None and self.store.current() is not None:
+        if wake_on_start and self.store is not None and self.store.candidates()[0]:
             self._start('wake')
 
     # ------------------------------------------------------------------ helpers
@@ -172,7 +178,11 @@ class Tinman(Node):
 
     def _log(self, text: str, warn: bool = False) -> None:
         self.status = text
-        (self.get_logger().warning if warn else self.get_logger().info)(text)
+        # two call sites: rclpy refuses one call site that logs at two severities
+        if warn:
+            self.get_logger().warning(text)
+        else:
+            self.get_logger().info(text)
 
     # ------------------------------------------------------------------ inputs
     def on_joints(self, msg: JointState) -> None:
@@ -180,6 +190,8 @@ class Tinman(Node):
         names = self.apprentice_names or tuple(
             n for n in msg.name if n.startswith('apprentice_'))
         try:
+            if not names:
+                raise ValueError(f'joint state names no apprentice_ joint: {list(msg.name)}')
             self._q = joint_state_positions(msg, names)
             self._qd = np.asarray(msg.velocity, dtype=float)
             self.apprentice_names = names
@@ -216,6 +228,7 @@ class Tinman(Node):
             cmd = np.clip(master, env[:, 0], env[:, 1])
         self._send(cmd)
         self.repeat.append(self._now(), cmd)
+        self.repeat.trim(self.repeat_max)   # a long follow keeps its last repeat_max commands
         self.status = f'following ({self.follow_mode}), {len(self.repeat)} commands'
 
     # ------------------------------------------------------------------ services
@@ -320,8 +333,11 @@ class Tinman(Node):
                 self._tick_sleep()
             elif self.behaviour == 'wake':
                 self._tick_wake()
-        except RuntimeError as exc:  # a neighbour is missing: report, go idle
+        except (RuntimeError, OSError, ValueError) as exc:  # a neighbour is missing, a
+            # file cannot be written, a value is refused: report, go idle, stay alive
             self._log(f'{self.behaviour} stopped: {exc}', warn=True)
+            if self._task and self._task.get('staging') is not None and self.store:
+                self.store.abort(self._task['staging'])
             self.behaviour, self._task = 'idle', None
         held = self.behaviour in ('learn', 'watch', 'repeat', 'sleep')
         if held and self.current_cmd is not None and \
@@ -447,26 +463,43 @@ class Tinman(Node):
             result = task['future'].result()
             if result is not None and result.success:
                 self.last_eval = result
-                errors = {j: round(float(v), 4) for j, v in zip(result.joints, result.rmse_si, strict=False)}
+                errors = {j: round(float(v), 4)
+                          for j, v in zip(result.joints, result.rmse_si, strict=False)}
                 self._log(f'test: {result.message}; RMSE per joint {errors} (rad or m)')
             else:
                 self._log(f'test failed: {getattr(result, "message", "no answer")}', warn=True)
             self.behaviour, self._task = 'idle', None
+
+    def _waited_too_long(self, task, what: str) -> bool:
+        """Whether a pending service answer has taken longer than ``phase_timeout``."""
+        if self._now() - task.setdefault('since', self._now()) <= self.phase_timeout:
+            return False
+        self._log(f'{self.behaviour}: no answer to {what} in {self.phase_timeout:.0f} s; '
+                  'memories unchanged', warn=True)
+        if task.get('staging') is not None:
+            self.store.abort(task['staging'])
+        self.behaviour, self._task = 'idle', None
+        return True
 
     def _tick_sleep(self) -> None:
         task = self._task
         phase = task['phase']
         if phase == 'home':
             task['future'] = self._call('home', MoveHome.Request(pose='home'))
-            task['phase'] = 'homing'
-        elif phase == 'homing' and task['future'].done():
-            self.current_cmd = None
-            task['phase'] = 'save'
+            task['phase'], task['since'] = 'homing', self._now()
+        elif phase == 'homing':
+            if task['future'].done():
+                self.current_cmd = None
+                task['phase'] = 'save'
+            elif self._waited_too_long(task, 'move_home'):
+                return
         elif phase == 'save':
             task['staging'] = self.store.begin()
             task['future'] = self._call('save', SaveMemory.Request(path=str(task['staging'])))
-            task['phase'] = 'saving'
-        elif phase == 'saving' and task['future'].done():
+            task['phase'], task['since'] = 'saving', self._now()
+        elif phase == 'saving' and not task['future'].done():
+            self._waited_too_long(task, 'the neuron\'s save')
+        elif phase == 'saving':
             result = task['future'].result()
             if result is None or not result.success:
                 self.store.abort(task['staging'])
@@ -479,29 +512,58 @@ class Tinman(Node):
             memory.save(task['staging'] / TINMAN_FILE)
             self.repeat.save(task['staging'] / REPEAT_FILE)
             path = self.store.commit(task['staging'])
+            task['staging'] = None
             self.memory = memory
             self._log(f'asleep: memories saved in {path.name}, age {memory.age}')
             self.behaviour = 'sleep'
             task['phase'] = 'asleep'
 
     def _tick_wake(self) -> None:
+        """Load the newest generation that loads completely (CURRENT, then older ones)."""
         task = self._task
         if task['phase'] == 'load':
-            current = self.store.current()
-            if current is None:
-                self._log('wake: no memories yet; starting newborn (age 0)')
+            waited = self._now() - task.setdefault('started', self._now())
+            if not self.srv_clients['load'].service_is_ready() and waited < self.service_wait:
+                self.status = 'waking up: waiting for the neuron'
+                return   # just started, or the neuron restarts: discovery takes a moment
+            if 'candidates' not in task:
+                task['candidates'], problems = self.store.candidates()
+                for problem in problems:
+                    self._log(f'wake: {problem}; trying the generations on disk', warn=True)
+                if not task['candidates']:
+                    self._log('wake: no memories yet; starting newborn (age 0)'
+                              if not problems else
+                              'wake refused: no generation on disk; keeping the present '
+                              'memories', warn=bool(problems))
+                    self.behaviour, self._task = 'idle', None
+                    return
+            if not task['candidates']:
+                self._log('wake refused: no generation loads completely; keeping the '
+                          'present memories', warn=True)
                 self.behaviour, self._task = 'idle', None
                 return
+            current = task['candidates'].pop(0)
             try:  # read our own files first: refuse before touching the neuron
                 task['memory'] = TinmanMemory.load(current / TINMAN_FILE)
                 task['repeat'] = RepeatBuffer.load(current / REPEAT_FILE)
             except ValueError as exc:
-                self._log(f'wake refused: {exc}; keeping the present memories', warn=True)
-                self.behaviour, self._task = 'idle', None
-                return
+                self._log(f'wake refused {current.name}: {exc}', warn=True)
+                return  # next tick tries the previous generation
             task['future'] = self._call('load', LoadMemory.Request(path=str(current)))
-            task['phase'], task['path'] = 'loading', current
-        elif task['phase'] == 'loading' and task['future'].done():
+            task['phase'], task['path'], task['since'] = 'loading', current, self._now()
+        elif task['phase'] == 'loading' and not task['future'].done():
+            now = self._now()
+            if now - task['since'] > self.phase_timeout and \
+                    now - task['started'] < self.service_wait:
+                # a neuron that has just (re)started may miss a request: ask again
+                self.get_logger().warning(
+                    f'wake: no answer to the neuron\'s load in {self.phase_timeout:.0f} s; '
+                    'asking again')
+                task['future'] = self._call('load', LoadMemory.Request(path=str(task['path'])))
+                task['since'] = now
+            else:
+                self._waited_too_long(task, 'the neuron\'s load')
+        elif task['phase'] == 'loading':
             result = task['future'].result()
             if result is not None and result.success:
                 self.memory, self.repeat = task['memory'], task['repeat']
@@ -510,10 +572,11 @@ class Tinman(Node):
                 self._log(f'awake with memories of {task["path"].name}: age '
                           f'{self.memory.age}, {result.n_train}+{result.n_test} examples, '
                           f'{len(self.repeat)} commands to repeat')
+                self.behaviour, self._task = 'idle', None
             else:
-                self._log(f'wake refused by the neuron: '
+                self._log(f'wake refused {task["path"].name} by the neuron: '
                           f'{getattr(result, "message", "no answer")}', warn=True)
-            self.behaviour, self._task = 'idle', None
+                task['phase'] = 'load'  # next tick tries the previous generation
 
     def publish_state(self) -> None:
         """Publish TINMAN's state."""

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eye_arm_nodes.memory import atomic_write_json, atomic_write_npz, check_version, load_npz
+from eye_arm_nodes.memory import atomic_write_json, atomic_write_npz, load_npz, read_version
 
 #: Behaviours a user can ask for (``wake`` loads memories and returns to idle).
 BEHAVIOURS = ('idle', 'learn', 'watch', 'follow', 'repeat', 'test', 'sleep', 'wake')
@@ -86,6 +86,24 @@ class RepeatBuffer:
         self.times.append(float(t))
         self.commands.append(np.asarray(command, dtype=float).copy())
 
+    def trim(self, max_len: int) -> None:
+        """Keep only the newest ``max_len`` (>= 1) commands.
+
+        Examples
+        --------
+        >>> buffer = RepeatBuffer()
+        >>> for t in range(5):
+        ...     buffer.append(float(t), np.zeros(2))
+        >>> buffer.trim(2)
+        >>> buffer.times
+        [3.0, 4.0]
+        """
+        if max_len < 1:
+            raise ValueError(f'max_len must be >= 1, got {max_len}')
+        if len(self.times) > max_len:
+            del self.times[:-max_len]
+            del self.commands[:-max_len]
+
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(times from the start (s), commands (p, k))."""
         if not self.times:
@@ -109,9 +127,14 @@ class RepeatBuffer:
     def load(cls, path: Path) -> RepeatBuffer:
         """Read a buffer written by :meth:`save`."""
         data = load_npz(path, ('format_version', 'times', 'commands'))
-        check_version(Path(path), int(data['format_version']))
+        read_version(Path(path), data['format_version'])
         t, c = data['times'], data['commands']
+        if t.ndim != 1 or c.ndim != 2 or t.dtype.kind not in 'fiu' or \
+                c.dtype.kind not in 'fiu':
+            raise ValueError(f'{path}: times must have shape (p,) and commands (p, k), got '
+                             f'{t.shape} and {c.shape}; it is refused')
         if len(t) != len(c) or (len(t) and (not np.all(np.isfinite(c)) or
+                                             not np.all(np.isfinite(t)) or
                                              np.any(np.diff(t) < 0))):
             raise ValueError(f'{path}: times and commands do not match; it is refused')
         buffer = cls()
@@ -147,13 +170,21 @@ class TinmanMemory:
             raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
         if not isinstance(data, dict):
             raise ValueError(f'{path} must hold a JSON object; it is refused')
-        check_version(path, int(data.get('format_version', 0)))
+        read_version(path, data.get('format_version', 0))
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
             raise ValueError(f'{path} has unknown fields {sorted(unknown)}; it is refused')
         memory = cls(**data)
-        if not isinstance(memory.age, int) or memory.age < 0:
-            raise ValueError(f'{path}: age must be an int >= 0, got {memory.age!r}')
+        for name in ('age', 'epoch'):  # they go into uint32 fields of TinmanState
+            value = getattr(memory, name)
+            if isinstance(value, bool) or not isinstance(value, int) or \
+                    not 0 <= value < 2**32:
+                raise ValueError(f'{path}: {name} must be an int in [0, 2**32), got '
+                                 f'{value!r}; it is refused')
+        for name in ('model_kind', 'scenario'):
+            if not isinstance(getattr(memory, name), str):
+                raise ValueError(f'{path}: {name} must be a string, got '
+                                 f'{getattr(memory, name)!r}; it is refused')
         if memory.follow_mode not in FOLLOW_MODES:
             raise ValueError(f'{path}: follow_mode {memory.follow_mode!r} is not one of '
                              f'{FOLLOW_MODES}')

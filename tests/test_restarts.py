@@ -1,0 +1,143 @@
+"""Restarts during follow (issue 8, item 4).
+
+The whole 2D graph runs as processes; TINMAN learns from a few watched poses, sleeps (saves)
+and follows the master's demonstration. Then the rtx_driver, the master's camera and the
+neuron are each killed with SIGKILL and started again: the restarted process must rejoin and
+following resume. The time from the kill to the first command (or, for the driver, the first
+accepted command) of the restarted chain is measured and printed against the 2 s goal.
+
+The assertion on that time is a functional deadline, not a speed test: a restarted node
+imports rclpy, numpy and MuJoCo and (a camera) opens an EGL context, which takes a few
+seconds on 2 CPU cores shared with other jobs, and varies several-fold with their load. The
+deadline is therefore 5 x the 2 s goal; the printed figures say whether the goal is met.
+Finally a restarted TINMAN must wake with its memories (its age and examples).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+import sys
+import time
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
+import harness  # noqa: E402
+
+pytestmark = pytest.mark.system
+
+GOAL = 2.0
+DEADLINE = 5 * GOAL
+RESULTS: dict[str, float] = {}
+UP: dict[str, float | None] = {}
+
+
+@pytest.fixture(scope='module')
+def following(tmp_path_factory):
+    from apprentice_msgs.msg import ArmCommand
+
+    from eye_arm_nodes.graph_client import GraphClient
+    run_dir = tmp_path_factory.mktemp('restarts')
+    memory = run_dir / 'memory'
+    with harness.ros_domain(3):
+        overrides = {**harness.QUICK_OVERRIDES,
+                     'rtx_driver': {'status_rate': 20.0},
+                     'eye_arm_neuron': {'memory_dir': str(memory)}}
+        graph = harness.start_graph(run_dir, harness.NODES_2D, overrides, str(memory))
+        client = GraphClient('restarts_probe')
+        try:
+            for key, fqn in harness.FQN_2D.items():
+                harness.wait_until(lambda f=fqn: harness.node_answers(client, f, 5.0),
+                                   harness.STARTUP_TIMEOUT, f'{key} to answer', graph=graph)
+            harness.learn_and_sleep(client, graph)
+            harness.start_following(client, graph)
+            commands = harness.TopicLog(client, ArmCommand, '/apprentice/command')
+            harness.wait_until(lambda: len(commands.messages) > 20, 60.0,
+                               'TINMAN to follow', client=client, graph=graph)
+            yield {'graph': graph, 'client': client, 'run_dir': run_dir, 'memory': memory,
+                   'commands': commands}
+        finally:
+            client.close()
+            graph.stop()
+
+
+def _wall_now() -> float:
+    return time.time()
+
+
+def restart_and_time(env, key: str) -> float:
+    """Kill ``key``, start it again; seconds until following has resumed."""
+    from apprentice_msgs.msg import ArmCommand
+
+    from eye_arm_nodes.conversions import stamp_to_seconds
+    c, graph = env['client'], env['graph']
+    # the neuron's commands carry the time of the image they came from
+    fresh: list[float] = []
+    sub = c.node.create_subscription(
+        ArmCommand, '/eye_arm/master_command',
+        lambda m: fresh.append(stamp_to_seconds(m.header.stamp)), 50)
+    c.spin_for(0.5)
+    t_kill_wall, t_kill = _wall_now(), time.monotonic()
+    graph.restart(key)
+    if key == 'rtx_driver':
+        # the new driver's counters start from 0: resumed when it accepts commands again
+        c.driver_status = {}
+        harness.wait_until(lambda: c.driver_status.get('accepted', 0) > 0 and
+                           c.driver_status.get('sim_time', 1e9) < 30.0, 60.0,
+                           'the new driver to accept commands', client=c, graph=graph,
+                           poll=0.01)
+    else:
+        # resumed when an image taken after the kill has become an apprentice command
+        def resumed():
+            after = [t for t in fresh if t > t_kill_wall]
+            return bool(after) and env['commands'].count_since(t_kill) > 0 and \
+                env['commands'].times[-1] > t_kill
+        harness.wait_until(lambda: any(t > t_kill_wall for t in fresh), 60.0,
+                           f'a command from an image after the {key} restart', client=c,
+                           graph=graph, poll=0.01)
+        harness.wait_until(resumed, 10.0, 'TINMAN to send it on', client=c, graph=graph,
+                           poll=0.01)
+    elapsed = time.monotonic() - t_kill
+    c.node.destroy_subscription(sub)
+    RESULTS[key] = elapsed
+    UP[key] = up_after(env['run_dir'], key, t_kill_wall)
+    return elapsed
+
+
+def up_after(run_dir, key: str, t_kill_wall: float) -> float | None:
+    """Seconds from the kill to the restarted process's first log line (its start-up)."""
+    import re
+
+    text = harness.log_text(run_dir, key)
+    last = text.rsplit('--- started pid', 1)[-1]
+    match = re.search(r'\[(?:INFO|WARN)\] \[(\d+\.\d+)\]', last)
+    return float(match.group(1)) - t_kill_wall if match else None
+
+
+@pytest.mark.parametrize('key', ['rtx_driver', 'human_overhead', 'eye_arm_neuron'])
+def test_following_resumes_after_a_restart(following, key):
+    elapsed = restart_and_time(following, key)
+    print(f'\n[restarts] {key}: killed and restarted, following resumed after '
+          f'{elapsed:.2f} s (goal {GOAL:.0f} s: {"met" if elapsed <= GOAL else "NOT met"}); '
+          f'its process logged its first line after {UP[key] or float("nan"):.2f} s')
+    assert elapsed <= DEADLINE
+    assert following['client'].state.behaviour == 'follow'
+
+
+def test_a_restarted_tinman_wakes_with_its_memories(following):
+    c, graph = following['client'], following['graph']
+    age = c.state.age
+    n_train, n_test = c.state.n_train, c.state.n_test
+    assert age >= 1 and n_train > 0
+    graph.restart('tinman')
+    c.state = None
+    harness.wait_until(lambda: c.state is not None and 'awake with memories' in c.state.status,
+                       60.0, 'the restarted TINMAN to wake', client=c, graph=graph)
+    assert (c.state.age, c.state.n_train, c.state.n_test) == (age, n_train, n_test)
+    assert c.state.model_kind == 'maxmin_mbms'
+    # and it can follow again at once
+    harness.start_following(c, graph)
+    t0 = time.monotonic()
+    harness.wait_until(lambda: following['commands'].count_since(t0) > 5, 30.0,
+                       'the woken TINMAN to follow', client=c, graph=graph)
+    print('\n[restarts] summary: ' + ', '.join(f'{k} {v:.2f} s' for k, v in RESULTS.items())
+          + f'; tinman woke with age {age}, {n_train}+{n_test} examples')
