@@ -8,7 +8,8 @@ Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehavi
 * ``follow`` - imitates the master live at the camera rate, ``open_loop`` (master camera
   alone) or ``closed_loop`` (moving by the difference between the model's command for the
   master's image and for its own arm's image);
-* ``repeat`` - replays what it followed; ``test`` - evaluates on the held-out examples;
+* ``repeat`` - replays what it followed (or, with ``mode`` naming an MCAP file, the follow
+  recorded there); ``test`` - evaluates on the held-out examples;
 * ``sleep`` - moves home and saves its memories (age, epochs, models, examples, repeat
   buffer) as a new generation, age + 1; ``wake`` - loads them; ``idle``.
 
@@ -241,6 +242,9 @@ class Tinman(Node):
             response.message = f'unknown behaviour {behaviour!r}; accepted: ' + ', '.join(
                 BEHAVIOURS)
             return response
+        recording = ''
+        if behaviour == 'repeat' and mode:
+            recording, mode = mode, ''  # repeat a recorded follow: mode names the MCAP file
         if mode and mode not in FOLLOW_MODES:
             response.success = False
             response.message = f'unknown follow mode {mode!r}; accepted: ' + ', '.join(
@@ -250,6 +254,12 @@ class Tinman(Node):
             self.follow_mode = mode
             self.memory.follow_mode = mode
         try:
+            if recording:
+                from eye_arm_nodes.replay import repeat_buffer_from_recording
+                self.repeat = repeat_buffer_from_recording(recording,
+                                                           self.scenario.n_commands)
+                self.get_logger().info(f'loaded {len(self.repeat)} commands of the follow '
+                                       f'recorded in {recording}')
             self._start(behaviour)
         except (RuntimeError, ValueError) as exc:
             response.success, response.message = False, str(exc)

@@ -146,8 +146,41 @@ def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
                           SetBehaviour.Request(behaviour='repeat'))
     assert not response.success and 'nothing to repeat' in response.message
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='repeat', mode='/nowhere/run.mcap'))
+    assert not response.success and 'does not exist' in response.message
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
                           SetBehaviour.Request(behaviour='follow', mode='closed_loop'))
     assert response.success and response.previous == 'idle'
+
+
+def test_tinman_repeats_a_recorded_follow(graph, tmp_path):
+    from apprentice_msgs.msg import TinmanState
+    from rclpy.serialization import serialize_message
+
+    from eye_arm_nodes.conversions import array_to_command
+    from eye_arm_nodes.mcap_io import McapRecorderWriter
+    from eye_arm_nodes.tinman import Tinman
+    path = tmp_path / 'follow.mcap'
+    writer = McapRecorderWriter()
+    writer.open(str(path))
+    writer.add_topic('/apprentice/command', 'apprentice_msgs/msg/ArmCommand')
+    writer.add_topic('/tinman/state', 'apprentice_msgs/msg/TinmanState')
+    writer.write('/tinman/state', serialize_message(TinmanState(behaviour='follow')), 0, 0)
+    for k in range(10):
+        msg = array_to_command(ArmCommand, [0.3 + 0.02 * k, 0.6])
+        msg.header.stamp.sec = 1 + k
+        writer.write('/apprentice/command', serialize_message(msg), int((1 + k) * 1e9),
+                     int((1 + k) * 1e9))
+    writer.close()
+    tinman = graph.add(Tinman, '/tinman')
+    sent = []
+    graph.probe.create_subscription(ArmCommand, '/apprentice/command', sent.append, 10)
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='repeat', mode=str(path)))
+    assert response.success, response.message
+    assert len(tinman.repeat) == 10 and tinman.behaviour == 'repeat'
+    assert graph.spin_until(lambda: bool(sent))
+    assert (sent[0].shoulder, sent[0].elbow) == pytest.approx((0.3, 0.6))
 
 
 def test_master_arm_modes(graph):
