@@ -4,7 +4,8 @@
                                    [--set NODE.PARAM=VALUE ...]
 
 Every node runs in its own process with the scenario's parameters (``config/``); the
-bringup shows TINMAN's progress, and stops every process cleanly on Ctrl-C or when one dies.
+bringup prints a line each time TINMAN's behaviour, progress or status changes, and stops
+every process cleanly on Ctrl-C or when one dies.
 Then drive the apprentice with ``ros2 service call /tinman/set_behaviour ...``.
 """
 from __future__ import annotations
@@ -55,12 +56,31 @@ def main(argv=None) -> None:
     print(f'[bringup] {args.scenario} graph: ' + ', '.join(s.name for s in specs)
           + f'; logs in {run_dir / "logs"}', flush=True)
     status = 0
+    client = None
     try:
         graph.start()
-        graph.run_until(lambda: False, timeout=float('inf'))
+        from eye_arm_nodes.graph_client import GraphClient
+        client = GraphClient('bringup_progress')
+        shown = ['']
+
+        def show_progress() -> bool:
+            client.spin_for(0.2)
+            state = client.state
+            if state is not None:
+                line = (f'[bringup] TINMAN {state.behaviour} {100 * state.progress:3.0f}% | '
+                        f'age {state.age}, {state.n_train}+{state.n_test} examples, '
+                        f'model {state.model_kind or "-"} | {state.status}')
+                if line != shown[0]:
+                    print(line, flush=True)
+                    shown[0] = line
+            return False
+
+        graph.run_until(show_progress, timeout=float('inf'))
     except GraphDied as exc:
         print(f'[bringup] {exc}; stopping the graph', file=sys.stderr, flush=True)
         status = 1
     finally:
+        if client is not None:
+            client.close()
         graph.stop()
     sys.exit(status)

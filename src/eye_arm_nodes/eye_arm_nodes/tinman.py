@@ -362,6 +362,7 @@ class Tinman(Node):
             self._tick_train(task)
             return
         if i >= len(plan):
+            self.progress = 1.0
             self._log(f'{self.behaviour} done: {task["added"]} examples stored')
             if self.auto_train:
                 task['phase'] = 'train'
