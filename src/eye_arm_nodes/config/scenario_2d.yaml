@@ -18,9 +18,10 @@
     mode: imitate              # imitate | demonstrate | teleop | hold
     appearance: skin           # skin | grey | black | arm2
     imitation_error_std: 4.0   # deg, how far "similar by eye" is from exact
-    settle_speed: 0.02         # rad/s
-    settle_time: 0.15          # s
-    reaction_time: 0.1         # s
+    track_while_moving: true   # follow the robot as it moves, then copy its final posture
+    settle_speed: 0.05         # rad/s: under this the person's arm is at rest
+    settle_time: 0.05          # s at rest before "ready"
+    reaction_time: 0.05        # s
 
 /human_overhead/human_overhead:
   ros__parameters:
@@ -52,5 +53,5 @@
     follow_mode: open_loop     # open_loop | closed_loop
     follow_gain: 0.5
     settle_tolerance: 0.01     # rad
-    settle_speed: 0.03         # rad/s
-    settle_time: 0.1           # s
+    settle_speed: 0.05         # rad/s
+    settle_time: 0.05          # s

@@ -64,6 +64,11 @@ class MasterArm(Node):
         self.reaction_time = declare(self, 'reaction_time', 0.1,
                                      'Delay before the person starts to imitate (s).',
                                      (0.0, 5.0))
+        self.track_while_moving = declare(
+            self, 'track_while_moving', True,
+            'Imitate: follow the robot while it moves (consecutive poses change little, so a '
+            'person can track them, sec. 6.1.4), then copy its final posture with one draw '
+            'of the imitation error.')
         self.demo_rate = declare(self, 'demo_rate', 50.0,
                                  'Sampling rate of demonstration trajectories (Hz).',
                                  (1.0, 500.0), read_only=True)
@@ -232,7 +237,11 @@ class MasterArm(Node):
                 self.done_pub.publish(Header(stamp=self.get_clock().now().to_msg(),
                                              frame_id=f'imitation {self.imitations}'))
             return
-        if q is None or self._apprentice_still_since is None:
+        if q is None:
+            return
+        if self._apprentice_still_since is None:
+            if self.track_while_moving:  # follow the robot's movement as it happens
+                self.world.set_targets(self.arm, self._imitation_target(q, exact=True))
             return
         if now - self._apprentice_still_since < self.settle_time + self.reaction_time:
             return
@@ -243,17 +252,25 @@ class MasterArm(Node):
         self._imitation_pending_since = now
         self._master_still_since = None
 
-    def _imitation_target(self, apprentice_q: np.ndarray) -> np.ndarray:
-        """The master's joint targets that copy the apprentice's posture."""
+    def _imitation_target(self, apprentice_q: np.ndarray, exact: bool = False) -> np.ndarray:
+        """The master's joint targets that copy the apprentice's posture.
+
+        ``exact`` gives the copy without an imitation error (tracking a moving robot); the
+        final copy of each posture carries one draw of the error.
+        """
         idx = [self.apprentice_names.index(f'apprentice_{j}') for j in ('shoulder', 'elbow')]
         robot_cmd = np.clip(commands.to_normalized('rtx', apprentice_q[idx]), 0.0, 1.0)
         if self.scenario.master_kind == 'human':
+            if exact:
+                return np.clip(np.append(commands.to_joint('human', robot_cmd), 0.0),
+                               self.world.joint_limits(self.arm)[:, 0],
+                               self.world.joint_limits(self.arm)[:, 1])
             return self.imitator.imitate(robot_cmd)
         # a second RTX copies the full command, zed included, with a small error
         zed = self.apprentice_names.index('apprentice_zed')
         full = np.clip(commands.to_normalized('rtx', apprentice_q[idx + [zed]]), 0.0, 1.0)
-        noisy = np.clip(full + self.rng.normal(0.0, self.imitator.error_std_deg / 180.0, 3),
-                        0.0, 1.0)
+        noisy = full if exact else np.clip(
+            full + self.rng.normal(0.0, self.imitator.error_std_deg / 180.0, 3), 0.0, 1.0)
         target = self.world.targets(self.arm)
         names = self.joint_names
         target[[names.index(f'{self.arm}_{j}') for j in ('shoulder', 'elbow', 'zed')]] = (
