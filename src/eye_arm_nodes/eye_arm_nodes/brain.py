@@ -7,7 +7,6 @@ normalised commands (shoulder, elbow[, z]) (thesis sec. 6.1.4, Fig. 6.4).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import json
 import logging
 import math
 from pathlib import Path
@@ -15,7 +14,7 @@ import time
 
 import numpy as np
 
-from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, read_version
+from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, load_json_object
 from fuzzy_core.eye_arm import MODEL_KINDS, make_model
 from fuzzy_core.persistence import load_model, save_model
 from rtx_sim import Eye
@@ -178,13 +177,7 @@ class EyeArmBrain:
         path = directory / BRAIN_FILE
         if not path.is_file():
             raise ValueError(f'{directory} holds no {BRAIN_FILE}; not a saved memory')
-        try:
-            state = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
-        if not isinstance(state, dict):
-            raise ValueError(f'{path} must hold a JSON object; it is refused')
-        read_version(path, state.get('format_version', 0))
+        state = load_json_object(path)
         joints = state.get('joints', ())
         if not isinstance(joints, list) or tuple(joints) != self.joints:
             raise ValueError(f'{path} holds joints {joints!r}, this neuron has '

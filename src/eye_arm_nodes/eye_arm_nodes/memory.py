@@ -91,6 +91,25 @@ def load_npz(path: Path, required: tuple[str, ...] = ()) -> dict[str, np.ndarray
     return arrays
 
 
+def load_json_object(path: Path) -> dict:
+    """Load a JSON object (the versioned memory files); ``ValueError`` for a refused file.
+
+    The file must exist, be valid JSON and hold an object; its ``format_version`` is
+    checked by :func:`read_version`.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f'{path} does not exist')
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
+    if not isinstance(data, dict):
+        raise ValueError(f'{path} must hold a JSON object; it is refused')
+    read_version(path, data.get('format_version', 0))
+    return data
+
+
 def read_version(path: Path, value: Any) -> int:
     """Return a file's format version, checked; ``ValueError`` for a refused one.
 

@@ -7,12 +7,17 @@ The node ``tinman`` drives the graph with these pieces.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-import json
 from pathlib import Path
 
 import numpy as np
 
-from eye_arm_nodes.memory import atomic_write_json, atomic_write_npz, load_npz, read_version
+from eye_arm_nodes.memory import (
+    atomic_write_json,
+    atomic_write_npz,
+    load_json_object,
+    load_npz,
+    read_version,
+)
 
 #: Behaviours a user can ask for (``wake`` loads memories and returns to idle).
 BEHAVIOURS = ('idle', 'learn', 'watch', 'follow', 'repeat', 'test', 'sleep', 'wake')
@@ -162,15 +167,7 @@ class TinmanMemory:
     def load(cls, path: Path) -> TinmanMemory:
         """Read and check a JSON memory; ``ValueError`` for a refused file."""
         path = Path(path)
-        if not path.is_file():
-            raise ValueError(f'{path} does not exist')
-        try:
-            data = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
-        if not isinstance(data, dict):
-            raise ValueError(f'{path} must hold a JSON object; it is refused')
-        read_version(path, data.get('format_version', 0))
+        data = load_json_object(path)
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
             raise ValueError(f'{path} has unknown fields {sorted(unknown)}; it is refused')
