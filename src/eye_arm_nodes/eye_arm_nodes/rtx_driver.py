@@ -67,7 +67,7 @@ class RtxDriver(Node):
         self._commanded = [self.joint_names.index(f'{self.arm}_{j}')
                            for j in ('shoulder', 'elbow', 'zed')[:scenario.n_commands]]
         self.stepper = RealTimeStepper(_ShapedWorld(self.world, self.arm, self.shaper))
-        self._last_refusal_log = -1e9
+        self._last_refusal_log: dict[str, float] = {}
 
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self.status_pub = self.create_publisher(String, 'driver_status', 10)
@@ -90,11 +90,11 @@ class RtxDriver(Node):
             cmd = command_to_array(msg, use_z=self.scenario.n_commands == 3)
         except ValueError as exc:
             self.gate.counters.refused_non_finite += 1
-            self._refuse(str(exc))
+            self._refuse(str(exc), 'malformed')
             return
         ok, reason = self.gate.check(cmd)
         if not ok:
-            self._refuse(reason)
+            self._refuse(reason, reason.split(':')[0])
             return
         try:
             self.world.set_command(self.arm, cmd)   # checks the joint ranges
@@ -104,16 +104,18 @@ class RtxDriver(Node):
         except ValueError as exc:  # inside the envelope but outside a joint range
             self.gate.counters.accepted -= 1
             self.gate.counters.refused_envelope += 1
-            self._refuse(str(exc))
+            self._refuse(str(exc), 'joint range')
             return
         self.watchdog.kick(self._now())
 
-    def _refuse(self, reason: str) -> None:
+    def _refuse(self, reason: str, kind: str) -> None:
+        # count every refusal, log each kind at most once a second (so a flood of one kind
+        # neither fills the log nor hides the other kinds)
         now = self._now()
-        if now - self._last_refusal_log > 1.0:  # log at most once a second, count them all
+        if now - self._last_refusal_log.get(kind, -1e9) > 1.0:
             self.get_logger().warning(
                 f'refused command ({self.gate.counters.refused} refused so far): {reason}')
-            self._last_refusal_log = now
+            self._last_refusal_log[kind] = now
 
     def on_tick(self) -> None:
         """Step the physics in real time and publish the joint states."""
