@@ -18,7 +18,8 @@
     mode: imitate              # imitate | demonstrate | teleop | hold
     appearance: skin           # skin | grey | black | arm2
     imitation_error_std: 4.0   # deg, how far "similar by eye" is from exact
-    track_while_moving: true   # follow the robot as it moves, then copy its final posture
+    track_while_moving: true   # track the robot as it moves, misjudging it by one error draw
+    settle_tolerance: 0.01     # rad: ready when this close to the imitated posture and still
     settle_speed: 0.05         # rad/s: under this the person's arm is at rest
     settle_time: 0.05          # s at rest before "ready"
     reaction_time: 0.05        # s
@@ -27,7 +28,7 @@
   ros__parameters:
     camera: human_overhead
     backend: sim               # sim | opencv (device: index or video file)
-    rate: 20.0                 # Hz
+    rate: 30.0                 # Hz
     appearance: skin
 
 /apprentice_overhead/apprentice_overhead:

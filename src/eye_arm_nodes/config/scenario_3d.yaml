@@ -15,7 +15,9 @@
   ros__parameters:
     rate: 50.0
     mode: imitate
-    imitation_error_std: 1.0   # deg: a robot copies a robot closely
+    # deg: 0, as in the thesis the second RTX runs the same stored command list (its listing,
+    # behaviour 6: "a copy program running on a second robot"), no judgement by eye
+    imitation_error_std: 0.0
 
 /master_oblique/master_oblique:
   ros__parameters:

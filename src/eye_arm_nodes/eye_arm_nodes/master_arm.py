@@ -61,14 +61,18 @@ class MasterArm(Node):
         self.settle_time = declare(self, 'settle_time', 0.15,
                                    'How long an arm stays at rest before it counts as still '
                                    '(s).', (0.0, 5.0))
+        self.settle_tolerance = declare(
+            self, 'settle_tolerance', 0.01,
+            'How close (rad or m) the master must be to its imitated posture to be ready.',
+            (1e-4, 0.5))
         self.reaction_time = declare(self, 'reaction_time', 0.1,
                                      'Delay before the person starts to imitate (s).',
                                      (0.0, 5.0))
         self.track_while_moving = declare(
             self, 'track_while_moving', True,
             'Imitate: follow the robot while it moves (consecutive poses change little, so a '
-            'person can track them, sec. 6.1.4), then copy its final posture with one draw '
-            'of the imitation error.')
+            'person can track them, sec. 6.1.4), misjudging it by one draw of the imitation '
+            'error held for the move, and settle in its final posture with that error.')
         self.demo_rate = declare(self, 'demo_rate', 50.0,
                                  'Sampling rate of demonstration trajectories (Hz).',
                                  (1.0, 500.0), read_only=True)
@@ -78,6 +82,9 @@ class MasterArm(Node):
         self.joint_names = self.world.joint_names(self.arm)
         self.apprentice_names = self.world.joint_names('apprentice')
         self.stepper = RealTimeStepper(self.world)
+        self._imitated_joints = [self.joint_names.index(f'{self.arm}_{j}') for j in (
+            ('shoulder', 'elbow') if self.scenario.master_kind == 'human'
+            else ('shoulder', 'elbow', 'zed'))]
         self.imitator = HumanImitator(error_std_deg=error_std, seed=seed)
         self.rng = np.random.default_rng(seed)
         self.imitations = 0
@@ -86,6 +93,7 @@ class MasterArm(Node):
         self._imitated_q: np.ndarray | None = None
         self._imitation_pending_since: float | None = None
         self._moving_since: float | None = None
+        self._held_error: np.ndarray | None = None
         self._master_still_since: float | None = None
         self._demo: tuple[np.ndarray, np.ndarray, str] | None = None
         self._demo_start = 0.0
@@ -222,15 +230,18 @@ class MasterArm(Node):
 
     def _imitate(self, now: float) -> None:
         q = self._apprentice_q
+        # is the master at rest in the posture it aims at (its targets), and since when
+        speed = np.abs(self.world.joint_velocities(self.arm)).max()
+        at = self._imitated_joints
+        reached = np.abs(self.world.joint_positions(self.arm)[at]
+                         - self.world.targets(self.arm)[at]).max() <= self.settle_tolerance
+        if speed > self.settle_speed or not reached:
+            self._master_still_since = None
+        elif self._master_still_since is None:
+            self._master_still_since = now
         if self._imitation_pending_since is not None:
-            # moving to the imitated posture: done when the master has been still a while
-            speed = np.abs(self.world.joint_velocities(self.arm)).max()
-            if speed > self.settle_speed:
-                self._master_still_since = None
-            elif self._master_still_since is None:
-                self._master_still_since = now
-            if (now - self._imitation_pending_since > self.reaction_time + 0.1
-                    and self._master_still_since is not None
+            # settling in the imitated posture: "ready" once there and still a while
+            if (self._master_still_since is not None
                     and now - self._master_still_since >= self.settle_time):
                 self._imitation_pending_since = None
                 self.imitations += 1
@@ -241,40 +252,47 @@ class MasterArm(Node):
             return
         if self._apprentice_still_since is None:
             if self.track_while_moving:  # follow the robot's movement as it happens
-                self.world.set_targets(self.arm, self._imitation_target(q, exact=True))
+                if self._held_error is None:  # the misjudgement of this move
+                    self._held_error = self._draw_error()
+                self.world.set_targets(self.arm, self._imitation_target(q, record=False))
             return
         if now - self._apprentice_still_since < self.settle_time + self.reaction_time:
             return
         if self._imitated_q is not None and np.abs(q - self._imitated_q).max() < 1e-3:
             return  # already imitated this posture
         self._imitated_q = q.copy()
-        self.world.set_targets(self.arm, self._imitation_target(q))
+        if self._held_error is None:  # did not track: judge the posture now
+            self._held_error = self._draw_error()
+        target = self._imitation_target(q, record=True)
+        if np.abs(target - self.world.targets(self.arm))[at].max() > self.settle_tolerance:
+            self._master_still_since = None   # a new posture to reach, not the tracked one
+        self.world.set_targets(self.arm, target)
+        self._held_error = None
         self._imitation_pending_since = now
-        self._master_still_since = None
 
-    def _imitation_target(self, apprentice_q: np.ndarray, exact: bool = False) -> np.ndarray:
+    def _draw_error(self) -> np.ndarray:
+        """One misjudgement: the person's (see HumanImitator), or a second RTX's copy error."""
+        if self.scenario.master_kind == 'human':
+            return self.imitator.draw_error()
+        return self.rng.normal(0.0, self.imitator.error_std_deg / 180.0, 3)
+
+    def _imitation_target(self, apprentice_q: np.ndarray, record: bool) -> np.ndarray:
         """The master's joint targets that copy the apprentice's posture.
 
-        ``exact`` gives the copy without an imitation error (tracking a moving robot); the
-        final copy of each posture carries one draw of the error.
+        The copy carries the misjudgement held for the current move (the person tracks the
+        moving robot with it and settles with it); ``record`` counts it as the error of a
+        final posture.
         """
         idx = [self.apprentice_names.index(f'apprentice_{j}') for j in ('shoulder', 'elbow')]
         robot_cmd = np.clip(commands.to_normalized('rtx', apprentice_q[idx]), 0.0, 1.0)
         if self.scenario.master_kind == 'human':
-            if exact:
-                return np.clip(np.append(commands.to_joint('human', robot_cmd), 0.0),
-                               self.world.joint_limits(self.arm)[:, 0],
-                               self.world.joint_limits(self.arm)[:, 1])
-            return self.imitator.imitate(robot_cmd)
-        # a second RTX copies the full command, zed included, with a small error
+            return self.imitator.imitate(robot_cmd, error=self._held_error, record=record)
+        # a second RTX copies the full command, zed included
         zed = self.apprentice_names.index('apprentice_zed')
         full = np.clip(commands.to_normalized('rtx', apprentice_q[idx + [zed]]), 0.0, 1.0)
-        noisy = full if exact else np.clip(
-            full + self.rng.normal(0.0, self.imitator.error_std_deg / 180.0, 3), 0.0, 1.0)
+        copied = np.clip(full + self._held_error, 0.0, 1.0)
         target = self.world.targets(self.arm)
-        names = self.joint_names
-        target[[names.index(f'{self.arm}_{j}') for j in ('shoulder', 'elbow', 'zed')]] = (
-            commands.to_joint('rtx', noisy))
+        target[self._imitated_joints] = commands.to_joint('rtx', copied)
         return np.clip(target, self.world.joint_limits(self.arm)[:, 0],
                        self.world.joint_limits(self.arm)[:, 1])
 

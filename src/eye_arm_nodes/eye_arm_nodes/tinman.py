@@ -137,9 +137,9 @@ class Tinman(Node):
         self.create_subscription(JointState, '/apprentice/joint_states', self.on_joints, 10)
         self.create_subscription(Header, '/master/imitation_done', self.on_imitation_done, 10)
         self.create_subscription(EyeImage, '/eye_arm/master_eye',
-                                 lambda m: self._eyes.__setitem__('master', m), 10)
+                                 lambda m: self._on_eye('master', m), 10)
         self.create_subscription(EyeImage, '/eye_arm/own_eye',
-                                 lambda m: self._eyes.__setitem__('own', m), 10)
+                                 lambda m: self._on_eye('own', m), 10)
         self.create_subscription(ArmCommand, '/eye_arm/master_command', self.on_master_command,
                                  10)
         self.create_subscription(ArmCommand, '/eye_arm/own_command', self.on_own_command, 10)
@@ -198,10 +198,27 @@ class Tinman(Node):
             self.apprentice_names = names
         except ValueError as exc:
             self.get_logger().warning(f'dropped joint state: {exc}', throttle_duration_sec=5.0)
+            return
+        self._kick('move')
 
     def on_imitation_done(self, msg: Header) -> None:
         """The master says it has copied the posture."""
         self._imitation_done = stamp_to_seconds(msg.stamp)
+        self._kick('imitate')
+
+    def _on_eye(self, which: str, msg: EyeImage) -> None:
+        self._eyes[which] = msg
+        self._kick('look')
+
+    def _kick(self, phase: str) -> None:
+        """Advance teaching now when the event its current phase waits for arrives.
+
+        The timer alone would add up to one period to every phase of every pose.
+        """
+        task = self._task
+        if self.behaviour in ('learn', 'watch') and task is not None and \
+                task.get('phase') == phase:
+            self.on_tick()
 
     def on_own_command(self, msg: ArmCommand) -> None:
         """Model's command for the robot's own arm image (closed-loop follow)."""
@@ -381,6 +398,7 @@ class Tinman(Node):
             if self.current_cmd is None or not np.array_equal(self.current_cmd, pose):
                 self._send(pose)
                 task['still_since'] = None
+                task['moved_at'] = now
             if self._q is None or self.apprentice_names is None:
                 return
             idx = [self.apprentice_names.index(f'apprentice_{j}')
@@ -397,7 +415,9 @@ class Tinman(Node):
             else:
                 task['still_since'] = None
         elif task['phase'] == 'imitate':
-            if self._imitation_done > task['settled_at']:
+            # the master's "ready" for this pose: said after the move began (it may come
+            # before TINMAN judged its own arm settled: the person watches the arm too)
+            if self._imitation_done > task.get('moved_at', task['settled_at']):
                 task['ready_at'] = self._imitation_done
                 task['phase'], task['t'] = 'look', now
         elif task['phase'] == 'look':
@@ -414,6 +434,7 @@ class Tinman(Node):
                 task['future'] = self._call('add', AddExample.Request(example=example,
                                                                       set=which))
                 task['phase'], task['t'] = 'adding', now
+                task['future'].add_done_callback(lambda _f: self._kick('adding'))
         elif task['phase'] == 'adding':
             future = task['future']
             if future.done():
@@ -432,6 +453,7 @@ class Tinman(Node):
         task['i'] += 1
         task['phase'], task['t'] = 'move', self._now()
         task.pop('ready_at', None)
+        task.pop('moved_at', None)
 
     def _tick_train(self, task) -> None:
         if task['future'] is None:

@@ -88,6 +88,11 @@ class ClassicConfig:
         Stop when the sum of squared errors falls to or below this value.
     seed : int
         Seed of the weight initialisation.
+    weight_decay : float
+        L2 penalty ``weight_decay * sum(W ** 2)`` added to the sum of squared errors
+        (biases are not penalised); 0 (default) is the thesis' plain batch GD.  Not in the
+        thesis: a regulariser for the under-determined case of more pixels than examples,
+        to be chosen by cross-validation on the training set.
     """
 
     epochs: int = 8000
@@ -100,6 +105,7 @@ class ClassicConfig:
     init_scale: float = 0.1
     goal: float = 0.0
     seed: int = 0
+    weight_decay: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate every field."""
@@ -121,6 +127,9 @@ class ClassicConfig:
             raise ValueError(f'max_perf_inc must be >= 1, got {self.max_perf_inc}')
         if float(self.goal) < 0.0:
             raise ValueError(f'goal must be >= 0, got {self.goal}')
+        if not np.isfinite(float(self.weight_decay)) or float(self.weight_decay) < 0.0:
+            raise ValueError(f'weight_decay must be a finite number >= 0, got '
+                             f'{self.weight_decay}')
 
 
 @dataclass
@@ -130,8 +139,9 @@ class ClassicHistory:
     Attributes
     ----------
     sse : list of float
-        Sum of squared errors (in the training target scale) after each epoch; entry 0 is
-        the error of the initial weights.
+        Sum of squared errors (in the training target scale) after each epoch, plus the
+        weight-decay penalty when ``weight_decay > 0``; entry 0 is the error of the
+        initial weights.
     lr : list of float
         Learning rate used at each epoch.
     accepted : list of bool
@@ -251,13 +261,22 @@ class ClassicLayer:
         y = logsig(X @ W + b)
         err = y - T
         sse = float(np.sum(err * err))
+        wd = float(self.config.weight_decay)
+        if wd > 0.0:
+            sse += wd * float(np.sum(W * W))
         if not need_grad:
             return sse, W, b
         delta = 2.0 * err * y * (1.0 - y)          # d SSE / d a, shape (p, n)
-        return sse, X.T @ delta, delta.sum(axis=0)
+        gW = X.T @ delta
+        if wd > 0.0:
+            gW = gW + 2.0 * wd * W
+        return sse, gW, delta.sum(axis=0)
 
     def gradient(self, X: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Analytic gradient of the sum of squared errors in the training scale.
+        """Analytic gradient of the training objective in the training scale.
+
+        The objective is the sum of squared errors plus, when ``weight_decay > 0``,
+        ``weight_decay * sum(W ** 2)``.
 
         Parameters
         ----------

@@ -96,6 +96,9 @@ class ClassicOptions:
         Train on targets in [0.25, 0.75] (footnote 4 of sec. 6.2).
     seed : int
         Seed of the weight initialisation.
+    weight_decay : float
+        L2 penalty on the weights (:class:`~fuzzy_core.classic.ClassicConfig`); 0 (the
+        thesis' plain batch GD) by default.
     """
 
     epochs: int = 8000
@@ -103,11 +106,13 @@ class ClassicOptions:
     momentum: float = 0.95
     compressed_output: bool = False
     seed: int = 0
+    weight_decay: float = 0.0
 
     def to_config(self) -> ClassicConfig:
         """Build the (validated) :class:`~fuzzy_core.classic.ClassicConfig`."""
         return ClassicConfig(epochs=self.epochs, lr=self.lr, momentum=self.momentum,
-                             compressed_output=bool(self.compressed_output), seed=self.seed)
+                             compressed_output=bool(self.compressed_output), seed=self.seed,
+                             weight_decay=float(self.weight_decay))
 
     def __post_init__(self) -> None:
         """Validate through :class:`ClassicConfig`."""
@@ -808,7 +813,7 @@ def make_model(kind: str, **options: Any) -> EyeArmModel:
     kind : str
         One of :data:`MODEL_KINDS`.
     **options
-        ``classic``: epochs, lr, momentum, compressed_output, seed
+        ``classic``: epochs, lr, momentum, compressed_output, seed, weight_decay
         (:class:`ClassicOptions`).  Fuzzy kinds: coat_margin, band, threshold, s,
         refine_epochs, refine_lr (:class:`FuzzyOptions`).
 

@@ -115,13 +115,38 @@ class HumanImitator:
             'rms_deg': np.sqrt((e**2).mean(axis=0)) if k else nan2,
         }
 
-    def imitate(self, robot_cmd: object) -> np.ndarray:
+    def draw_error(self) -> np.ndarray:
+        """Draw one misjudgement of a posture, to hold while tracking a moving robot.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            (shoulder, elbow) error in thesis degrees (bias plus ``error_std_deg`` times a
+            standard normal draw) and the wrist angle in radians.
+
+        Examples
+        --------
+        >>> HumanImitator(error_std_deg=0.0, wrist_std_deg=0.0).draw_error().tolist()
+        [0.0, 0.0, 0.0]
+        """
+        err = np.asarray(self.bias_deg) + self.error_std_deg * self._rng.standard_normal(2)
+        wrist = np.deg2rad(self.wrist_std_deg) * self._rng.standard_normal()
+        return np.array([err[0], err[1], wrist])
+
+    def imitate(self, robot_cmd: object, error: object = None,
+                record: bool = True) -> np.ndarray:
         """Return the person's joint positions that copy the robot's posture.
 
         Parameters
         ----------
         robot_cmd : array_like, shape (2,) or (n, 2)
             The robot's normalised (shoulder, elbow) command(s) in [0, 1] (2D scenario).
+        error : array_like, shape (3,) or (n, 3), optional
+            The person's misjudgement, as :meth:`draw_error` gives it; drawn afresh when
+            omitted.
+        record : bool, optional
+            Count the error in :attr:`errors_deg` (False while tracking a moving robot, True
+            for the posture the person settles in).
 
         Returns
         -------
@@ -131,7 +156,8 @@ class HumanImitator:
         Raises
         ------
         ValueError
-            For a wrong shape, a non-finite value or a command outside [0, 1].
+            For a wrong shape, a non-finite value or a command outside [0, 1], or an
+            ``error`` of the wrong shape or not finite.
         """
         c = np.asarray(robot_cmd, dtype=float)
         if c.ndim not in (1, 2) or c.shape[-1] != 2:
@@ -143,8 +169,17 @@ class HumanImitator:
         c2 = np.atleast_2d(c)
         n = c2.shape[0]
         theta = 180.0 * c2
-        err = np.asarray(self.bias_deg) + self.error_std_deg * self._rng.standard_normal((n, 2))
-        wrist = np.deg2rad(self.wrist_std_deg) * self._rng.standard_normal(n)
+        if error is None:
+            err = np.asarray(self.bias_deg) + self.error_std_deg * self._rng.standard_normal(
+                (n, 2))
+            wrist = np.deg2rad(self.wrist_std_deg) * self._rng.standard_normal(n)
+        else:
+            e = np.asarray(error, dtype=float)
+            if e.shape not in ((3,), (n, 3)) or not np.all(np.isfinite(e)):
+                raise ValueError(f'error must be finite with shape (3,) or ({n}, 3) '
+                                 f'(shoulder deg, elbow deg, wrist rad), got {e.tolist()}')
+            e = np.broadcast_to(e, (n, 3))
+            err, wrist = e[:, :2], e[:, 2]
         # the person's thesis angles may leave [0, 180] (e.g. across the front): map directly
         theta_h = theta + err
         q = np.empty((n, 3))
@@ -157,5 +192,6 @@ class HumanImitator:
         if np.any(np.abs(actual_err - err) > 1e-9):
             _LOG.debug('imitation clipped to the person\'s ranges for %d of %d postures',
                        int(np.sum(np.any(np.abs(actual_err - err) > 1e-9, axis=1))), n)
-        self._errors.append(actual_err)
+        if record:
+            self._errors.append(actual_err)
         return q[0] if single else q

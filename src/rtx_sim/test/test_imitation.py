@@ -49,3 +49,29 @@ def test_bad_arguments():
         person.imitate([0.5, 0.5, 0.5])
     with pytest.raises(ValueError, match=r'robot_cmd values must be finite and in \[0, 1\]'):
         person.imitate([0.5, 1.5])
+
+
+def test_a_held_error_is_the_same_misjudgement_at_every_posture():
+    # hand-worked: thesis angles (90, 90) + (3, -2) deg -> human joints (-3, 92) deg
+    person = HumanImitator(error_std_deg=4.0, seed=1)
+    held = np.array([3.0, -2.0, 0.1])
+    q = person.imitate([0.5, 0.5], error=held, record=False)
+    np.testing.assert_allclose(q, [np.deg2rad(-3.0), np.deg2rad(92.0), 0.1], atol=1e-12)
+    assert person.statistics()['count'] == 0  # tracking is not counted
+    cmds = np.array([[0.3, 0.4], [0.45, 0.6]])
+    q = person.imitate(cmds, error=held)
+    err = commands.to_normalized('human', q[:, :2]) * 180.0 - cmds * 180.0
+    np.testing.assert_allclose(err, [[3.0, -2.0]] * 2, atol=1e-9)
+    np.testing.assert_allclose(person.errors_deg, err, atol=1e-12)
+
+
+def test_drawn_errors_have_the_configured_statistics():
+    person = HumanImitator(error_std_deg=4.0, bias_deg=(1.0, -1.0), wrist_std_deg=3.0, seed=4)
+    e = np.array([person.draw_error() for _ in range(4000)])
+    np.testing.assert_allclose(e[:, :2].mean(axis=0), [1.0, -1.0], atol=5 * 4.0 / np.sqrt(4000))
+    np.testing.assert_allclose(e[:, :2].std(axis=0, ddof=1), [4.0, 4.0], rtol=0.06)
+    np.testing.assert_allclose(e[:, 2].std(ddof=1), np.deg2rad(3.0), rtol=0.06)
+    with pytest.raises(ValueError, match=r'error must be finite with shape \(3,\)'):
+        person.imitate([0.5, 0.5], error=[1.0, np.nan, 0.0])
+    with pytest.raises(ValueError, match=r'error must be finite with shape \(3,\)'):
+        person.imitate([0.5, 0.5], error=[1.0, 2.0])

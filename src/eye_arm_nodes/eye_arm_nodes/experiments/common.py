@@ -2,9 +2,9 @@
 
 The 2D and 3D image-command pairs are made as the node graph makes them, but without
 processes: the robot takes each teaching pose (:func:`rtx_sim.poses.teaching_poses`), the
-master copies it (a person with :class:`rtx_sim.HumanImitator` in 2D; a second RTX with the
-same Gaussian error on its normalised commands in 3D, as ``master_arm`` does), the master
-camera renders and the eye (:class:`rtx_sim.Eye`) reduces the image.  The only difference
+master copies it (a person with :class:`rtx_sim.HumanImitator` in 2D; in 3D a second RTX
+running the same command list, exactly by default, as the thesis' "copy" program does), the
+master camera renders and the eye (:class:`rtx_sim.Eye`) reduces the image.  The only difference
 from the graph is that the master is placed kinematically at its imitated posture instead of
 being driven there by its actuators (the graph waits until it is still, so the posture is
 the same within the settle tolerance).
@@ -26,13 +26,17 @@ from fuzzy_core.eye_arm import EyeArmModel, make_model  # noqa: E402
 from rtx_sim import Eye, HumanImitator, SceneOptions, World, commands, poses  # noqa: E402
 
 __all__ = [
+    'EARLIER_MASTER_VIEW',
+    'CameraView',
     'DataSet',
     'ExperimentConfig',
     'Result',
     'collect_2d',
     'collect_3d',
+    'cross_validate',
     'errors_si',
     'fit_and_score',
+    'render_3d',
     'split_mask',
 ]
 
@@ -55,7 +59,14 @@ class ExperimentConfig:
     seed : int
         Seed of poses, imitation errors and weight initialisation.
     error_std_deg : float
-        Imitation error of the master per joint (deg), as the graph's default (4 deg).
+        Imitation error of the 2D master (the person) per joint (deg), as the graph's
+        default (4 deg).
+    copy_error_std_deg : float
+        Error (deg of the normalised command scale, 1 = 180 deg, on z as on the angles)
+        with which the 3D master, a second RTX, copies the robot's commands.  Default 0:
+        in the thesis' listing (Appendix, ``behavior == 6``, "a 'copy' program running on
+        a second robot") the master runs the same stored command list as the apprentice,
+        so it copies exactly and the 3D protocol has no human judgement in it (sec. 6.7).
     classic_epochs : int
         Batch epochs of the classic model (8000 in the thesis).
     n_poses_2d, n_test_2d : int
@@ -67,6 +78,7 @@ class ExperimentConfig:
     quick: bool = False
     seed: int = 0
     error_std_deg: float = 4.0
+    copy_error_std_deg: float = 0.0
     classic_epochs: int = 8000
     n_poses_2d: int = 97
     n_test_2d: int = 9
@@ -81,8 +93,11 @@ class ExperimentConfig:
             self.n_test_2d = min(self.n_test_2d, 4)
             self.n_poses_3d = min(self.n_poses_3d, 30)
             self.n_test_3d = min(self.n_test_3d, 5)
-        if self.error_std_deg < 0:
-            raise ValueError(f'error_std_deg must be >= 0, got {self.error_std_deg}')
+        for name in ('error_std_deg', 'copy_error_std_deg'):
+            value = float(getattr(self, name))
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f'{name} must be a finite number >= 0, got '
+                                 f'{getattr(self, name)}')
         for name in ('n_poses_2d', 'n_poses_3d'):
             if getattr(self, name) < 4:
                 raise ValueError(f'{name} must be >= 4, got {getattr(self, name)}')
@@ -307,15 +322,62 @@ def collect_2d(cfg: ExperimentConfig, n_poses: int | None = None, n_test: int | 
     return DataSet(X, P, H, split_mask(n, t), eye_shape, images)
 
 
-def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16)) -> DataSet:
-    """Image-command pairs of the 3D protocol: a second RTX imitates the apprentice.
+@dataclass(frozen=True)
+class CameraView:
+    """A placement of a ``targetbody`` camera of ``scene_3d``.
+
+    Attributes
+    ----------
+    pos : tuple of float
+        Camera position (m, world frame).
+    target : tuple of float
+        Point it looks at (m).
+    fovy : float
+        Vertical field of view (deg).
+    """
+
+    pos: tuple[float, float, float]
+    target: tuple[float, float, float]
+    fovy: float
+
+    def apply(self, world: World, camera: str) -> None:
+        """Move ``camera`` of ``world`` and its look-at body to this placement.
+
+        Parameters
+        ----------
+        world : rtx_sim.World
+            An open world of ``scene_3d``.
+        camera : str
+            A camera in ``targetbody`` mode.
+        """
+        if not 1.0 <= float(self.fovy) < 180.0:
+            raise ValueError(f'fovy must be in [1, 180) deg, got {self.fovy}')
+        cid = world.model.camera(camera).id
+        body = int(world.model.cam_targetbodyid[cid])
+        if body < 0:
+            raise ValueError(f'camera {camera!r} has no target body; only targetbody '
+                             'cameras can be re-placed')
+        world.model.cam_pos[cid] = np.asarray(self.pos, dtype=float)
+        world.model.body_pos[body] = np.asarray(self.target, dtype=float)
+        world.model.cam_fovy[cid] = float(self.fovy)
+
+
+#: The placement of ``master_oblique`` before the re-framing (1.8, 1.1, 2.0 m, fovy 31).
+EARLIER_MASTER_VIEW = CameraView((1.8, 1.1, 2.0), (0.2, 0.0, 0.78), 31.0)
+
+
+def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16),
+               view: CameraView | None = None) -> DataSet:
+    """Image-command pairs of the 3D protocol: a second RTX copies the apprentice.
 
     Parameters
     ----------
     cfg : ExperimentConfig
-        Seed, imitation error, sizes.
+        Seed, copy error, sizes.
     eye_shape : tuple of int
         Eye resolution.
+    view : CameraView, optional
+        Another placement of ``master_oblique`` (diagnostics); default: the scene's.
 
     Returns
     -------
@@ -324,16 +386,59 @@ def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16)) -> 
 
     Notes
     -----
-    As ``master_arm`` does for a second RTX (sec. 6.7): the master's command is the
-    robot's plus ``N(0, (error_std_deg / 180)^2)`` on each normalised joint, clipped to
-    [0, 1]; the master is seen by ``master_oblique``.
+    Sec. 6.7 and the listing's ``behavior == 6`` "copy" program: the master RTX runs the
+    apprentice's stored command list, so its command is the robot's (``H = Y`` with the
+    default ``copy_error_std_deg = 0``); a non-zero ``copy_error_std_deg`` adds
+    ``N(0, (copy_error_std_deg / 180)^2)`` to each normalised command, clipped to [0, 1]
+    (as ``master_arm`` does with its copy error).  The master is seen by
+    ``master_oblique``.
+
+    Examples
+    --------
+    >>> data = collect_3d(ExperimentConfig(quick=True))  # doctest: +SKIP
+    >>> bool(np.all(data.H == data.Y))  # doctest: +SKIP
+    True
     """
     P = poses.teaching_poses('3d', cfg.n_poses_3d, seed=cfg.seed)
-    rng = np.random.default_rng(cfg.seed)
-    H = np.clip(P + rng.normal(0.0, cfg.error_std_deg / 180.0, P.shape), 0.0, 1.0)
+    H = P.copy()
+    if cfg.copy_error_std_deg > 0:
+        rng = np.random.default_rng(cfg.seed)
+        H = np.clip(P + rng.normal(0.0, cfg.copy_error_std_deg / 180.0, P.shape), 0.0, 1.0)
+    images, X = render_3d(H, eye_shape, view=view)
+    return DataSet(X, P, H, split_mask(len(P), cfg.n_test_3d), eye_shape, images,
+                   ('shoulder', 'elbow', 'z'))
+
+
+def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),
+              camera: str = 'master_oblique', view: CameraView | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Render the 3D master RTX at each command and reduce the images with the eye.
+
+    Parameters
+    ----------
+    H : numpy.ndarray, shape (p, 3)
+        The master's normalised (shoulder, elbow, z) commands.
+    eye_shape : tuple of int
+        Eye resolution.
+    camera : str
+        A camera of ``scene_3d`` that sees the master.
+    view : CameraView, optional
+        Placement that replaces the scene's for ``camera`` (a ``targetbody`` camera: the
+        look-at body is moved to ``view.target``).
+
+    Returns
+    -------
+    images : numpy.ndarray of uint8, shape (p, 192, 256)
+    X : numpy.ndarray, shape (p, rows * cols)
+    """
+    H = np.atleast_2d(np.asarray(H, dtype=float))
+    if H.ndim != 2 or H.shape[1] != 3:
+        raise ValueError(f'H must have shape (p, 3), got {H.shape}')
     eye = Eye(rows=eye_shape[0], cols=eye_shape[1])
     world = World('scene_3d')
     try:
+        if view is not None:
+            view.apply(world, camera)
         base = world.keyframe_positions('master')
         names = world.joint_names('master')
         idx = [names.index(f'master_{j}') for j in ('shoulder', 'elbow', 'zed')]
@@ -343,13 +448,11 @@ def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16)) -> 
             full = base.copy()
             full[idx] = commands.to_joint('rtx', h)
             world.set_joint_positions('master', np.clip(full, limits[:, 0], limits[:, 1]))
-            images.append(world.render('master_oblique'))
+            images.append(world.render(camera))
     finally:
         world.close()
     images = np.stack(images)
-    X = np.stack([eye(img).ravel() for img in images])
-    return DataSet(X, P, H, split_mask(len(P), cfg.n_test_3d), eye_shape, images,
-                   ('shoulder', 'elbow', 'z'))
+    return images, np.stack([eye(img).ravel() for img in images])
 
 
 def errors_si(pred: np.ndarray, target: np.ndarray, joints: tuple[str, ...]) -> list[float]:
@@ -422,6 +525,59 @@ def fit_and_score(kind: str, data: DataSet, cfg: ExperimentConfig,
         'fit_seconds': round(seconds, 3),
     }
     return model, scores, list(summary.history)
+
+
+def cross_validate(kind: str, data: DataSet, cfg: ExperimentConfig, k: int = 5,
+                   **options: Any) -> list[float]:
+    """k-fold cross-validated RMSE per joint on the training pairs only.
+
+    Parameters
+    ----------
+    kind : str
+        A :data:`fuzzy_core.eye_arm.MODEL_KINDS` entry.
+    data : DataSet
+        Pairs with their split; the held-out pairs are never used.
+    cfg : ExperimentConfig
+        Classic epochs and seed.
+    k : int
+        Folds, ``2 <= k <=`` number of training pairs.
+    **options
+        Model options.
+
+    Returns
+    -------
+    list of float
+        RMSE per joint (deg, z in mm) of the out-of-fold predictions against the robot's
+        commands, over all training pairs.
+
+    Notes
+    -----
+    Fold ``f`` holds the training pairs ``f, f + k, f + 2k, ...`` in pose order: the pose
+    list is a serpentine over the workspace, so each fold is spread over all of it, as the
+    held-out poses are (sec. 6.1.4).  Used to choose settings (camera, eye, model, weight
+    decay) without looking at the held-out poses.
+
+    Examples
+    --------
+    >>> X = np.tile(np.array([[0.9, 0.1], [0.1, 0.9]]), (4, 1))
+    >>> Y = np.tile(np.array([[0.2, 0.2], [0.8, 0.8]]), (4, 1))
+    >>> data = DataSet(X, Y, Y, np.ones(8, bool), (1, 2), np.zeros((8, 1, 2), np.uint8))
+    >>> cross_validate('maxmin_alpha', data, ExperimentConfig(), k=2)
+    [0.0, 0.0]
+    """
+    Xt, Yt = data.X[data.train], data.Y[data.train]
+    if not 2 <= k <= len(Xt):
+        raise ValueError(f'k must be in [2, {len(Xt)}] for {len(Xt)} training pairs, got {k}')
+    if kind == 'classic':
+        options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
+    fold = np.arange(len(Xt)) % k
+    pred = np.zeros_like(Yt)
+    for f in range(k):
+        inner = fold != f
+        model = make_model(kind, **options)
+        model.fit(Xt[inner], Yt[inner])
+        pred[~inner] = model.predict(Xt[~inner])
+    return errors_si(pred, Yt, data.joints)
 
 
 def fmt(values: list[float], joints: tuple[str, ...] = ('shoulder', 'elbow')) -> str:

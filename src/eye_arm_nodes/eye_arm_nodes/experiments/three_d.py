@@ -4,6 +4,11 @@
 shoulder, elbow and z neurons (Fig. 6.36).  The thesis: "a similar level of performance as
 for the 2D case", "better than most of the 2D evaluations"; its figure came from classic
 neurons, "which at this low resolution performed better than the fuzzy models".
+
+The master runs the apprentice's command list (the listing's ``behavior == 6`` "copy"
+program), so the pairs carry no imitation error (``copy_error_std_deg = 0``).  Every choice
+(model, eye) is made by 5-fold cross-validation on the training poses; the held-out poses
+only give the final figures.
 """
 from __future__ import annotations
 
@@ -13,18 +18,38 @@ import time
 import numpy as np
 
 from eye_arm_nodes.experiments.common import (
+    EARLIER_MASTER_VIEW,
     ExperimentConfig,
     Result,
     collect_3d,
+    cross_validate,
+    errors_si,
     fit_and_score,
     fmt,
     plot_maps,
     plot_outputs,
 )
+from rtx_sim import World
 
 NAME = 'three_d'
 KINDS = ('classic', 'maxmin_alpha', 'maxmin_mbms', 'maxt_frank')
 JOINTS = ('shoulder', 'elbow', 'z')
+GOAL_Z_MM = 10.0
+
+
+def _camera() -> dict:
+    """Placement of ``master_oblique`` as the scene file sets it."""
+    with World('scene_3d') as world:
+        cid = world.model.camera('master_oblique').id
+        return {'pos_m': [round(float(v), 3) for v in world.data.cam_xpos[cid]],
+                'fovy_deg': round(float(world.model.cam_fovy[cid]), 2)}
+
+
+def _linear_train(X: np.ndarray, Y: np.ndarray, joints: tuple[str, ...]) -> list[float]:
+    """Training RMSE of the least-squares affine map of the pixels (no test data)."""
+    A = np.column_stack([X, np.ones(len(X))])
+    W, *_ = np.linalg.lstsq(A, Y, rcond=None)
+    return errors_si(np.clip(A @ W, 0.0, 1.0), Y, joints)
 
 
 def run(cfg: ExperimentConfig, out: Path) -> Result:
@@ -33,7 +58,7 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     Parameters
     ----------
     cfg : ExperimentConfig
-        Sizes and seeds.
+        Sizes, seeds and the master's copy error.
     out : pathlib.Path
         Output folder.
 
@@ -44,25 +69,44 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
 
     Notes
     -----
-    Goal of the issue: z RMSE <= 10 mm on held-out poses.
+    Goal of the issue: z RMSE <= 10 mm on held-out poses.  The model that answers it is the
+    one with the lowest 5-fold cross-validated z RMSE on the training poses, among the
+    kinds of :data:`KINDS` at 12 x 16 and the classic model at 24 x 32.
     """
     t0 = time.monotonic()
     res = Result(NAME, '6. 3D: the robot imitates a second robot (sec. 6.7, Fig. 6.36)')
     data = collect_3d(cfg)
-    scores, models = {}, {}
+    fine = collect_3d(cfg, eye_shape=(24, 32))
+    earlier = collect_3d(cfg, view=EARLIER_MASTER_VIEW)
+    tr = data.train
+    scores, models, cv = {}, {}, {}
     for kind in KINDS:
         models[kind], scores[kind], _ = fit_and_score(kind, data, cfg)
+        cv[kind] = cross_validate(kind, data, cfg)
     fig = res.figures
-    fig['pairs'] = [int(data.train.sum()), int((~data.train).sum())]
+    fig['pairs'] = [int(tr.sum()), int((~tr).sum())]
+    fig['copy_error_std_deg'] = cfg.copy_error_std_deg
+    fig['camera'] = _camera()
+    fig['eye'] = {'thesis': list(data.shape), 'fine': list(fine.shape)}
+    fig['cv_folds'] = 5
     fig['scores'] = scores
+    fig['cv5_train_poses'] = cv
     spread = data.X.std(axis=0)
     fig['pixels_varying'] = {'count': int(np.sum(spread > 0.02)), 'of': int(data.X.shape[1])}
-    fine = collect_3d(cfg, eye_shape=(24, 32))
+    fig['linear_least_squares_train'] = _linear_train(data.X[tr], data.Y[tr], JOINTS)
     fig['scores_24x32'] = {k: fit_and_score(k, fine, cfg)[1] for k in ('classic', 'maxmin_mbms')}
-    best = min(KINDS, key=lambda k: scores[k]['test'][2])
-    fig['best_z'] = best
-    fig['goal_z_max_mm'] = 10.0
-    te = ~data.train
+    fig['cv5_24x32'] = {'classic': cross_validate('classic', fine, cfg)}
+    fig['earlier_camera'] = {
+        'pos_m': list(EARLIER_MASTER_VIEW.pos), 'fovy_deg': EARLIER_MASTER_VIEW.fovy,
+        'classic': fit_and_score('classic', earlier, cfg)[1],
+        'classic_cv5': cross_validate('classic', earlier, cfg)}
+    candidates = {f'{k} 12x16': (cv[k], scores[k]) for k in KINDS}
+    candidates['classic 24x32'] = (fig['cv5_24x32']['classic'], fig['scores_24x32']['classic'])
+    best = min(candidates, key=lambda c: candidates[c][0][2])
+    best_cv, best_scores = candidates[best]
+    fig['best_by_cv_z'] = best
+    fig['goal_z_max_mm'] = GOAL_Z_MM
+    te = ~tr
     plot_outputs([(f'Fig. 6.36 {k}, test', data.Y[te], models[k].predict(data.X[te]))
                   for k in ('classic', 'maxmin_mbms')], JOINTS,
                  str(out / 'fig6_36_3d_outputs.png'))
@@ -77,21 +121,36 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     res.claim('3D with 175 examples at 12 x 16: classic neurons "performed better than the '
               'fuzzy models" (Fig. 6.36).',
               f'classic test {fmt(cl, JOINTS)}; MAX-MIN+MBMS test {fmt(mm, JOINTS)}; MAX-T '
-              f'Frank test {fmt(scores["maxt_frank"]["test"], JOINTS)}.',
+              f'Frank test {fmt(scores["maxt_frank"]["test"], JOINTS)}; 5-fold CV on the '
+              f'training poses: classic {fmt(cv["classic"], JOINTS)}, MAX-MIN+MBMS '
+              f'{fmt(cv["maxmin_mbms"], JOINTS)}.',
               'yes' if sum(cl) < sum(mm) else 'no')
-    z = scores[best]['test'][2]
+    z = best_scores['test'][2]
+    lin = fig['linear_least_squares_train']
+    ec = fig['earlier_camera']
     res.claim('Goal of the issue: 3D z RMSE <= 10 mm on held-out poses.',
-              f'best z: {best}, {z:.1f} mm (train {scores[best]["train"][2]:.1f} mm; '
-              f'against the master\'s actual posture '
-              f'{scores[best]["test_vs_master"][2]:.1f} mm).',
-              'yes' if z <= 10.0 else 'no',
-              '' if z <= 10.0 else 'The master copies z with the same normalised error as '
-              f'the angles ({cfg.error_std_deg:g}/180 of the 600 mm stroke, about '
-              f'{cfg.error_std_deg / 180 * 600:.0f} mm), and one oblique camera sees a '
-              'column translation mostly as a small shift and scale of the arm: only '
-              f'{fig["pixels_varying"]["count"]} of {fig["pixels_varying"]["of"]} eye pixels '
-              'vary over the data set (std > 0.02), the column and the far background take '
-              'the rest. A 24 x 32 eye (diagnostic, not the thesis setting) gives classic z '
-              f'{fig["scores_24x32"]["classic"]["test"][2]:.1f} mm.')
+              f'model with the lowest cross-validated z: {best} (CV {best_cv[2]:.1f} mm); '
+              f'test z {z:.1f} mm, train {best_scores["train"][2]:.1f} mm; its shoulder and '
+              f'elbow test {fmt(best_scores["test"][:2])}. The master copies exactly '
+              f'(copy error {cfg.copy_error_std_deg:g} deg). Earlier camera placement: '
+              f'classic test {fmt(ec["classic"]["test"], JOINTS)}, CV '
+              f'{fmt(ec["classic_cv5"], JOINTS)}.',
+              'yes' if z <= GOAL_Z_MM else 'no',
+              '' if z <= GOAL_Z_MM else
+              'The labels are exact here, so the error is the map\'s own. From a person\'s '
+              'eye position the thin black arm covers a small part of the eye and crosses '
+              'the black column, which hides it (only '
+              f'{fig["pixels_varying"]["count"]} of {fig["pixels_varying"]["of"]} eye '
+              'pixels vary over the data set), and the height of the arm in the image '
+              'depends on z and on how far the arm reaches towards or away from the camera '
+              'alike. A one-layer neuron is a monotone function of a weighted sum of '
+              'pixels: even the best affine map of the 12 x 16 pixels, fitted by least '
+              f'squares on the training poses themselves, leaves z {lin[2]:.1f} mm '
+              f'(shoulder {lin[0]:.1f}, elbow {lin[1]:.1f} deg), so 10 mm is out of reach '
+              'of the thesis\' models at the thesis\' resolution. At 24 x 32 the classic '
+              'neuron fits the training poses '
+              f'(z {fig["scores_24x32"]["classic"]["train"][2]:.1f} mm) but does not '
+              f'generalise (CV z {fig["cv5_24x32"]["classic"][2]:.1f} mm). The thesis '
+              'gives no 3D number to compare with (Fig. 6.36 is a plot).')
     res.seconds = round(time.monotonic() - t0, 2)
     return res

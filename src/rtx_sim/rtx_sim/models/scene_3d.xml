@@ -1,10 +1,14 @@
 <!--
   3D scene (thesis sec. 6.7, Figs. 5.8-5.10, 6.34): two identical UMI RTX side by side, the
-  master and the apprentice, 3 m apart. One camera at about a person's eye position (1.7 m)
-  in front of the master (on the side its arm reaches to) looks down obliquely at the master's workspace
-  (master_oblique); the same camera placement relative to the apprentice gives
-  apprentice_oblique, for learning on its own arm and for closed-loop checks. Neither
-  camera sees the other robot.
+  master and the apprentice, 3 m apart. One camera at about a person's eye position (1.8 m),
+  1.2 m from the middle of the master's workspace on the side its arm reaches to, looks down
+  obliquely at that workspace (master_oblique); its look-at point and fovy frame the volume
+  swept by the master's arm over the 3D teaching range (all of it in view, 8 % margin). The
+  placement was chosen among 17 person's-eye placements by 5-fold cross-validation of the 3D
+  classic model on the training poses (eye_arm_nodes EXPERIMENTS.md, experiment 6).
+  apprentice_oblique keeps the earlier placement (1.8 m right, 1.1 m ahead, 2.0 m high,
+  fovy 31) relative to the apprentice, for learning on its own arm and for closed-loop
+  checks. Neither camera sees the other robot.
 -->
 <mujoco model="rtx_scene_3d">
   <compiler angle="radian" autolimits="true"/>
@@ -36,10 +40,10 @@
     </frame>
 
     <!-- the point each oblique camera looks at: the middle of the arm's workspace -->
-    <body name="master_view" pos="0.2 0 0.78"/>
+    <body name="master_view" pos="0.17 0.02 0.76"/>
     <body name="apprentice_view" pos="0.2 -3 0.78"/>
-    <camera name="master_oblique" pos="1.8 1.1 2.0" mode="targetbody" target="master_view"
-            fovy="31"/>
+    <camera name="master_oblique" pos="1.2 0.62 1.8" mode="targetbody" target="master_view"
+            fovy="39"/>
     <camera name="apprentice_oblique" pos="1.8 -1.9 2.0" mode="targetbody"
             target="apprentice_view" fovy="31"/>
   </worldbody>
