@@ -25,9 +25,14 @@ if [ -f "${_apprentice_root}/install/setup.bash" ]; then
 fi
 # Discovery stays on this host unless the user says otherwise (see README, multi-host use).
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# Quicker DDS discovery, so that a restarted node rejoins within a second or two (see the file).
+# Fast DDS 2 (Jazzy) reads FASTRTPS_DEFAULT_PROFILES_FILE, Fast DDS 3 (Kilted) the FASTDDS_ one.
+_apprentice_profile="${_apprentice_root}/src/eye_arm_nodes/config/fastdds_discovery.xml"
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-${_apprentice_profile}}"
+export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-${_apprentice_profile}}"
 # MuJoCo renders offscreen on the CPU through Mesa's EGL.
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-${MUJOCO_GL}}"
 export MPLBACKEND="${MPLBACKEND:-Agg}"
 export APPRENTICE_ROOT="${_apprentice_root}"
-unset _apprentice_root _apprentice_venv
+unset _apprentice_root _apprentice_venv _apprentice_profile

@@ -81,8 +81,9 @@ def restart_and_time(env, key: str) -> float:
     if key == 'rtx_driver':
         # the new driver's counters start from 0: resumed when it accepts commands again
         c.driver_status = {}
+        pid = graph.pid(key)   # a status in flight from the killed driver must not count
         harness.wait_until(lambda: c.driver_status.get('accepted', 0) > 0 and
-                           c.driver_status.get('sim_time', 1e9) < 30.0, 60.0,
+                           c.driver_status.get('pid') == pid, 60.0,
                            'the new driver to accept commands', client=c, graph=graph,
                            poll=0.01)
     else:

@@ -78,3 +78,33 @@ def test_wheel_lock_names_one_distro_only():
     rclpy = re.findall(r'^ros-(?:jazzy-)?rclpy==(\S+)$', text, re.M)
     assert rclpy and all(v.startswith('7.') for v in rclpy)  # rclpy 7.x is Jazzy
     assert not re.search(r'^ros-(humble|kilted|rolling)-', text, re.M)
+
+
+def _participant_stderr(profile: Path) -> str:
+    """Stderr of a process that creates one ROS node with ``profile`` as Fast DDS's default."""
+    import subprocess
+    env = dict(os.environ, FASTRTPS_DEFAULT_PROFILES_FILE=str(profile),
+               FASTDDS_DEFAULT_PROFILES_FILE=str(profile), ROS_DOMAIN_ID='97')
+    code = ('import rclpy; rclpy.init(); n = rclpy.create_node("profile_probe"); '
+            'n.destroy_node(); rclpy.shutdown()')
+    out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    return out.stdout + out.stderr
+
+
+@pytest.mark.skipif(os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') !=
+                    'rmw_fastrtps_cpp', reason='the profile is for Fast DDS')
+def test_the_discovery_profile_is_read_and_valid(tmp_path):
+    profile = ROOT / 'src' / 'eye_arm_nodes' / 'config' / 'fastdds_discovery.xml'
+    # env.sh points Fast DDS at it unless the user names a profile of their own
+    env_sh = (ROOT / 'scripts' / 'env.sh').read_text()
+    for var in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE'):
+        assert f'export {var}="${{{var}:-${{_apprentice_profile}}}}"' in env_sh
+    assert 'src/eye_arm_nodes/config/fastdds_discovery.xml' in env_sh
+    assert 'XMLPARSER' not in _participant_stderr(profile)
+    # control: the same profile with one element misnamed is refused by Fast DDS's parser, so
+    # the file is really read and a mistake in it would show here
+    broken = tmp_path / 'broken.xml'
+    broken.write_text(profile.read_text().replace('leaseDuration>', 'leaseDurationX>'))
+    assert 'XMLPARSER' in _participant_stderr(broken)

@@ -86,6 +86,7 @@ class EyeArmNeuron(Node):
         }
         images = MutuallyExclusiveCallbackGroup()
         services = MutuallyExclusiveCallbackGroup()
+        self._seen: set[str] = set()
         self.create_subscription(Image, master_topic, lambda m: self.on_image('master', m),
                                  qos_profile_sensor_data, callback_group=images)
         self.create_subscription(Image, own_topic, lambda m: self.on_image('own', m),
@@ -141,6 +142,9 @@ class EyeArmNeuron(Node):
             self.get_logger().warning(f'dropped {which} image ({self.dropped} dropped): {exc}',
                                       throttle_duration_sec=2.0)
             return
+        if which not in self._seen:  # a (re)started neuron says when each camera reached it
+            self._seen.add(which)
+            self.get_logger().info(f'first {which} image received')
         eye = self.brain.see(grey)
         eye_pub, cmd_pub = self.pubs[which]
         eye_pub.publish(array_to_eye(EyeImage, eye, msg.header.stamp, which))

@@ -10,6 +10,7 @@ namespace (the bringup does).
 from __future__ import annotations
 
 import json
+import os
 
 from apprentice_msgs.msg import ArmCommand
 from apprentice_msgs.srv import MoveHome
@@ -107,6 +108,9 @@ class RtxDriver(Node):
             self._refuse(str(exc), 'joint range')
             return
         self.watchdog.kick(self._now())
+        if self.gate.counters.accepted == 1:  # say so at once: a restarted driver has rejoined
+            self.get_logger().info('first command accepted: following commands')
+            self.on_status()
 
     def _refuse(self, reason: str, kind: str) -> None:
         # count every refusal, log each kind at most once a second (so a flood of one kind
@@ -136,7 +140,7 @@ class RtxDriver(Node):
             'refused_non_finite': c.refused_non_finite, 'refused_shape': c.refused_shape,
             'refused_envelope': c.refused_envelope,
             'watchdog_expirations': self.watchdog.expirations,
-            'sim_time': self.world.time})))
+            'sim_time': self.world.time, 'pid': os.getpid()})))
 
     def on_move_home(self, request: MoveHome.Request, response: MoveHome.Response):
         """Move to the home or park keyframe posture (at the drives' speed limits)."""

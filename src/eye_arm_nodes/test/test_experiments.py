@@ -14,9 +14,14 @@ import pytest
 
 from eye_arm_nodes.experiments import cli
 from eye_arm_nodes.experiments.common import (
+    EARLIER_MASTER_VIEW,
+    CameraView,
+    DataSet,
     ExperimentConfig,
     Result,
     collect_2d,
+    collect_3d,
+    cross_validate,
     errors_si,
     split_mask,
 )
@@ -66,10 +71,77 @@ def test_errors_si_rejects_shape_mismatch():
 def test_config_quick_and_validation():
     cfg = ExperimentConfig(quick=True)
     assert cfg.n_poses_2d < 97 and cfg.classic_epochs <= 300
-    with pytest.raises(ValueError, match='error_std_deg must be >= 0, got -1'):
+    with pytest.raises(ValueError, match='error_std_deg must be a finite number >= 0, got -1'):
         ExperimentConfig(error_std_deg=-1)
+    with pytest.raises(ValueError, match='copy_error_std_deg must be a finite number >= 0, '
+                                         'got -0.5'):
+        ExperimentConfig(copy_error_std_deg=-0.5)
+    assert ExperimentConfig().copy_error_std_deg == 0.0   # the thesis' "copy" program
     with pytest.raises(ValueError, match=r'n_test_2d must be in \[1, 8\], got 9'):
         ExperimentConfig(n_poses_2d=10, n_test_2d=9)
+
+
+def _toy_data(train: np.ndarray) -> DataSet:
+    """Eight 3-pixel images whose darkest pixel encodes a 1-output target."""
+    X = np.array([[0.9, 0.1, 0.1], [0.1, 0.9, 0.1], [0.1, 0.1, 0.9], [0.8, 0.2, 0.1],
+                  [0.2, 0.8, 0.1], [0.1, 0.2, 0.8], [0.9, 0.2, 0.2], [0.2, 0.2, 0.9]])
+    Y = np.array([[0.1], [0.5], [0.9], [0.2], [0.6], [0.8], [0.1], [0.9]])
+    return DataSet(X, Y, Y, train, (1, 3), np.zeros((8, 1, 3), np.uint8), ('shoulder',))
+
+
+def test_cross_validate_matches_folds_fitted_by_hand():
+    from fuzzy_core.eye_arm import make_model
+    data = _toy_data(np.ones(8, dtype=bool))
+    pred = np.zeros_like(data.Y)
+    for f in range(2):                       # fold f holds pairs f, f + 2, f + 4, ...
+        held = np.arange(8) % 2 == f
+        model = make_model('maxmin_alpha')
+        model.fit(data.X[~held], data.Y[~held])
+        pred[held] = model.predict(data.X[held])
+    expected = 180.0 * np.sqrt(np.mean((pred - data.Y) ** 2))
+    got = cross_validate('maxmin_alpha', data, ExperimentConfig(), k=2)
+    assert got == [pytest.approx(expected, abs=1e-3)]
+
+
+def test_cross_validate_never_uses_held_out_pairs():
+    train = np.array([True, True, True, True, True, True, False, False])
+    a = _toy_data(train)
+    b = _toy_data(train)
+    b.X[~train] = 1.0 - b.X[~train]          # change only the held-out pairs
+    b.Y[~train] = 0.5
+    cfg = ExperimentConfig()
+    assert cross_validate('maxt_frank', a, cfg, k=3) == cross_validate('maxt_frank', b, cfg,
+                                                                       k=3)
+    with pytest.raises(ValueError, match=r'k must be in \[2, 6\] for 6 training pairs, got 7'):
+        cross_validate('maxmin_alpha', a, cfg, k=7)
+
+
+@needs_gl
+def test_3d_master_copies_exactly_unless_told_otherwise():
+    exact = collect_3d(ExperimentConfig(quick=True))
+    np.testing.assert_array_equal(exact.H, exact.Y)
+    noisy = collect_3d(ExperimentConfig(quick=True, copy_error_std_deg=4.0))
+    np.testing.assert_array_equal(noisy.Y, exact.Y)        # same teaching poses
+    rmse = np.sqrt(np.mean((noisy.H - noisy.Y) ** 2)) * 180.0
+    assert 2.5 < rmse < 5.5                                 # 90 draws of N(0, 4 deg)
+    assert not np.array_equal(noisy.X, exact.X)             # the image shows the master
+
+
+@needs_gl
+def test_camera_view_moves_the_master_camera():
+    cfg = ExperimentConfig(quick=True, n_poses_3d=6, n_test_3d=1)
+    default = collect_3d(cfg)
+    with World('scene_3d') as world:
+        cid = world.model.camera('master_oblique').id
+        body = int(world.model.cam_targetbodyid[cid])
+        own = CameraView(tuple(world.model.cam_pos[cid]), tuple(world.model.body_pos[body]),
+                         float(world.model.cam_fovy[cid]))
+    np.testing.assert_array_equal(collect_3d(cfg, view=own).images, default.images)
+    earlier = collect_3d(cfg, view=EARLIER_MASTER_VIEW)
+    assert np.mean(earlier.images != default.images) > 0.2
+    with World('scene_3d') as world:
+        with pytest.raises(ValueError, match=r'fovy must be in \[1, 180\) deg, got 0.5'):
+            CameraView((1.0, 1.0, 1.0), (0.0, 0.0, 0.0), 0.5).apply(world, 'master_oblique')
 
 
 def test_result_rejects_unknown_verdict():

@@ -124,3 +124,60 @@ def test_bad_inputs():
         ClassicConfig(epochs=-1)
     with pytest.raises(ValueError, match='lr must be a finite number > 0, got 0.0'):
         ClassicConfig(lr=0.0)
+
+
+def test_weight_decay_gradient_matches_central_differences():
+    rng = np.random.default_rng(3)
+    wd = 0.7
+    layer = ClassicLayer(3, 2, ClassicConfig(seed=2, init_scale=1.0, weight_decay=wd))
+    X = rng.uniform(size=(5, 3))
+    T = rng.uniform(size=(5, 2))
+    dW, db = layer.gradient(X, T)
+
+    def objective():   # written from the definition: SSE + wd * sum(W^2), bias free
+        y = 1.0 / (1.0 + np.exp(-(X @ layer.weights + layer.bias)))
+        return float(np.sum((y - T) ** 2) + wd * np.sum(layer.weights ** 2))
+
+    h = 1e-6
+    num = np.zeros_like(layer.weights)
+    for idx in np.ndindex(*layer.weights.shape):
+        layer.weights[idx] += h
+        up = objective()
+        layer.weights[idx] -= 2 * h
+        down = objective()
+        layer.weights[idx] += h
+        num[idx] = (up - down) / (2 * h)
+    np.testing.assert_allclose(dW, num, rtol=1e-6, atol=1e-9)
+    numb = np.zeros_like(layer.bias)
+    for j in range(2):
+        layer.bias[j] += h
+        up = objective()
+        layer.bias[j] -= 2 * h
+        down = objective()
+        layer.bias[j] += h
+        numb[j] = (up - down) / (2 * h)
+    np.testing.assert_allclose(db, numb, rtol=1e-6, atol=1e-9)
+
+
+def test_weight_decay_shrinks_the_weights_and_zero_is_the_plain_rule():
+    X, Y = _linear_task()
+    norms = []
+    for wd in (0.0, 0.01, 0.1, 1.0):
+        layer = ClassicLayer(8, 2, ClassicConfig(epochs=400, seed=4, weight_decay=wd))
+        layer.fit(X, Y)
+        norms.append(float(np.sum(layer.weights ** 2)))
+    assert norms[0] > norms[1] > norms[2] > norms[3]
+    plain = ClassicLayer(8, 2, ClassicConfig(epochs=100, seed=4))
+    zero = ClassicLayer(8, 2, ClassicConfig(epochs=100, seed=4, weight_decay=0.0))
+    np.testing.assert_array_equal(plain.fit(X, Y).sse, zero.fit(X, Y).sse)
+    # a huge penalty drives the weights to ~0: the output is the bias alone, the mean target
+    big = ClassicLayer(8, 2, ClassicConfig(epochs=3000, seed=4, weight_decay=1e4))
+    big.fit(X, Y)
+    assert np.abs(big.weights).max() < 1e-3
+    np.testing.assert_allclose(big.predict(X).mean(axis=0), Y.mean(axis=0), atol=0.01)
+
+
+@pytest.mark.parametrize('bad', [-0.1, float('nan'), float('inf')])
+def test_weight_decay_validated(bad):
+    with pytest.raises(ValueError, match='weight_decay must be a finite number >= 0, got'):
+        ClassicConfig(weight_decay=bad)

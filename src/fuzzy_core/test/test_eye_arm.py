@@ -302,3 +302,19 @@ def test_greatest_solution_is_a_subsolution(seed, p, m, kind):
     P = _maxmin_naive(X, model.weights) if kind != 'maxt_frank' else maxt(X, model.weights, 10.0)
     assert np.all(P <= Yc + 1e-9)
     assert np.all(model.predict(X) <= Y + 1e-9)
+
+
+def test_classic_weight_decay_option_reaches_the_layer_and_round_trips():
+    rng = np.random.default_rng(5)
+    X = rng.uniform(size=(12, 6))
+    Y = rng.uniform(0.2, 0.8, size=(12, 2))
+    plain = make_model('classic', epochs=300, seed=1)
+    decayed = make_model('classic', epochs=300, seed=1, weight_decay=0.5)
+    plain.fit(X, Y)
+    decayed.fit(X, Y)
+    assert np.sum(decayed.weights ** 2) < np.sum(plain.weights ** 2)
+    clone = EyeArmModel.from_arrays(decayed.to_arrays())
+    assert clone.options.weight_decay == 0.5
+    np.testing.assert_array_equal(clone.predict(X), decayed.predict(X))
+    with pytest.raises(ValueError, match='weight_decay must be a finite number >= 0, got -1'):
+        make_model('classic', weight_decay=-1)

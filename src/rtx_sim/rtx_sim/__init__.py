@@ -16,14 +16,22 @@ if (_sys.platform.startswith('linux') and 'MUJOCO_GL' not in _os.environ
 from rtx_sim import commands, poses  # noqa: E402
 from rtx_sim.eye import Eye, eye  # noqa: E402
 from rtx_sim.imitation import HumanImitator  # noqa: E402
-from rtx_sim.world import (  # noqa: E402
-    APPEARANCES,
-    DISTRACTORS,
-    LIGHTINGS,
-    SCENES,
-    SceneOptions,
-    World,
-)
+
+#: Names of :mod:`rtx_sim.world`, imported on first use: a process that only needs the eye,
+#: the commands or the poses (the eye-arm neuron, TINMAN) then starts without loading MuJoCo.
+_WORLD_NAMES = ('APPEARANCES', 'DISTRACTORS', 'LIGHTINGS', 'SCENES', 'SceneOptions', 'World')
+
+
+def __getattr__(name: str):
+    """Import the MuJoCo world on first use of one of its names (PEP 562)."""
+    if name in _WORLD_NAMES:
+        from rtx_sim import world
+        return getattr(world, name)
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_WORLD_NAMES))
 
 __all__ = [
     'APPEARANCES',

@@ -19,6 +19,7 @@ from eye_arm_nodes.experiments.common import (
     ExperimentConfig,
     Result,
     collect_2d,
+    cross_validate,
     errors_si,
     fit_and_score,
     fmt,
@@ -30,6 +31,10 @@ NAME = 'classic_vs_fuzzy'
 KINDS = ('classic', 'maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'maxmin_mbms', 'mbms',
          'maxt_frank')
 FUZZY = tuple(k for k in KINDS if k != 'classic')
+#: Options of the classic neuron tried by cross-validation (``classic_cv``): weight decay
+#: (not in the thesis) and the compressed targets of footnote 4 of sec. 6.2.
+CLASSIC_GRID = tuple({'weight_decay': wd, 'compressed_output': co}
+                     for wd in (0.0, 0.001, 0.003) for co in (False, True))
 
 
 def _runs(data: DataSet, cfg: ExperimentConfig) -> tuple[dict, dict, dict]:
@@ -37,6 +42,29 @@ def _runs(data: DataSet, cfg: ExperimentConfig) -> tuple[dict, dict, dict]:
     for kind in KINDS:
         models[kind], scores[kind], hist[kind] = fit_and_score(kind, data, cfg)
     return models, scores, hist
+
+
+def _select(data: DataSet, cfg: ExperimentConfig, scores: dict) -> dict:
+    """Choose the best model by 5-fold cross-validation on the training poses only.
+
+    Every kind of :data:`KINDS` with its defaults, and ``classic_cv``: the classic neuron
+    with the :data:`CLASSIC_GRID` options of lowest CV error.  Adds the ``classic_cv``
+    scores to ``scores`` and returns the CV table, the grid and the choice; the held-out
+    poses are not looked at.
+    """
+    cv = {kind: cross_validate(kind, data, cfg) for kind in KINDS if kind != 'classic'}
+    grid = []
+    for opts in CLASSIC_GRID:
+        grid.append({**opts, 'cv': cross_validate('classic', data, cfg, **opts)})
+    cv['classic'] = next(g['cv'] for g in grid
+                         if g['weight_decay'] == 0.0 and not g['compressed_output'])
+    chosen = min(grid, key=lambda g: sum(g['cv']))
+    opts = {k: chosen[k] for k in ('weight_decay', 'compressed_output')}
+    scores['classic_cv'] = fit_and_score('classic', data, cfg, **opts)[1]
+    scores['classic_cv']['options'] = opts
+    cv['classic_cv'] = chosen['cv']
+    best = min(cv, key=lambda k: sum(cv[k]))
+    return {'cv5_train_poses': cv, 'classic_grid': grid, 'best_by_cv': best}
 
 
 def run(cfg: ExperimentConfig, out: Path) -> Result:
@@ -89,9 +117,10 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     hist = h1['classic']
     fig['classic_history_rmse'] = {'epochs': len(hist), 'first': round(hist[0], 5),
                                    'last': round(hist[-1], 5)}
-    # best model on held-out poses
-    best1 = min(s1, key=lambda k: sum(s1[k]['test']))
-    best2 = min(s2, key=lambda k: sum(s2[k]['test']))
+    # the best model, chosen by cross-validation on the training poses (not the test set)
+    fig['selection'] = {'base': _select(base, cfg, s1), 'double': _select(double, cfg, s2)}
+    best1 = fig['selection']['base']['best_by_cv']
+    best2 = fig['selection']['double']['best_by_cv']
     fig['best'] = {'base': best1, 'double': best2}
     goal = {'shoulder_max_deg': 3.0, 'elbow_max_deg': 4.0}
     fig['goal'] = goal
@@ -189,33 +218,60 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     s0 = {kind: fit_and_score(kind, exact, exact_cfg)[1] for kind in ('classic',
                                                                       'maxmin_alpha')}
     fig['exact_imitation_double'] = s0
-    ok = {k: (s[best]['test'][0] <= goal['shoulder_max_deg']
-              and s[best]['test'][1] <= goal['elbow_max_deg'])
-          for k, s, best in (('base', s1, best1), ('double', s2, best2))}
+    lim = (goal['shoulder_max_deg'], goal['elbow_max_deg'])
+
+    def meets(v: list[float]) -> bool:
+        return v[0] <= lim[0] and v[1] <= lim[1]
+
+    ok = {k: meets(s[best]['test']) for k, s, best in (('base', s1, best1),
+                                                       ('double', s2, best2))}
+    ok_h = {k: meets(s[best]['test_vs_master']) for k, s, best in (('base', s1, best1),
+                                                                   ('double', s2, best2))}
     fig['goal_met'] = ok
+    fig['goal_met_vs_person_posture'] = ok_h
     floor = fig['imitation_floor_test']
+    # a joint whose floor exceeds its goal cannot meet it against the labels (in expectation:
+    # the model sees the person's posture, the label error is independent of the image)
+    fig['goal_below_floor'] = {k: [j for j, f, g in zip(base.joints, floor[k], lim, strict=True)
+                                   if f > g] for k in floor}
+    sel1, sel2 = fig['selection']['base'], fig['selection']['double']
     res.claim('Goal of the issue: best 2D model RMSE <= 3 deg (shoulder), <= 4 deg (elbow) on '
               'held-out poses.',
-              f'best with {n_tr} pairs: {best1}, test {fmt(s1[best1]["test"])}; with '
-              f'{n_tr2} pairs: {best2}, test {fmt(s2[best2]["test"])} (against the person\'s '
-              f'actual posture {fmt(s2[best2]["test_vs_master"])}). The imitation error '
-              f'alone (person\'s posture against the commands) is {fmt(floor["base"])} on the '
-              f'{n_te} test poses, {fmt(floor["double"])} on the {n_te2}. Diagnostic with an '
-              f'exact imitator and {n_tr2} pairs: classic test {fmt(s0["classic"]["test"])}, '
-              f'MAX-MIN alpha {fmt(s0["maxmin_alpha"]["test"])}.',
+              f'best by 5-fold CV on the training poses, with {n_tr} pairs: {best1} (CV '
+              f'{fmt(sel1["cv5_train_poses"][best1])}), test {fmt(s1[best1]["test"])} against '
+              f'the commands, {fmt(s1[best1]["test_vs_master"])} against the person\'s actual '
+              f'posture; with {n_tr2} pairs: {best2} (CV {fmt(sel2["cv5_train_poses"][best2])}'
+              f'), test {fmt(s2[best2]["test"])} against the commands, '
+              f'{fmt(s2[best2]["test_vs_master"])} against the posture. Floor (the person\'s '
+              f'posture itself scored against the commands): {fmt(floor["base"])} on the {n_te} '
+              f'test poses, {fmt(floor["double"])} on the {n_te2}; its expectation is the '
+              f'imitation error, {cfg.error_std_deg:g} deg per joint. Diagnostic with an exact '
+              f'imitator and {n_tr2} pairs: classic test {fmt(s0["classic"]["test"])}, MAX-MIN '
+              f'alpha {fmt(s0["maxmin_alpha"]["test"])}.',
               'yes' if ok['double'] and ok['base'] else ('partly' if any(ok.values())
-                                                          else 'no'),
+                                                          or any(ok_h.values()) else 'no'),
               '' if ok['double'] and ok['base'] else
-              'Two causes, separated by the numbers above. (1) The targets are the robot\'s '
-              f'commands, which the simulated person copies with a {cfg.error_std_deg:g} deg '
-              'error per joint (the graph\'s default, not tuned here): a model that read the '
-              'person\'s posture perfectly would still score the imitation error given '
-              'above, of the order of the 3 deg shoulder goal. (2) With 88 pairs for 192 '
-              'inputs the classic neuron is '
-              'under-determined and over-fits (train error far below test error); doubling '
-              'the pairs halves its elbow error, and with an exact imitator the remaining '
-              'error is the model\'s own. MAX-MIN cannot interpolate between the target '
-              'values moulded in its weights (sec. 6.3.6).')
+              'Two causes, separated by the numbers above. (1) The floor: the targets are the '
+              'robot\'s commands, which the simulated person copies with a '
+              f'{cfg.error_std_deg:g} deg error per joint (the graph\'s default, not tuned '
+              'here). The image shows the person\'s posture, and the error is independent '
+              'of it, so even a perfect reader of the posture scores the floor against the '
+              'commands: in expectation about the imitation error, above the 3 deg shoulder '
+              'goal and at the 4 deg elbow one. Against the labels no model can meet the '
+              'shoulder goal in expectation, and the elbow goal leaves the model about 1 deg '
+              'of its own error (errors add in squares). On these test poses the floor is '
+              'above the goal for: '
+              + '; '.join(f'{k} {", ".join(v) or "no joint"}'
+                          for k, v in fig['goal_below_floor'].items())
+              + '. (2) The model\'s own error: with 88 pairs for 192 '
+              'inputs the classic neuron is under-determined and over-fits (train error far '
+              'below test error); doubling the pairs halves its elbow error; weight decay and '
+              'the compressed targets of footnote 4, chosen by cross-validation, help a '
+              'little. With an exact imitator the remaining error is the model\'s own, '
+              'largest at the elbow, whose angle is not a monotone function of a weighted sum '
+              'of pixels. MAX-MIN cannot interpolate between the target values moulded in '
+              'its weights (sec. 6.3.6); MAX-T Frank interpolates but its one-pass solution '
+              'is far from the least-squares one.')
     # footnote 4 of sec. 6.2: compressed output [0.25, 0.75] for the classic neuron
     _, sc, _ = fit_and_score('classic', base, cfg, compressed_output=True)
     fig['classic_compressed_output'] = sc

@@ -145,12 +145,14 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'depends on z and on how far the arm reaches towards or away from the camera '
               'alike. A one-layer neuron is a monotone function of a weighted sum of '
               'pixels: even the best affine map of the 12 x 16 pixels, fitted by least '
-              f'squares on the training poses themselves, leaves z {lin[2]:.1f} mm '
-              f'(shoulder {lin[0]:.1f}, elbow {lin[1]:.1f} deg), so 10 mm is out of reach '
-              'of the thesis\' models at the thesis\' resolution. At 24 x 32 the classic '
-              'neuron fits the training poses '
-              f'(z {fig["scores_24x32"]["classic"]["train"][2]:.1f} mm) but does not '
-              f'generalise (CV z {fig["cv5_24x32"]["classic"][2]:.1f} mm). The thesis '
+              f'squares to the training poses themselves, leaves z {lin[2]:.1f} mm on those '
+              f'very poses (shoulder {lin[0]:.1f}, elbow {lin[1]:.1f} deg), before any '
+              'generalisation; on unseen poses the one-layer models do several times worse '
+              f'(classic CV z {cv["classic"][2]:.1f} mm). At 24 x 32 the classic neuron '
+              f'fits the training poses (z {fig["scores_24x32"]["classic"]["train"][2]:.1f} '
+              f'mm) but does not generalise (CV z {fig["cv5_24x32"]["classic"][2]:.1f} mm). '
+              'Re-framing the camera on the arm\'s workspace lowered the CV errors (see the '
+              'earlier placement above) but not by the factor needed. The thesis '
               'gives no 3D number to compare with (Fig. 6.36 is a plot).')
     res.seconds = round(time.monotonic() - t0, 2)
     return res
