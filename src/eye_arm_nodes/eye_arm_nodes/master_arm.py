@@ -90,6 +90,7 @@ class MasterArm(Node):
         self.imitations = 0
         self._apprentice_q: np.ndarray | None = None
         self._apprentice_still_since: float | None = None
+        self._apprentice_rest_q: np.ndarray | None = None
         self._imitated_q: np.ndarray | None = None
         self._imitation_pending_since: float | None = None
         self._moving_since: float | None = None
@@ -127,8 +128,10 @@ class MasterArm(Node):
         now = self._now()
         if speed > self.settle_speed:
             self._apprentice_still_since = None
-        elif self._apprentice_still_since is None:
-            self._apprentice_still_since = now
+        elif self._apprentice_still_since is None or \
+                np.abs(q - self._apprentice_rest_q).max() > 1e-3:
+            # at rest from now on, in this posture (creeping away from it starts over)
+            self._apprentice_still_since, self._apprentice_rest_q = now, q.copy()
 
     def on_command(self, msg: ArmCommand) -> None:
         """Teleoperation: move to a normalised command."""
@@ -240,6 +243,11 @@ class MasterArm(Node):
         elif self._master_still_since is None:
             self._master_still_since = now
         if self._imitation_pending_since is not None:
+            if self._apprentice_still_since is None or \
+                    self._apprentice_still_since > self._imitation_pending_since:
+                # the robot moved again before the person said "ready": track it again
+                self._imitation_pending_since = None
+                return
             # settling in the imitated posture: "ready" once there and still a while
             if (self._master_still_since is not None
                     and now - self._master_still_since >= self.settle_time):

@@ -19,10 +19,14 @@ from eye_arm_nodes.experiments.common import (
     DataSet,
     ExperimentConfig,
     Result,
+    arm_reach,
     collect_2d,
     collect_3d,
     cross_validate,
     errors_si,
+    length_normalised,
+    scale_about,
+    shoulder_pixel_2d,
     split_mask,
 )
 from eye_arm_nodes.tinman_core import split_poses
@@ -142,6 +146,56 @@ def test_camera_view_moves_the_master_camera():
     with World('scene_3d') as world:
         with pytest.raises(ValueError, match=r'fovy must be in \[1, 180\) deg, got 0.5'):
             CameraView((1.0, 1.0, 1.0), (0.0, 0.0, 0.0), 0.5).apply(world, 'master_oblique')
+
+
+def _bar(length: int, size: int = 64) -> np.ndarray:
+    """A dark horizontal bar from the centre pixel to the right, on a grey table."""
+    img = np.full((1, size, size), 200, np.uint8)
+    img[0, size // 2 - 1:size // 2 + 1, size // 2:size // 2 + length] = 20
+    return img
+
+
+def test_arm_reach_hand_worked_and_percentile():
+    origin = np.array([32.0, 32.0])
+    # farthest dark pixel centre of a bar of 20: (32 + 19.5, 31.5 or 32.5) -> hypot(19.5, 0.5)
+    assert arm_reach(_bar(20), origin) == pytest.approx(np.hypot(19.5, 0.5))
+    two = np.concatenate([_bar(20), _bar(10)])
+    assert arm_reach(two, origin, percentile=100) == pytest.approx(np.hypot(19.5, 0.5))
+    assert arm_reach(two, origin, percentile=50) == pytest.approx(
+        0.5 * (np.hypot(19.5, 0.5) + np.hypot(9.5, 0.5)))
+    with pytest.raises(ValueError, match=r'percentile must be in \(0, 100\], got 0'):
+        arm_reach(two, origin, percentile=0)
+    with pytest.raises(ValueError, match=r'images must have shape \(p, H, W\)'):
+        arm_reach(np.zeros((8, 8)), origin)
+
+
+def test_scale_about_divides_lengths_and_keeps_the_origin():
+    origin = np.array([32.0, 32.0])
+    img = _bar(24)
+    np.testing.assert_array_equal(scale_about(img, origin, 1.0), img)   # identity
+    for factor in (1.2, 1.5, 0.8):
+        out = scale_about(img, origin, factor)
+        assert arm_reach(out, origin) == pytest.approx(arm_reach(img, origin) / factor,
+                                                       abs=1.0)
+        assert out[0, 32, 32] < 100                     # the shoulder end stays dark
+    with pytest.raises(ValueError, match='factor must be a finite number > 0, got 0.0'):
+        scale_about(img, origin, 0.0)
+
+
+@needs_gl
+def test_length_normalisation_measures_the_second_arm_from_its_images():
+    from rtx_sim import SceneOptions
+    cfg = ExperimentConfig(quick=True)
+    skin = collect_2d(cfg, options=SceneOptions(appearance='skin'))
+    arm2 = collect_2d(cfg, options=SceneOptions(appearance='arm2'))
+    origin = shoulder_pixel_2d()
+    ref = arm_reach(skin.images[skin.train], origin)
+    _, k_skin = length_normalised(skin, ref, origin)
+    scaled, k2 = length_normalised(arm2, ref, origin)
+    assert k_skin == pytest.approx(1.0, abs=0.03)
+    assert 1.04 < k2 < 1.16                  # rtx_sim's arm2 is 10 % longer
+    assert arm_reach(scaled.images, origin) == pytest.approx(ref, rel=0.03)
+    np.testing.assert_array_equal(scaled.Y, arm2.Y)
 
 
 def test_result_rejects_unknown_verdict():

@@ -2,7 +2,10 @@
 
 (a) learn on bare skin, test on skin, grey, black and the second arm (Fig. 6.30);
 (b) learn on grey, black and arm2, test on those and on the unseen skin arm (Fig. 6.31);
-(c) learn on the robot's own arm, track the person (Figs. 6.32, 6.33).
+(c) learn on the robot's own arm, track the person (Figs. 6.32, 6.33);
+(d) the thesis' "adjustment by scaling by a constant" for an arm of another length
+(sec. 6.5.3): each session's images are scaled about the shoulder by the ratio of the arm's
+reach to the training arm's, measured on its images alone.
 The same imitated postures are rendered for every appearance, so the comparison is paired.
 """
 from __future__ import annotations
@@ -16,12 +19,15 @@ from eye_arm_nodes.experiments.common import (
     DataSet,
     ExperimentConfig,
     Result,
+    arm_reach,
     collect_2d,
     errors_si,
     fit_and_score,
     fmt,
+    length_normalised,
     plot_bars,
     plot_maps,
+    shoulder_pixel_2d,
 )
 from fuzzy_core.eye_arm import make_model
 from rtx_sim import SceneOptions
@@ -34,6 +40,27 @@ KINDS = ('classic', 'maxmin_alpha', 'maxmin_mbms', 'maxt_frank')
 def _score(model, data: DataSet) -> list[float]:
     te = ~data.train
     return errors_si(model.predict(data.X[te]), data.Y[te], data.joints)
+
+
+def _rms(values: list[float]) -> float:
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+def _winners_dont_care(model, data: DataSet) -> dict:
+    """On held-out images: how often the MAX-MIN winner is a "don't care" weight (= 1).
+
+    Such a pixel was never darker than its target in training (outside the training arm's
+    reach for that output); when a new arm darkens it, ``min(x, 1) = x`` wins and the
+    output follows the pixel's grey level instead of the weights.
+    """
+    te = ~data.train
+    X, W = data.X[te], model.weights
+    mins = np.minimum(X[:, :, None], W[None, :, :])
+    win = mins.argmax(axis=1)                                   # (p, n)
+    ones = np.take_along_axis(W, win, axis=0) >= 1.0 - 1e-12
+    signed = (model.predict(X) - data.Y[te]) * 180.0
+    return {'fraction': [round(float(v), 3) for v in ones.mean(axis=0)],
+            'mean_signed_error_deg': [round(float(v), 3) for v in signed.mean(axis=0)]}
 
 
 def run(cfg: ExperimentConfig, out: Path) -> Result:
@@ -79,6 +106,28 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     plot_bars({a: {k: float(np.mean(a_tab[k][a])) for k in KINDS} for a in ARMS},
               'test RMSE, mean of joints (deg)', str(out / 'fig6_30_learn_skin.png'),
               'Fig. 6.30: learned on skin, tested on every arm')
+    # (d) length normalisation (sec. 6.5.3), fixed before any test arm is seen -------
+    origin = shoulder_pixel_2d()
+    tr_skin = data['skin'].train
+    reference = arm_reach(data['skin'].images[tr_skin], origin)
+    scaled, k_arm = {}, {}
+    for a in ARMS:
+        scaled[a], k_arm[a] = length_normalised(data[a], reference, origin)
+    d_tab = {kind: {a: _score(models_skin[kind], scaled[a]) for a in ARMS} for kind in KINDS}
+    d_ratio = {kind: {a: round(_rms(d_tab[kind][a]) / _rms(a_tab[kind]['skin']), 3)
+                      for a in ARMS if a != 'skin'} for kind in KINDS}
+    fig['length_normalisation'] = {
+        'reference_reach_px': round(reference, 3),
+        'shoulder_px': [round(float(v), 3) for v in origin],
+        'k_estimated': {a: round(v, 4) for a, v in k_arm.items()},
+        # rtx_sim.SceneOptions: arm2 is "10 % longer, 12 % thinner" (not measured here)
+        'arm2_true_length_factor': 1.1,
+        'learn_skin_test_rmse': d_tab,
+        'ratio_to_skin': d_ratio,
+        'maxmin_alpha_dont_care_winners_arm2': {
+            'raw': _winners_dont_care(models_skin['maxmin_alpha'], data['arm2']),
+            'normalised': _winners_dont_care(models_skin['maxmin_alpha'], scaled['arm2']),
+            'skin': _winners_dont_care(models_skin['maxmin_alpha'], data['skin'])}}
     # (b) learn on a variety --------------------------------------------------------
     variety = ('grey', 'black', 'arm2')
     tr = data['skin'].train
@@ -144,13 +193,38 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'similar length (sec. 6.5.3).')
     fig['goal_ratio_max'] = 1.25
     fig['goal_met'] = bool(worst_mm <= 1.25)
+    ln = fig['length_normalisation']
+    worst_mm_n = max(d_ratio['maxmin_alpha'].values())
+    worst_mb_n = max(d_ratio['maxmin_mbms'].values())
+    worst_cl_n = max(d_ratio['classic'].values())
+    fig['goal_met_length_normalised'] = bool(worst_mm_n <= 1.25)
+    dc = ln['maxmin_alpha_dont_care_winners_arm2']
     res.claim('Goal of the issue: MAX-MIN RMSE on unseen appearances <= 1.25 x its RMSE on '
               'the arm it learned from (classic beside it).',
-              f'worst ratio MAX-MIN alpha {worst_mm:.2f}, classic {worst_cl:.2f}.',
-              'yes' if worst_mm <= 1.25 else 'no',
-              '' if worst_mm <= 1.25 else 'Met for the colours (grey, black), not for arm2, '
-              'whose different length and girth move the contour and tip the MAX-MIN '
-              'neurons read (see the previous row).')
+              f'worst ratio MAX-MIN alpha {worst_mm:.2f}, classic {worst_cl:.2f}. With the '
+              'length adjustment of sec. 6.5.3 (images scaled about the shoulder by the '
+              'reach ratio k measured on each session\'s images, no labels: arm2 k '
+              f'{ln["k_estimated"]["arm2"]:.3f}, its true factor '
+              f'{ln["arm2_true_length_factor"]:g}): worst ratio MAX-MIN alpha '
+              f'{worst_mm_n:.2f}, MAX-MIN+MBMS {worst_mb_n:.2f}, classic {worst_cl_n:.2f}; '
+              'arm2 ' + ', '.join(f'{k} {v:.2f}' for k, v in
+                                  ((k, d_ratio[k]['arm2']) for k in KINDS)) + '.',
+              'yes' if worst_mm <= 1.25 else ('partly' if worst_mm_n <= 1.25 else 'no'),
+              '' if worst_mm <= 1.25 else
+              'Met for the colours (grey, black), not for arm2 as rendered: arm2 is 10 % '
+              'longer, and its hand reaches eye pixels that the skin arm darkened only in '
+              'postures further out, or never (weights 1, "don\'t care"). On the arm2 test '
+              'images the winning pixel of MAX-MIN alpha is such a "don\'t care" weight for '
+              f'{100 * dc["raw"]["fraction"][0]:.0f} % of the shoulder outputs (skin arm '
+              f'{100 * dc["skin"]["fraction"][0]:.0f} %), and the outputs run high (mean '
+              f'signed shoulder error {dc["raw"]["mean_signed_error_deg"][0]:+.1f} deg, '
+              f'{dc["normalised"]["mean_signed_error_deg"][0]:+.1f} after the adjustment). '
+              'A one-off decomposition of arm2 (EXPERIMENTS.md) puts it on the length: '
+              'the length alone gives a ratio of about 1.8, the girth alone about 1.1, the '
+              'colour of its skin and sleeve alone about 1.0. The '
+              'thesis restricts direct transfer to arms "of similar length" and adjusts '
+              'the others "by scaling by a constant" (sec. 6.5.3), which this row does '
+              'with a constant measured without labels.')
     skin_b = {k: b_tab[k]['skin'] for k in KINDS}
     skin_a = {k: a_tab[k]['skin'] for k in KINDS}
     cl_gain = float(np.mean(a_tab['classic']['skin'])) - float(np.mean(b_tab['classic']['skin']))

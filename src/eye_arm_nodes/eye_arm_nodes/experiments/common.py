@@ -34,9 +34,13 @@ __all__ = [
     'collect_2d',
     'collect_3d',
     'cross_validate',
+    'arm_reach',
     'errors_si',
     'fit_and_score',
+    'length_normalised',
     'render_3d',
+    'scale_about',
+    'shoulder_pixel_2d',
     'split_mask',
 ]
 
@@ -455,6 +459,137 @@ def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),
     return images, np.stack([eye(img).ravel() for img in images])
 
 
+def shoulder_pixel_2d() -> np.ndarray:
+    """Image position (u, v) of the person's shoulder joint in ``human_overhead``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2,)
+        Pixel coordinates (u right, v down) of the fixed shoulder of every person.
+    """
+    with World('scene_2d') as world:
+        point = world.data.xpos[world.model.body('human/shoulder').id]
+        return np.asarray(world.project('human_overhead', point), dtype=float)
+
+
+def arm_reach(images: np.ndarray, origin: np.ndarray, delta: float = 30.0,
+              percentile: float = 90.0) -> float:
+    """Reach of an arm in a session of camera images: how far from the shoulder it shows.
+
+    Parameters
+    ----------
+    images : numpy.ndarray of uint8, shape (p, H, W)
+        Camera images of one person (no labels needed).
+    origin : numpy.ndarray, shape (2,)
+        The shoulder pixel (u, v).
+    delta : float
+        A pixel is arm when it is darker than the image's median (the table) by more
+        than ``delta`` grey levels.
+    percentile : float
+        Percentile over the session of each image's farthest arm pixel, in (0, 100].
+
+    Returns
+    -------
+    float
+        Reach in pixels.
+
+    Notes
+    -----
+    The teaching poses cover the workspace, so a session holds stretched postures and a
+    high percentile of the per-image reach measures the arm's length as the camera sees
+    it; it is robust to a few images where the arm is folded or a pixel is dark by noise.
+
+    Examples
+    --------
+    >>> img = np.full((1, 8, 8), 200, np.uint8)
+    >>> img[0, 7, 2:7] = 20                      # a dark bar from the origin to the right
+    >>> round(arm_reach(img, np.array([2.0, 7.5])), 3)
+    4.5
+    """
+    images = np.asarray(images)
+    if images.ndim != 3 or images.shape[0] < 1:
+        raise ValueError(f'images must have shape (p, H, W) with p >= 1, got {images.shape}')
+    if not 0.0 < percentile <= 100.0:
+        raise ValueError(f'percentile must be in (0, 100], got {percentile}')
+    vv, uu = np.mgrid[0:images.shape[1], 0:images.shape[2]]
+    dist = np.hypot(uu + 0.5 - origin[0], vv + 0.5 - origin[1])
+    background = np.median(images.reshape(len(images), -1), axis=1)
+    arm = images.astype(float) < (background - delta)[:, None, None]
+    far = np.where(arm, dist[None], 0.0).max(axis=(1, 2))
+    return float(np.percentile(far, percentile))
+
+
+def scale_about(images: np.ndarray, origin: np.ndarray, factor: float) -> np.ndarray:
+    """Shrink (factor > 1) or enlarge camera images about a pixel by ``1 / factor``.
+
+    Parameters
+    ----------
+    images : numpy.ndarray of uint8, shape (p, H, W)
+        Camera images.
+    origin : numpy.ndarray, shape (2,)
+        Fixed point (u, v) of the scaling (the shoulder).
+    factor : float
+        > 0; the image content is divided in size by it.  Uncovered borders take the
+        image's median (the table).
+
+    Returns
+    -------
+    numpy.ndarray of uint8, shape (p, H, W)
+        Rescaled images (area interpolation).
+    """
+    if not np.isfinite(factor) or factor <= 0:
+        raise ValueError(f'factor must be a finite number > 0, got {factor}')
+    import cv2
+
+    s = 1.0 / float(factor)
+    # pixel centres at half-integers: u' + 0.5 = s (u + 0.5 - o) + o
+    M = np.array([[s, 0.0, (1.0 - s) * origin[0] - 0.5 + 0.5 * s],
+                  [0.0, s, (1.0 - s) * origin[1] - 0.5 + 0.5 * s]])
+    out = np.empty_like(images)
+    for i, img in enumerate(images):
+        out[i] = cv2.warpAffine(img, M, (img.shape[1], img.shape[0]), flags=cv2.INTER_AREA,
+                                borderMode=cv2.BORDER_CONSTANT,
+                                borderValue=float(np.median(img)))
+    return out
+
+
+def length_normalised(data: DataSet, reference_reach: float, origin: np.ndarray
+                      ) -> tuple[DataSet, float]:
+    """The thesis' "adjustment by scaling by a constant" for an arm of another length.
+
+    Parameters
+    ----------
+    data : DataSet
+        A session of the person to track (camera images kept in ``data.images``).
+    reference_reach : float
+        :func:`arm_reach` of the arm the model learned from (its training images).
+    origin : numpy.ndarray, shape (2,)
+        The shoulder pixel.
+
+    Returns
+    -------
+    DataSet
+        The same pairs with every camera image scaled about the shoulder by
+        ``1 / k`` and reduced again by the eye.
+    float
+        ``k``: the session's reach over the reference reach (1 leaves it unchanged).
+
+    Notes
+    -----
+    Sec. 6.5.3: a model learned on one arm tracks others "of similar length, while the
+    arms of different length need adjustment by scaling by a constant".  The constant is
+    measured on the new person's images alone (no commands, no test labels), so the rule is
+    fixed before the test arm is seen.
+    """
+    k = arm_reach(data.images, origin) / float(reference_reach)
+    if k == 1.0:
+        return data, k
+    images = scale_about(data.images, origin, k)
+    eye = Eye(rows=data.shape[0], cols=data.shape[1])
+    X = np.stack([eye(img).ravel() for img in images])
+    return DataSet(X, data.Y, data.H, data.train, data.shape, images, data.joints), k
+
+
 def errors_si(pred: np.ndarray, target: np.ndarray, joints: tuple[str, ...]) -> list[float]:
     """RMSE per joint in degrees (shoulder, elbow) or millimetres (z).
 
@@ -562,7 +697,7 @@ def cross_validate(kind: str, data: DataSet, cfg: ExperimentConfig, k: int = 5,
     >>> X = np.tile(np.array([[0.9, 0.1], [0.1, 0.9]]), (4, 1))
     >>> Y = np.tile(np.array([[0.2, 0.2], [0.8, 0.8]]), (4, 1))
     >>> data = DataSet(X, Y, Y, np.ones(8, bool), (1, 2), np.zeros((8, 1, 2), np.uint8))
-    >>> cross_validate('maxmin_alpha', data, ExperimentConfig(), k=2)
+    >>> cross_validate('maxmin_alpha', data, ExperimentConfig(), k=3)
     [0.0, 0.0]
     """
     Xt, Yt = data.X[data.train], data.Y[data.train]
