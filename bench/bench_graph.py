@@ -130,10 +130,9 @@ def breakdown(sent, done, joints, pos_tol: float = 0.01, vel_tol: float = 0.03) 
 
 def run_graph(n_poses: int, follow_seconds: float, echo: bool,
               extra: dict | None = None) -> dict:
-    from apprentice_msgs.msg import ArmCommand
+    from apprentice_msgs.msg import ArmCommand, ImitationDone
     import harness
     from sensor_msgs.msg import JointState
-    from std_msgs.msg import Header
 
     from eye_arm_nodes.conversions import stamp_to_seconds
     from eye_arm_nodes.graph_client import GraphClient
@@ -155,7 +154,7 @@ def run_graph(n_poses: int, follow_seconds: float, echo: bool,
                 harness.wait_until(lambda f=fqn: harness.node_answers(client, f, 5.0),
                                    harness.STARTUP_TIMEOUT, f'{key} to answer', graph=graph)
             sent = harness.TopicLog(client, ArmCommand, '/apprentice/command')
-            done = harness.TopicLog(client, Header, '/master/imitation_done')
+            done = harness.TopicLog(client, ImitationDone, '/master/imitation_done')
             joints = harness.TopicLog(client, JointState, '/apprentice/joint_states')
             t0 = time.monotonic()
             assert client.set_behaviour('watch').success

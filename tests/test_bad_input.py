@@ -374,6 +374,17 @@ def test_tinman_refuses_unknown_behaviours_modes_and_paths(env):
     c.node.destroy_publisher(pub)
     c.node.destroy_subscription(sent.sub)
     assert c.set_behaviour('idle').success
+    # a ready from the master must name a finite 2D or 3D posture
+    from apprentice_msgs.msg import ImitationDone
+    done_pub = c.node.create_publisher(ImitationDone, '/master/imitation_done', 10)
+    harness.wait_until(lambda: done_pub.get_subscription_count() > 0, 30.0,
+                       'TINMAN to subscribe imitation_done', client=c)
+    bad_ready = ([], [0.5], [float('nan'), 0.5], [0.1, 0.2, 0.3, 0.4])
+    for copied in bad_ready:
+        done_pub.publish(ImitationDone(count=1, copied=copied))
+    expect_log(env, 'tinman', 'dropped imitation_done: copied must hold 2 or 3 finite')
+    count('tinman', len(bad_ready))
+    c.node.destroy_publisher(done_pub)
 
 
 def test_tinman_refuses_corrupt_memories_and_keeps_its_own(env):

@@ -46,7 +46,8 @@ def sample_messages():
                              n_repeat=120, progress=0.5, status='following the human')
     example = amsg.TrainingExample(eye=make_eye(), command=make_command(), arm='human',
                                    camera='human_overhead')
-    return [make_command(), make_eye(24, 32), example, state]
+    done = amsg.ImitationDone(count=12, copied=[0.25, 0.75, 0.5])
+    return [make_command(), make_eye(24, 32), example, state, done]
 
 
 def assert_same(a, b):

@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/EyeImage.msg"
   "msg/TrainingExample.msg"
   "msg/TinmanState.msg"
+  "msg/ImitationDone.msg"
   "srv/SetBehaviour.srv"
   "srv/AddExample.srv"
   "srv/ClearExamples.srv"

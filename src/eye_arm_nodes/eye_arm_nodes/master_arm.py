@@ -5,7 +5,8 @@ with ``behaviour`` = the mode and ``mode`` = a demonstration name):
 
 * ``imitate`` - "the human imitates the robot": when the apprentice has come to rest in a new
   posture, the master takes the most similar posture of its own (with an imitation error),
-  then publishes ``imitation_done`` (std_msgs/Header; the person says "ready");
+  then publishes ``imitation_done`` (apprentice_msgs/ImitationDone, naming the posture it
+  copied; the person says "ready");
 * ``demonstrate`` - plays a task trajectory (``wave``, ``reach``, ``circle``), or one
   received on ``trajectory`` (trajectory_msgs/JointTrajectory, SI units);
 * ``teleop`` - follows ``command`` (apprentice_msgs/ArmCommand, normalised);
@@ -18,12 +19,12 @@ from __future__ import annotations
 
 import json
 
-from apprentice_msgs.msg import ArmCommand
+from apprentice_msgs.msg import ArmCommand, ImitationDone
 from apprentice_msgs.srv import SetBehaviour
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header, String
+from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from eye_arm_nodes.conversions import command_to_array, joint_state, joint_state_positions
@@ -90,8 +91,8 @@ class MasterArm(Node):
         self.imitations = 0
         self._apprentice_q: np.ndarray | None = None
         self._apprentice_still_since: float | None = None
-        self._apprentice_rest_q: np.ndarray | None = None
-        self._imitated_q: np.ndarray | None = None
+        self._apprentice_moved = True
+        self._copied = np.zeros(0)
         self._imitation_pending_since: float | None = None
         self._moving_since: float | None = None
         self._held_error: np.ndarray | None = None
@@ -100,7 +101,7 @@ class MasterArm(Node):
         self._demo_start = 0.0
 
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
-        self.done_pub = self.create_publisher(Header, 'imitation_done', 10)
+        self.done_pub = self.create_publisher(ImitationDone, 'imitation_done', 10)
         self.status_pub = self.create_publisher(String, 'status', 10)
         self.create_subscription(JointState, '/apprentice/joint_states', self.on_apprentice, 10)
         self.create_subscription(ArmCommand, 'command', self.on_command, 10)
@@ -128,10 +129,9 @@ class MasterArm(Node):
         now = self._now()
         if speed > self.settle_speed:
             self._apprentice_still_since = None
-        elif self._apprentice_still_since is None or \
-                np.abs(q - self._apprentice_rest_q).max() > 1e-3:
-            # at rest from now on, in this posture (creeping away from it starts over)
-            self._apprentice_still_since, self._apprentice_rest_q = now, q.copy()
+            self._apprentice_moved = True   # a new posture to imitate once it rests
+        elif self._apprentice_still_since is None:
+            self._apprentice_still_since = now
 
     def on_command(self, msg: ArmCommand) -> None:
         """Teleoperation: move to a normalised command."""
@@ -243,8 +243,7 @@ class MasterArm(Node):
         elif self._master_still_since is None:
             self._master_still_since = now
         if self._imitation_pending_since is not None:
-            if self._apprentice_still_since is None or \
-                    self._apprentice_still_since > self._imitation_pending_since:
+            if self._apprentice_moved:
                 # the robot moved again before the person said "ready": track it again
                 self._imitation_pending_since = None
                 return
@@ -252,9 +251,11 @@ class MasterArm(Node):
             if (self._master_still_since is not None
                     and now - self._master_still_since >= self.settle_time):
                 self._imitation_pending_since = None
+                self._held_error = None   # the next move gets its own misjudgement
                 self.imitations += 1
-                self.done_pub.publish(Header(stamp=self.get_clock().now().to_msg(),
-                                             frame_id=f'imitation {self.imitations}'))
+                done = ImitationDone(count=self.imitations, copied=self._copied.tolist())
+                done.header.stamp = self.get_clock().now().to_msg()
+                self.done_pub.publish(done)
             return
         if q is None:
             return
@@ -266,17 +267,24 @@ class MasterArm(Node):
             return
         if now - self._apprentice_still_since < self.settle_time + self.reaction_time:
             return
-        if self._imitated_q is not None and np.abs(q - self._imitated_q).max() < 1e-3:
-            return  # already imitated this posture
-        self._imitated_q = q.copy()
+        if not self._apprentice_moved:
+            return  # this posture is imitated already (or the robot only crept)
+        self._apprentice_moved = False
+        self._copied = self._robot_command(q)
         if self._held_error is None:  # did not track: judge the posture now
             self._held_error = self._draw_error()
         target = self._imitation_target(q, record=True)
         if np.abs(target - self.world.targets(self.arm))[at].max() > self.settle_tolerance:
             self._master_still_since = None   # a new posture to reach, not the tracked one
         self.world.set_targets(self.arm, target)
-        self._held_error = None
         self._imitation_pending_since = now
+
+    def _robot_command(self, apprentice_q: np.ndarray) -> np.ndarray:
+        """The apprentice's posture as normalised commands (shoulder, elbow[, z])."""
+        joints = ('shoulder', 'elbow') if self.scenario.master_kind == 'human' else (
+            'shoulder', 'elbow', 'zed')
+        idx = [self.apprentice_names.index(f'apprentice_{j}') for j in joints]
+        return np.clip(commands.to_normalized('rtx', apprentice_q[idx]), 0.0, 1.0)
 
     def _draw_error(self) -> np.ndarray:
         """One misjudgement: the person's (see HumanImitator), or a second RTX's copy error."""

@@ -18,7 +18,7 @@ asynchronous: service calls to the neuron and the driver are polled from a timer
 """
 from __future__ import annotations
 
-from apprentice_msgs.msg import ArmCommand, EyeImage, TinmanState, TrainingExample
+from apprentice_msgs.msg import ArmCommand, EyeImage, ImitationDone, TinmanState, TrainingExample
 from apprentice_msgs.srv import (
     AddExample,
     Evaluate,
@@ -31,7 +31,6 @@ from apprentice_msgs.srv import (
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header
 
 from eye_arm_nodes.conversions import (
     array_to_command,
@@ -97,6 +96,11 @@ class Tinman(Node):
         self.settle_time = declare(self, 'settle_time', 0.1,
                                    'Time at rest before a pose counts as reached (s).',
                                    (0.0, 5.0))
+        self.match_tol = declare(
+            self, 'imitation_match_tolerance', 0.01,
+            'Watch: a ready from the master counts for a pose only when the posture it copied '
+            'is this close to the pose (normalised command units; 0.01 = 1.8 deg).',
+            (1e-4, 0.2))
         self.phase_timeout = declare(self, 'phase_timeout', 15.0,
                                      'Give up a pose step after this long (s).', (0.5, 600.0))
         self.repeat_max = declare(self, 'repeat_max', 12000,
@@ -126,7 +130,7 @@ class Tinman(Node):
         self._last_sent = 0.0
         self._q = None
         self._qd = None
-        self._imitation_done = 0.0
+        self._imitation_done: tuple[float, np.ndarray] = (0.0, np.zeros(0))
         self._eyes: dict[str, EyeImage | None] = {'master': None, 'own': None}
         self._own_pred: np.ndarray | None = None
         self._pending = None
@@ -135,7 +139,8 @@ class Tinman(Node):
         self.cmd_pub = self.create_publisher(ArmCommand, '/apprentice/command', 10)
         self.state_pub = self.create_publisher(TinmanState, 'state', 10)
         self.create_subscription(JointState, '/apprentice/joint_states', self.on_joints, 10)
-        self.create_subscription(Header, '/master/imitation_done', self.on_imitation_done, 10)
+        self.create_subscription(ImitationDone, '/master/imitation_done',
+                                 self.on_imitation_done, 10)
         self.create_subscription(EyeImage, '/eye_arm/master_eye',
                                  lambda m: self._on_eye('master', m), 10)
         self.create_subscription(EyeImage, '/eye_arm/own_eye',
@@ -201,9 +206,15 @@ class Tinman(Node):
             return
         self._kick('move')
 
-    def on_imitation_done(self, msg: Header) -> None:
-        """The master says it has copied the posture."""
-        self._imitation_done = stamp_to_seconds(msg.stamp)
+    def on_imitation_done(self, msg: ImitationDone) -> None:
+        """The master says it has copied a posture (the one it names)."""
+        copied = np.asarray(msg.copied, dtype=float)
+        if copied.size not in (2, 3) or not np.all(np.isfinite(copied)):
+            self.get_logger().warning(
+                f'dropped imitation_done: copied must hold 2 or 3 finite normalised values, '
+                f'got {copied.tolist()}', throttle_duration_sec=5.0)
+            return
+        self._imitation_done = (stamp_to_seconds(msg.header.stamp), copied)
         self._kick('imitate')
 
     def _on_eye(self, which: str, msg: EyeImage) -> None:
@@ -415,10 +426,14 @@ class Tinman(Node):
             else:
                 task['still_since'] = None
         elif task['phase'] == 'imitate':
-            # the master's "ready" for this pose: said after the move began (it may come
-            # before TINMAN judged its own arm settled: the person watches the arm too)
-            if self._imitation_done > task.get('moved_at', task['settled_at']):
-                task['ready_at'] = self._imitation_done
+            # the master's "ready" for this pose: said after the move began and naming this
+            # posture (it may come before TINMAN judged its own arm settled: the person
+            # watches the arm too; a late ready for the previous posture must not count)
+            stamp, copied = self._imitation_done
+            if stamp > task.get('moved_at', task['settled_at']) and \
+                    copied.size == len(pose) and \
+                    np.abs(copied - pose).max() <= self.match_tol:
+                task['ready_at'] = stamp
                 task['phase'], task['t'] = 'look', now
         elif task['phase'] == 'look':
             which_eye = 'master' if self.behaviour == 'watch' else 'own'
