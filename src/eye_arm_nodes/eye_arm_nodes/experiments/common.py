@@ -353,6 +353,11 @@ class CameraView:
             An open world of ``scene_3d``.
         camera : str
             A camera in ``targetbody`` mode.
+
+        Examples
+        --------
+        >>> with World('scene_3d') as world:  # doctest: +SKIP
+        ...     EARLIER_MASTER_VIEW.apply(world, 'master_oblique')
         """
         if not 1.0 <= float(self.fovy) < 180.0:
             raise ValueError(f'fovy must be in [1, 180) deg, got {self.fovy}')
@@ -434,6 +439,12 @@ def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),
     -------
     images : numpy.ndarray of uint8, shape (p, 192, 256)
     X : numpy.ndarray, shape (p, rows * cols)
+
+    Examples
+    --------
+    >>> images, X = render_3d(np.array([[0.5, 0.5, 0.5]]))  # doctest: +SKIP
+    >>> images.shape, X.shape  # doctest: +SKIP
+    ((1, 192, 256), (1, 192))
     """
     H = np.atleast_2d(np.asarray(H, dtype=float))
     if H.ndim != 2 or H.shape[1] != 3:
@@ -466,6 +477,12 @@ def shoulder_pixel_2d() -> np.ndarray:
     -------
     numpy.ndarray, shape (2,)
         Pixel coordinates (u right, v down) of the fixed shoulder of every person.
+
+    Examples
+    --------
+    >>> u, v = shoulder_pixel_2d()  # doctest: +SKIP
+    >>> 0 < u < 256 and 0 < v < 192  # doctest: +SKIP
+    True
     """
     with World('scene_2d') as world:
         point = world.data.xpos[world.model.body('human/shoulder').id]
@@ -536,6 +553,12 @@ def scale_about(images: np.ndarray, origin: np.ndarray, factor: float) -> np.nda
     -------
     numpy.ndarray of uint8, shape (p, H, W)
         Rescaled images (area interpolation).
+
+    Examples
+    --------
+    >>> img = np.full((1, 8, 8), 200, np.uint8)
+    >>> np.array_equal(scale_about(img, np.array([4.0, 4.0]), 1.0), img)
+    True
     """
     if not np.isfinite(factor) or factor <= 0:
         raise ValueError(f'factor must be a finite number > 0, got {factor}')
@@ -580,6 +603,17 @@ def length_normalised(data: DataSet, reference_reach: float, origin: np.ndarray
     arms of different length need adjustment by scaling by a constant".  The constant is
     measured on the new person's images alone (no commands, no test labels), so the rule is
     fixed before the test arm is seen.
+
+    Examples
+    --------
+    >>> cfg = ExperimentConfig(quick=True)  # doctest: +SKIP
+    >>> skin = collect_2d(cfg, options=SceneOptions(appearance='skin'))  # doctest: +SKIP
+    >>> arm2 = collect_2d(cfg, options=SceneOptions(appearance='arm2'))  # doctest: +SKIP
+    >>> origin = shoulder_pixel_2d()  # doctest: +SKIP
+    >>> ref = arm_reach(skin.images[skin.train], origin)  # doctest: +SKIP
+    >>> scaled, k = length_normalised(arm2, ref, origin)  # doctest: +SKIP
+    >>> 1.04 < k < 1.16  # doctest: +SKIP
+    True
     """
     k = arm_reach(data.images, origin) / float(reference_reach)
     if k == 1.0:

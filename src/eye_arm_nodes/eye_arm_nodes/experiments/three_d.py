@@ -21,6 +21,7 @@ from eye_arm_nodes.experiments.common import (
     EARLIER_MASTER_VIEW,
     ExperimentConfig,
     Result,
+    collect_2d,
     collect_3d,
     cross_validate,
     errors_si,
@@ -29,7 +30,7 @@ from eye_arm_nodes.experiments.common import (
     plot_maps,
     plot_outputs,
 )
-from rtx_sim import World
+from rtx_sim import World, commands
 
 NAME = 'three_d'
 KINDS = ('classic', 'maxmin_alpha', 'maxmin_mbms', 'maxt_frank')
@@ -154,5 +155,28 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'Re-framing the camera on the arm\'s workspace lowered the CV errors (see the '
               'earlier placement above) but not by the factor needed. The thesis '
               'gives no 3D number to compare with (Fig. 6.36 is a plot).')
+    # the thesis compares 3D with 2D: errors as a percentage of each joint's teaching range
+    span3 = np.ptp(np.asarray(commands.COMMAND_RANGE_3D), axis=1) * np.array([180, 180, 600])
+    span2 = np.ptp(np.asarray(commands.COMMAND_RANGE_2D), axis=1) * 180.0
+    two_d = fit_and_score('classic', collect_2d(cfg), cfg)[1]
+    pct3 = [round(100.0 * e / r, 2) for e, r in zip(cl, span3, strict=True)]
+    pct2 = [round(100.0 * e / r, 2) for e, r in zip(two_d['test'], span2, strict=True)]
+    fig['percent_of_range'] = {'3d_classic_test': pct3, '2d_classic_test': pct2,
+                               '2d_pairs': [cfg.n_poses_2d - cfg.n_test_2d, cfg.n_test_2d],
+                               'goal_z_percent': round(100.0 * GOAL_Z_MM / span3[2], 2)}
+    worst2 = max(pct2)
+    res.claim('The 3D tests "have shown a similar level of performance as for the 2D case", '
+              'even "better than most of the 2D evaluations" (sec. 6.7).',
+              'classic test errors as a percentage of each joint\'s teaching range: 3D '
+              f'shoulder {pct3[0]:.1f} %, elbow {pct3[1]:.1f} %, z {pct3[2]:.1f} %; 2D '
+              f'({cfg.n_poses_2d - cfg.n_test_2d} pairs, the same neuron) shoulder '
+              f'{pct2[0]:.1f} %, elbow {pct2[1]:.1f} %. The 10 mm goal is '
+              f'{fig["percent_of_range"]["goal_z_percent"]:.1f} % of the z range.',
+              'yes' if max(pct3) <= worst2 else ('partly' if pct3[2] <= worst2 else 'no'),
+              '' if max(pct3) <= worst2 else
+              'z is read about as well as the 2D angles, the 3D angles much worse: in the '
+              'overhead 2D view the arm fills the eye and an angle moves it across many '
+              'pixels, while from the oblique person\'s-eye view the horizontal rotations '
+              'of a thin arm are foreshortened and cross the column (see the previous row).')
     res.seconds = round(time.monotonic() - t0, 2)
     return res

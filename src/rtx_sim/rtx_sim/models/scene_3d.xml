@@ -6,9 +6,10 @@
   swept by the master's arm over the 3D teaching range (all of it in view, 8 % margin). The
   placement was chosen among 17 person's-eye placements by 5-fold cross-validation of the 3D
   classic model on the training poses (eye_arm_nodes EXPERIMENTS.md, experiment 6).
-  apprentice_oblique keeps the earlier placement (1.8 m right, 1.1 m ahead, 2.0 m high,
-  fovy 31) relative to the apprentice, for learning on its own arm and for closed-loop
-  checks. Neither camera sees the other robot.
+  apprentice_oblique has the same placement relative to the apprentice (3 m along -y), so that
+  one model reads both views: closed-loop follow compares the model's command for the
+  master's image with its command for the apprentice's own image. Neither camera sees the
+  other robot.
 -->
 <mujoco model="rtx_scene_3d">
   <compiler angle="radian" autolimits="true"/>
@@ -41,10 +42,10 @@
 
     <!-- the point each oblique camera looks at: the middle of the arm's workspace -->
     <body name="master_view" pos="0.17 0.02 0.76"/>
-    <body name="apprentice_view" pos="0.2 -3 0.78"/>
+    <body name="apprentice_view" pos="0.17 -2.98 0.76"/>
     <camera name="master_oblique" pos="1.2 0.62 1.8" mode="targetbody" target="master_view"
             fovy="39"/>
-    <camera name="apprentice_oblique" pos="1.8 -1.9 2.0" mode="targetbody"
-            target="apprentice_view" fovy="31"/>
+    <camera name="apprentice_oblique" pos="1.2 -2.38 1.8" mode="targetbody"
+            target="apprentice_view" fovy="39"/>
   </worldbody>
 </mujoco>
