@@ -22,6 +22,19 @@ def test_forward_matches_formula():
     np.testing.assert_allclose(layer.activate(X), expected)
 
 
+def central_differences(f, array, h=1e-6):
+    """Numerical gradient of the scalar ``f()`` with respect to ``array``, changed in place."""
+    num = np.zeros_like(array)
+    for idx in np.ndindex(*array.shape):
+        array[idx] += h
+        up = f()
+        array[idx] -= 2 * h
+        down = f()
+        array[idx] += h
+        num[idx] = (up - down) / (2 * h)
+    return num
+
+
 def test_gradient_matches_central_differences():
     rng = np.random.default_rng(0)
     layer = ClassicLayer(4, 2, ClassicConfig(seed=1, init_scale=1.0))
@@ -32,25 +45,9 @@ def test_gradient_matches_central_differences():
     def sse():
         return float(np.sum((layer.activate(X) - T) ** 2))
 
-    h = 1e-6
-    num = np.zeros_like(layer.weights)
-    for idx in np.ndindex(*layer.weights.shape):
-        layer.weights[idx] += h
-        up = sse()
-        layer.weights[idx] -= 2 * h
-        down = sse()
-        layer.weights[idx] += h
-        num[idx] = (up - down) / (2 * h)
-    np.testing.assert_allclose(dW, num, rtol=1e-6, atol=1e-9)
-    numb = np.zeros_like(layer.bias)
-    for j in range(2):
-        layer.bias[j] += h
-        up = sse()
-        layer.bias[j] -= 2 * h
-        down = sse()
-        layer.bias[j] += h
-        numb[j] = (up - down) / (2 * h)
-    np.testing.assert_allclose(db, numb, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(dW, central_differences(sse, layer.weights), rtol=1e-6,
+                               atol=1e-9)
+    np.testing.assert_allclose(db, central_differences(sse, layer.bias), rtol=1e-6, atol=1e-9)
 
 
 def _linear_task(p=60, m=8, seed=0):
@@ -138,25 +135,10 @@ def test_weight_decay_gradient_matches_central_differences():
         y = 1.0 / (1.0 + np.exp(-(X @ layer.weights + layer.bias)))
         return float(np.sum((y - T) ** 2) + wd * np.sum(layer.weights ** 2))
 
-    h = 1e-6
-    num = np.zeros_like(layer.weights)
-    for idx in np.ndindex(*layer.weights.shape):
-        layer.weights[idx] += h
-        up = objective()
-        layer.weights[idx] -= 2 * h
-        down = objective()
-        layer.weights[idx] += h
-        num[idx] = (up - down) / (2 * h)
-    np.testing.assert_allclose(dW, num, rtol=1e-6, atol=1e-9)
-    numb = np.zeros_like(layer.bias)
-    for j in range(2):
-        layer.bias[j] += h
-        up = objective()
-        layer.bias[j] -= 2 * h
-        down = objective()
-        layer.bias[j] += h
-        numb[j] = (up - down) / (2 * h)
-    np.testing.assert_allclose(db, numb, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(dW, central_differences(objective, layer.weights), rtol=1e-6,
+                               atol=1e-9)
+    np.testing.assert_allclose(db, central_differences(objective, layer.bias), rtol=1e-6,
+                               atol=1e-9)
 
 
 def test_weight_decay_shrinks_the_weights_and_zero_is_the_plain_rule():
