@@ -61,6 +61,11 @@ class Camera(Node):
         self.camera = make_camera(backend, config)
         self.frames = 0
         self._arm_names = {}
+        # sim: the image shows the watched arm as its newest joint state said; that state's
+        # stamp is the image's (the time of the scene it shows), as a real camera's is
+        self._watched = {scenario.master_camera: scenario.master_arm,
+                         scenario.own_camera: 'apprentice'}.get(config.name)
+        self._scene_stamp = None
         if backend == 'sim':
             world = self.camera.world
             self._arm_names = {arm: world.joint_names(arm) for arm in world.arms}
@@ -99,13 +104,20 @@ class Camera(Node):
         try:
             q = joint_state_positions(msg, self._arm_names[arm])
             self.camera.set_arm(arm, q)
+            if arm == self._watched:
+                self._scene_stamp = msg.header.stamp
         except ValueError as exc:
             self.get_logger().warning(f'dropped {arm} joint state: {exc}',
                                       throttle_duration_sec=5.0)
 
     def on_frame(self) -> None:
         """Render or grab a frame and publish it with its camera_info."""
-        stamp = self.get_clock().now().to_msg()  # capture time: the scene as it is now
+        # the time of the scene: capture time for a real camera; for the simulated one the
+        # stamp of the joint state it shows the watched arm in (never later than now)
+        stamp = self.get_clock().now().to_msg()
+        if self._scene_stamp is not None and (self._scene_stamp.sec, self._scene_stamp.nanosec) \
+                < (stamp.sec, stamp.nanosec):
+            stamp = self._scene_stamp
         grey = self.camera.read()
         if grey is None:
             self.get_logger().warning('no frame from the camera source',
