@@ -70,10 +70,11 @@ class Camera(Node):
             world = self.camera.world
             self._arm_names = {arm: world.joint_names(arm) for arm in world.arms}
             master = scenario.master_arm
+            # depth 1: the scene is the newest state; a backlog would render the past
             self.create_subscription(JointState, '/apprentice/joint_states',
-                                     lambda m: self.on_joints('apprentice', m), 10)
+                                     lambda m: self.on_joints('apprentice', m), 1)
             self.create_subscription(JointState, '/master/joint_states',
-                                     lambda m: self.on_joints(master, m), 10)
+                                     lambda m: self.on_joints(master, m), 1)
         self.image_pub = self.create_publisher(Image, 'image_raw', qos_profile_sensor_data)
         self.info_pub = self.create_publisher(CameraInfo, 'camera_info',
                                               qos_profile_sensor_data)

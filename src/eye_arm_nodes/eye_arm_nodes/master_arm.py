@@ -103,7 +103,8 @@ class MasterArm(Node):
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self.done_pub = self.create_publisher(ImitationDone, 'imitation_done', 10)
         self.status_pub = self.create_publisher(String, 'status', 10)
-        self.create_subscription(JointState, '/apprentice/joint_states', self.on_apprentice, 10)
+        self.create_subscription(JointState, '/apprentice/joint_states', self.on_apprentice,
+                                 1)   # the newest posture is what the person sees
         self.create_subscription(ArmCommand, 'command', self.on_command, 10)
         self.create_subscription(JointTrajectory, 'trajectory', self.on_trajectory, 10)
         self.create_service(SetBehaviour, 'set_mode', self.on_set_mode)

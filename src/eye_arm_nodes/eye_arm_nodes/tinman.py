@@ -138,7 +138,8 @@ class Tinman(Node):
 
         self.cmd_pub = self.create_publisher(ArmCommand, '/apprentice/command', 10)
         self.state_pub = self.create_publisher(TinmanState, 'state', 10)
-        self.create_subscription(JointState, '/apprentice/joint_states', self.on_joints, 10)
+        self.create_subscription(JointState, '/apprentice/joint_states', self.on_joints,
+                                 1)   # the newest posture: settle tests need no backlog
         self.create_subscription(ImitationDone, '/master/imitation_done',
                                  self.on_imitation_done, 10)
         self.create_subscription(EyeImage, '/eye_arm/master_eye',
