@@ -97,6 +97,7 @@ class MasterArm(Node):
         self._moving_since: float | None = None
         self._held_error: np.ndarray | None = None
         self._master_still_since: float | None = None
+        self._master_rest_since: float | None = None
         self._demo: tuple[np.ndarray, np.ndarray, str] | None = None
         self._demo_start = 0.0
 
@@ -243,14 +244,24 @@ class MasterArm(Node):
             self._master_still_since = None
         elif self._master_still_since is None:
             self._master_still_since = now
+        # at rest at all (a posture at the edge of the person's range may stay a little off)
+        if speed > self.settle_speed:
+            self._master_rest_since = None
+        elif self._master_rest_since is None:
+            self._master_rest_since = now
         if self._imitation_pending_since is not None:
             if self._apprentice_moved:
                 # the robot moved again before the person said "ready": track it again
                 self._imitation_pending_since = None
                 return
-            # settling in the imitated posture: "ready" once there and still a while
-            if (self._master_still_since is not None
-                    and now - self._master_still_since >= self.settle_time):
+            # settling in the imitated posture: "ready" once there and still a while, or
+            # once at rest for a long while where it cannot get closer
+            there = self._master_still_since is not None and \
+                now - self._master_still_since >= self.settle_time
+            stuck = self._master_rest_since is not None and \
+                now - max(self._master_rest_since, self._imitation_pending_since) >= \
+                self.settle_time + 0.5
+            if there or stuck:
                 self._imitation_pending_since = None
                 self._held_error = None   # the next move gets its own misjudgement
                 self.imitations += 1

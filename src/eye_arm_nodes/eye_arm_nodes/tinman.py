@@ -431,11 +431,15 @@ class Tinman(Node):
             # posture (it may come before TINMAN judged its own arm settled: the person
             # watches the arm too; a late ready for the previous posture must not count)
             stamp, copied = self._imitation_done
-            if stamp > task.get('moved_at', task['settled_at']) and \
-                    copied.size == len(pose) and \
-                    np.abs(copied - pose).max() <= self.match_tol:
-                task['ready_at'] = stamp
-                task['phase'], task['t'] = 'look', now
+            if stamp > task.get('moved_at', task['settled_at']):
+                if copied.size == len(pose) and np.abs(copied - pose).max() <= self.match_tol:
+                    task['ready_at'] = stamp
+                    task['phase'], task['t'] = 'look', now
+                elif task.get('mismatch') != stamp:
+                    task['mismatch'] = stamp
+                    self.get_logger().warning(
+                        f'pose {i + 1}: the master copied {np.round(copied, 4).tolist()}, not '
+                        f'the pose {np.round(pose, 4).tolist()}; waiting for its ready')
         elif task['phase'] == 'look':
             which_eye = 'master' if self.behaviour == 'watch' else 'own'
             eye = self._eyes[which_eye]
