@@ -91,7 +91,10 @@ class MasterArm(Node):
         self.imitations = 0
         self._apprentice_q: np.ndarray | None = None
         self._apprentice_still_since: float | None = None
-        self._apprentice_moved = True
+        # the person imitates postures the robot moves to (not the one it starts in), each
+        # once: so every teaching pose gets one draw of the error, whatever the timing
+        self._apprentice_moved = False
+        self._imitated_at: np.ndarray | None = None
         self._copied = np.zeros(0)
         self._imitation_pending_since: float | None = None
         self._moving_since: float | None = None
@@ -131,7 +134,9 @@ class MasterArm(Node):
         now = self._now()
         if speed > self.settle_speed:
             self._apprentice_still_since = None
-            self._apprentice_moved = True   # a new posture to imitate once it rests
+            if self._imitated_at is None or \
+                    np.abs(q - self._imitated_at).max() > self.settle_tolerance:
+                self._apprentice_moved = True   # a new posture to imitate once it rests
         elif self._apprentice_still_since is None:
             self._apprentice_still_since = now
 
@@ -282,6 +287,7 @@ class MasterArm(Node):
         if not self._apprentice_moved:
             return  # this posture is imitated already (or the robot only crept)
         self._apprentice_moved = False
+        self._imitated_at = q.copy()
         self._copied = self._robot_command(q)
         if self._held_error is None:  # did not track: judge the posture now
             self._held_error = self._draw_error()
