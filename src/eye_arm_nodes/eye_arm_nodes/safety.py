@@ -130,8 +130,11 @@ class MotionShaper:
     sqrt(2 a |e|))`` (the speed from which it can still stop at the goal), the speed moves
     toward it by at most ``a dt``, and a step that would reach or pass the goal at a speed of
     at most ``2 a dt`` ends on it, at rest (a faster one passes it and comes back). So
-    ``|speed| <= v_max`` at every period, and ``|change of speed| <= a dt``
-    except for the last step onto the goal (from at most ``2 a dt``). The stopping
+    ``|speed| <= v_max`` at every period, and ``|change of speed| <= a dt`` except for two
+    stops: the last step onto the goal (it moves at most ``2 a dt`` from a speed of at most
+    ``3 a dt``, so the speed changes by at most ``3 a dt`` there) and a stop at the end of a
+    joint's range, which a goal changed while the reference sped toward that end can make
+    (the reference is then at rest there; only the speed bound holds). The stopping
     speed is the discrete form of ``sqrt(2 a |e|)``: the largest ``v`` with
     ``v dt + (v - a dt) dt + ... <= |e|``, i.e. ``a dt (sqrt(1/4 + 2 |e| / (a dt^2)) - 1/2)``.
 
@@ -206,7 +209,10 @@ class MotionShaper:
         arrive = (np.abs(move) >= np.abs(error)) & (move * error >= 0)
         if self.accel_time > 0:   # too fast to stop on it: pass it and come back
             arrive &= np.abs(self.velocity) <= 2.0 * v_max / self.accel_time * dt
-        self.position = np.where(arrive, self.goal, self.position + move)
-        self.velocity = np.where(arrive, 0.0, self.velocity)
-        self.position = np.clip(self.position, self.limits[:, 0], self.limits[:, 1])
+        new = np.where(arrive, self.goal, self.position + move)
+        # a goal that changed while the reference sped toward the end of a range can carry
+        # it there: it stops at the end (as the drive would), at rest, not moving on
+        at_end = (new < self.limits[:, 0]) | (new > self.limits[:, 1])
+        self.position = np.clip(new, self.limits[:, 0], self.limits[:, 1])
+        self.velocity = np.where(arrive | at_end, 0.0, self.velocity)
         return self.position.copy()

@@ -106,12 +106,16 @@ def test_shaper_respects_speed_acceleration_and_ranges(goals, fraction, accel_ti
             assert np.all(np.abs(v) <= v_max * (1 + 1e-9) + 1e-12)
             assert np.all(q >= shaper.limits[:, 0]) and np.all(q <= shaper.limits[:, 1])
             if accel_time > 0:
-                arrived = q == shaper.goal
+                # the bounds of the Notes of MotionShaper: a dt in free motion, 3 a dt on the
+                # step onto the goal, the speed bound alone at a stop at the end of a range
+                end = (q == shaper.limits[:, 0]) | (q == shaper.limits[:, 1])
+                arrived = (q == shaper.goal) & ~end
+                free = ~arrived & ~end
                 dv = np.abs(v - prev_v)
                 bound = v_max / accel_time * dt
-                assert np.all(dv[~arrived] <= bound[~arrived] * (1 + 1e-9) + 1e-12)
-                assert np.all(dv[arrived] <= 2 * bound[arrived] + 1e-12)
-                v = np.where(arrived, 0.0, v)   # at rest on the goal after arriving
+                assert np.all(dv[free] <= bound[free] * (1 + 1e-9) + 1e-12)
+                assert np.all(dv[arrived] <= 3 * bound[arrived] * (1 + 1e-9) + 1e-12)
+                v = np.where(arrived | end, 0.0, v)   # at rest after arriving or stopping
             prev_q, prev_v = q, v
 
 
