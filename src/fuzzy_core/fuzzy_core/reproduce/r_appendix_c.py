@@ -23,6 +23,7 @@ import numpy as np
 from fuzzy_core.compositions import maxmin, maxt, st
 from fuzzy_core.fre import check_solvable
 from fuzzy_core.norms import TNormPair, get_pair
+from fuzzy_core.reproduce import figure_folder
 
 TITLE = 'Appendix C: Chernoff-face resemblance, MAX-MIN cannot reach P, S-T can'
 CLAIM = ('P has elements above the heights of Q, so (eq. 2.7) no MAX-T composition models it; '
@@ -118,13 +119,7 @@ def run(outdir: Path) -> dict[str, Any]:
     >>> run(Path(tempfile.mkdtemp()))['agrees']
     True
     """
-    import matplotlib
-
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     rep = check_solvable(Q, P)
     maxt_heights_ok = all(float(maxt(Q, np.ones((2, 2)), s).max()) <= 0.7 + 1e-12
                           for s in (0.0, 1.0, 1e3, np.inf))

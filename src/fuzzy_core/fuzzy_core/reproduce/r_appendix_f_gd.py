@@ -23,6 +23,7 @@ import numpy as np
 from fuzzy_core.compositions import alpha, maxmin, st
 from fuzzy_core.fre import error_indices
 from fuzzy_core.neurons import STLayer, STTrainConfig
+from fuzzy_core.reproduce import figure_folder
 
 _LOG = logging.getLogger(__name__)
 
@@ -74,12 +75,7 @@ def run(outdir: Path) -> dict[str, Any]:
     dict
         'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     figures: dict[str, Any] = {}
 
     # -- example 2: alpha composition vs GD at s = 1e-6 --------------------------------

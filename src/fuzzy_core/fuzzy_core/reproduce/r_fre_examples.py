@@ -18,6 +18,7 @@ import numpy as np
 
 from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxmin, sigma
 from fuzzy_core.fre import check_solvable, greatest_solution, is_solution, minimal_solutions
+from fuzzy_core.reproduce import figure_folder
 
 TITLE = 'Appendix F example 1 and sec. 6.3.2: exact MAX-MIN solutions, alpha and alpha_m'
 CLAIM = ('Example 1 has an exact solution whose maximal (2.10) and minimal (2.13) solutions '
@@ -52,13 +53,7 @@ def run(outdir: Path) -> dict[str, Any]:
     >>> run(Path(tempfile.mkdtemp()))['agrees']
     True
     """
-    import matplotlib
-
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     W_max = greatest_solution(X1, Y1)
     mins = minimal_solutions(X1, Y1)
     W_min = mins[0]

@@ -16,6 +16,7 @@ import numpy as np
 from fuzzy_core.compositions import alpha, maxmin, st
 from fuzzy_core.hebbian import hebbian_relation
 from fuzzy_core.neurons import STLayer, STTrainConfig
+from fuzzy_core.reproduce import figure_folder
 from fuzzy_core.reproduce.r_rules_in_weights import IN_E, LR, OUT_E, S, learn_relation
 
 TITLE = 'Appendix D: fuzzy Hebbian relation vs the FRE solution (Appendix E data)'
@@ -42,12 +43,7 @@ def run(outdir: Path) -> dict[str, Any]:
     dict
         'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     R_h = hebbian_relation(IN_E, OUT_E, 0.0, 0.0)                 # MAX-MIN Hebb
     R_h_st = hebbian_relation(IN_E, OUT_E, S, S)
     W_a = alpha(IN_E, OUT_E)

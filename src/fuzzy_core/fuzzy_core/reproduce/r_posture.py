@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from fuzzy_core.compositions import maxmin, maxt, st
+from fuzzy_core.reproduce import figure_folder
 
 TITLE = 'Section 2.4: posture example, MAX-MIN vs S-T (s = 1e6)'
 CLAIM = ('MAX-MIN gives (0.3, 0.8, 0.3); no MAX-T gives more than 0.8 for front; S-T with '
@@ -43,13 +44,7 @@ def run(outdir: Path) -> dict[str, Any]:
     >>> run(Path(tempfile.mkdtemp()))['agrees']
     True
     """
-    import matplotlib
-
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     y_mm = maxmin(X, W)
     y_st = st(X, W, 1e6, 1e6)
     s_grid = np.logspace(-6, 12, 73)

@@ -16,6 +16,7 @@ import numpy as np
 from fuzzy_core.compositions import st
 from fuzzy_core.fre import error_indices
 from fuzzy_core.neurons import STLayer, STTrainConfig
+from fuzzy_core.reproduce import figure_folder
 
 TITLE = "Sec. 3.5: 'rules in weights' from the Appendix E data"
 CLAIM = ('After GD training the 11x11 weights cluster into a distributed rule table that '
@@ -87,12 +88,7 @@ def run(outdir: Path) -> dict[str, Any]:
     dict
         'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     layer, sse = learn_relation()
     W = layer.weights
     macro = macro_table(W)

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from fuzzy_core.neurons import STTrainConfig
+from fuzzy_core.reproduce import figure_folder
 from fuzzy_core.shared import SharedWeightLayer
 
 TITLE = 'Sec. 4.2: two-input system (Table 4.1) in one layer of shared-weight neurons'
@@ -88,12 +89,7 @@ def run(outdir: Path) -> dict[str, Any]:
     dict
         'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     A, B, Y, keys = training_set()
     layer = SharedWeightLayer([11, 11], 11, s_T=S, s_S=S, weights=np.zeros((121, 11)))
     hist = layer.fit([A, B], Y, STTrainConfig(epochs=EPOCHS, lr=LR))

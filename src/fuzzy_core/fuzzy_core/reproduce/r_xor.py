@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from fuzzy_core.neurons import STTrainConfig
+from fuzzy_core.reproduce import figure_folder
 from fuzzy_core.shared import (
     SharedWeightLayer,
     boolean_inputs,
@@ -44,12 +45,7 @@ def run(outdir: Path) -> dict[str, Any]:
     dict
         'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir, plt = figure_folder(outdir)
     Z, y = boolean_training_set([0, 1, 1, 0])
     layer = SharedWeightLayer([2, 2], 1, s_T=S, s_S=S, seed=0)
     w_before = layer.weights[:, 0].copy()
