@@ -97,7 +97,6 @@ class MasterArm(Node):
         self._imitated_at: np.ndarray | None = None
         self._copied = np.zeros(0)
         self._imitation_pending_since: float | None = None
-        self._moving_since: float | None = None
         self._held_error: np.ndarray | None = None
         self._master_still_since: float | None = None
         self._master_rest_since: float | None = None
