@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, load_json_object
-from fuzzy_core.eye_arm import MODEL_KINDS, make_model
+from fuzzy_core.eye_arm import MODEL_KINDS, cross_validate, make_model
 from fuzzy_core.persistence import load_model, save_model
 from rtx_sim import Eye
 
@@ -34,6 +34,7 @@ class TrainResult:
     duration: float
     rmse: np.ndarray
     history: list[float] = field(default_factory=list)
+    cv_rmse: np.ndarray | None = None   # per joint, normalised; None without cross-validation
 
 
 @dataclass
@@ -110,14 +111,37 @@ class EyeArmBrain:
         """Store an example in the train or test set (models learn when trained)."""
         self.memory.add(which, eye, command, source)
 
-    def train(self, kind: str, options: dict | None = None) -> TrainResult:
-        """Train a model of ``kind`` on the train set and make it the active one."""
+    def train(self, kind: str, options: dict | None = None, cv_folds: int = 0) -> TrainResult:
+        """Train a model of ``kind`` on the train set and make it the active one.
+
+        Parameters
+        ----------
+        kind : str
+            A :data:`fuzzy_core.eye_arm.MODEL_KINDS` entry.
+        options : dict, optional
+            Model options (:func:`fuzzy_core.eye_arm.make_model`).
+        cv_folds : int
+            0, or the folds of a cross-validation on the training examples run first
+            (:func:`fuzzy_core.eye_arm.cross_validate`), from 2 to their number: an error
+            estimate that does not look at the test set, to choose a model by.
+
+        Returns
+        -------
+        TrainResult
+            Epochs, wall time (training only), training RMSE and, with ``cv_folds``, the
+            cross-validated RMSE per joint (normalised units).
+        """
         if kind not in MODEL_KINDS:
             raise ValueError(f'unknown model kind {kind!r}; accepted: ' + ', '.join(MODEL_KINDS))
         X, Y = self.memory.arrays('train')
         if len(X) < 2:
             raise ValueError(f'training needs at least 2 training examples, have {len(X)}')
-        model = make_model(kind, **(options or {}))
+        if cv_folds and not 2 <= cv_folds <= len(X):
+            raise ValueError(f'cv_folds must be 0 or in [2, {len(X)}] for {len(X)} training '
+                             f'examples, got {cv_folds}')
+        model = make_model(kind, **(options or {}))   # bad options fail before any CV
+        cv_rmse = cross_validate(kind, X, Y, k=int(cv_folds), **(options or {})) \
+            if cv_folds else None
         start = time.perf_counter()
         summary = model.fit(X, Y)
         duration = time.perf_counter() - start
@@ -130,7 +154,7 @@ class EyeArmBrain:
         _LOG.info('trained %s on %d examples in %.2f s (%d epochs)', kind, len(X), duration,
                   epochs)
         return TrainResult(kind, epochs, duration, rmse,
-                           list(getattr(summary, 'history', [])))
+                           list(getattr(summary, 'history', [])), cv_rmse)
 
     def select(self, kind: str) -> None:
         """Make an already trained model the active one."""

@@ -188,7 +188,7 @@ class EyeArmNeuron(Node):
                                      f'{options[name]}')
             self.get_logger().info(f'training {request.model_kind} on '
                                    f'{self.brain.memory.count("train")} examples {options}')
-            result = self.brain.train(request.model_kind, options)
+            result = self.brain.train(request.model_kind, options, int(request.cv_folds))
         except (ValueError, TypeError) as exc:
             response.success, response.message = False, str(exc)
             return response
@@ -200,6 +200,10 @@ class EyeArmNeuron(Node):
         response.joints = list(self.brain.joints)
         response.rmse = [float(v) for v in result.rmse]
         response.rmse_si = [float(v) for v in self.brain.to_si(result.rmse)]
+        if result.cv_rmse is not None:
+            response.cv_rmse = [float(v) for v in result.cv_rmse]
+            response.cv_rmse_si = [float(v) for v in self.brain.to_si(result.cv_rmse)]
+            response.message += f', cross-validated over {request.cv_folds} folds first'
         self.get_logger().info(response.message)
         return response
 

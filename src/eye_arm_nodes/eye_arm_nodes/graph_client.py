@@ -118,12 +118,16 @@ class GraphClient:
         return self.call(SetBehaviour, '/master/set_mode',
                          SetBehaviour.Request(behaviour=mode, mode=demo), timeout)
 
-    def train(self, kind: str, options: dict | None = None, timeout: float = 600.0):
-        """Train a model kind on the neuron's training examples."""
+    def train(self, kind: str, options: dict | None = None, timeout: float = 600.0,
+              cv_folds: int = 0):
+        """Train a model kind on the neuron's training examples.
+
+        With ``cv_folds`` > 0 the neuron cross-validates it on them first.
+        """
         options = options or {}
         return self.call(TrainModel, '/eye_arm/train', TrainModel.Request(
             model_kind=kind, option_names=list(options),
-            option_values=[float(v) for v in options.values()]), timeout)
+            option_values=[float(v) for v in options.values()], cv_folds=cv_folds), timeout)
 
     def evaluate(self, which: str = 'test', timeout: float = 60.0):
         """Evaluate the active model on a set."""

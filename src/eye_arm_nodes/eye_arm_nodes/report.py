@@ -55,6 +55,7 @@ class RunRecord:
     follow_model: str = ''
     demo: str = ''
     timings: dict = field(default_factory=dict)
+    follow_by_cv: bool = False   # the follow model was the one of lowest CV RMSE
 
 
 def save_record(record: RunRecord) -> Path:
@@ -66,7 +67,7 @@ def save_record(record: RunRecord) -> Path:
         'recording': Path(record.recording).name if record.recording else '',
         'segments': [[s.name, s.start, s.end] for s in record.segments],
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
-        'timings': record.timings})
+        'timings': record.timings, 'follow_by_cv': record.follow_by_cv})
     return path
 
 
@@ -83,7 +84,7 @@ def load_record(run_dir: Path) -> RunRecord:
         run_dir / data['recording'] if data.get('recording') else None,
         [Segment(n, float(a), float(b)) for n, a, b in data.get('segments', [])],
         data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
-        data.get('timings', {}))
+        data.get('timings', {}), bool(data.get('follow_by_cv', False)))
 
 
 def joint_tracks(recording: Path, scenario: str) -> dict[str, Track]:
@@ -275,6 +276,10 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
             for which, res in evals[kind].items()}
         figures['models'][kind]['epochs'] = record.trained.get(kind, {}).get('epochs')
         figures['models'][kind]['train_seconds'] = record.trained.get(kind, {}).get('duration')
+        cv = record.trained.get(kind, {}).get('cv_rmse')
+        if cv:
+            figures['models'][kind]['cv'] = {'folds': record.trained[kind].get('cv_folds'),
+                                             'rmse': _to_units(np.array(cv), sc.joints)}
     plot_weights(brain, kinds, out / 'weights.png')
     plot_outputs(evals, sc.joints, out / 'outputs.png')
     has_history = plot_history(brain.histories, out / 'training.png')
@@ -306,10 +311,13 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
              'human imitates the robot".', '',
              '## Eye-arm models: errors per joint', '',
              'RMSE and maximum error on the training and the held-out test examples '
-             '(degrees for shoulder and elbow, millimetres for z).', '',
+             '(degrees for shoulder and elbow, millimetres for z), and the RMSE of a k-fold '
+             'cross-validation on the training examples ("CV"), by which the model to '
+             'follow with is chosen (the test examples play no part in that choice).', '',
              '| model | epochs | train time (s) | ' + ' | '.join(
-                 f'train RMSE {j} | test RMSE {j} | test max {j}' for j in sc.joints) + ' |',
-             '|---|---|---|' + '---|' * (3 * len(sc.joints))]
+                 f'train RMSE {j} | CV RMSE {j} | test RMSE {j} | test max {j}'
+                 for j in sc.joints) + ' |',
+             '|---|---|---|' + '---|' * (4 * len(sc.joints))]
     for kind in kinds:
         m = figures['models'][kind]
         cells = []
@@ -317,7 +325,9 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
             tr = m.get('train', {}).get('rmse', [math.nan] * 3)[c]
             te = m.get('test', {}).get('rmse', [math.nan] * 3)[c]
             mx = m.get('test', {}).get('max_error', [math.nan] * 3)[c]
-            cells += [f'{tr:.2f}', f'{te:.2f}', f'{mx:.2f}']
+            cv = m.get('cv', {}).get('rmse', [math.nan] * 3)[c]
+            cells += [f'{tr:.2f}', f'{cv:.2f}' if math.isfinite(cv) else '-', f'{te:.2f}',
+                      f'{mx:.2f}']
         epochs = m['epochs'] if m['epochs'] is not None else '-'
         secs = f'{m["train_seconds"]:.2f}' if m['train_seconds'] is not None else '-'
         lines.append(f'| {kind} | {epochs} | {secs} | ' + ' | '.join(cells) + ' |')
@@ -331,7 +341,8 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         lines += ['## Training', '', '![training curves](training.png)', '']
     if tracks:
         lines += ['## Following the master live, and repeating', '',
-                  f'Model used to follow: **{record.follow_model}**; demonstration: '
+                  f'Model used to follow: **{record.follow_model}**'
+                  f'{" (lowest CV RMSE)" if record.follow_by_cv else ""}; demonstration: '
                   f'**{record.demo}**. RMSE between the master\'s and the apprentice\'s '
                   'postures (thesis angles), raw and after removing the follow delay '
                   '(the lag that minimises the error). For the repeat, the reference is '

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 from datetime import datetime, timezone
+import math
 import os
 from pathlib import Path
 import sys
@@ -34,6 +35,12 @@ def progress_bar(fraction: float, width: int = 30) -> str:
     return '[' + '#' * filled + '.' * (width - filled) + f'] {100 * fraction:3.0f}%'
 
 
+def si_text(joints, values_si) -> str:
+    """Errors in SI units as text: ``shoulder 2.10 deg, elbow 3.40 deg`` (z in mm)."""
+    return ', '.join(f'{j} {v * 1000:.2f} mm' if j == 'z' else f'{j} {math.degrees(v):.2f} deg'
+                     for j, v in zip(joints, values_si, strict=True))
+
+
 def say(text: str) -> None:
     """Print a progress line of the scenario."""
     print(f'[scenario] {text}', flush=True)
@@ -51,7 +58,12 @@ def parse_args(argv):
     parser.add_argument('--models', default=','.join(DEFAULT_MODELS),
                         help='comma-separated model kinds to train')
     parser.add_argument('--follow-model', default='',
-                        help='model used to follow (default: the lowest test error)')
+                        help='model used to follow (default: the lowest cross-validated '
+                        'error on the training examples)')
+    parser.add_argument('--cv-folds', type=int, default=5,
+                        help='folds of the cross-validation each model gets on the training '
+                        'examples, to choose the follow model by (0: none, then the lowest '
+                        'test error chooses)')
     parser.add_argument('--follow-mode', choices=('open_loop', 'closed_loop'),
                         default='open_loop')
     parser.add_argument('--demo', default='wave', help='demonstration: wave, reach, circle')
@@ -64,6 +76,8 @@ def parse_args(argv):
     parser.add_argument('--quiet-nodes', action='store_true',
                         help='do not copy the nodes\' output to the console (logs only)')
     args, _ros_args = parser.parse_known_args(argv)  # ros2 run may append --ros-args
+    if args.cv_folds < 0 or args.cv_folds == 1:
+        parser.error(f'--cv-folds must be 0 (none) or at least 2, got {args.cv_folds}')
     return args
 
 
@@ -147,11 +161,11 @@ def run(args) -> int:
             f'in {timings["watch"]:.0f} s')
 
         # 2. train and evaluate every model kind
-        results = {}
+        results, cv_choice = {}, {}
         for kind in models:
             step = time.monotonic()
             options = {'epochs': args.epochs} if kind == 'classic' else {}
-            trained = client.train(kind, options, timeout=1800.0)
+            trained = client.train(kind, options, timeout=1800.0, cv_folds=args.cv_folds)
             guard()
             if not trained.success:
                 say(f'{kind}: training failed: {trained.message}')
@@ -160,22 +174,30 @@ def run(args) -> int:
             results[kind] = test
             record.trained[kind] = {'epochs': int(trained.epochs),
                                     'duration': float(trained.duration)}
+            if len(trained.cv_rmse):
+                record.trained[kind].update(cv_folds=args.cv_folds,
+                                            cv_rmse=[float(v) for v in trained.cv_rmse])
+                cv_choice[kind] = float(sum(trained.cv_rmse))
             timings[f'train {kind}'] = time.monotonic() - step
-            deg = ', '.join(f'{j} {v * 57.2958 if j != "z" else v * 1000:.2f}'
-                            f'{" deg" if j != "z" else " mm"}'
-                            for j, v in zip(test.joints, test.rmse_si, strict=True))
-            say(f'{kind}: {trained.message}; test RMSE {deg}')
+            cv_text = f'; CV RMSE {si_text(test.joints, trained.cv_rmse_si)}' \
+                if len(trained.cv_rmse_si) else ''
+            say(f'{kind}: {trained.message}{cv_text}; test RMSE '
+                f'{si_text(test.joints, test.rmse_si)}')
         if not results:
             raise RuntimeError('no model could be trained')
-        follow_model = args.follow_model or min(
-            results, key=lambda k: sum(results[k].rmse))
+        # choose by the training examples alone: the test set only reports
+        record.follow_by_cv = not args.follow_model and len(cv_choice) == len(results)
+        follow_model = args.follow_model or (
+            min(cv_choice, key=cv_choice.get) if record.follow_by_cv
+            else min(results, key=lambda k: sum(results[k].rmse)))
         ok, reason = client.set_string_parameter('/eye_arm/eye_arm_neuron', 'active_model',
                                                  follow_model)
         if not ok:
             raise RuntimeError(f'cannot select {follow_model}: {reason}')
         record.follow_model = follow_model
-        say(f'following with {follow_model} (lowest test error)' if not args.follow_model
-            else f'following with {follow_model}')
+        say(f'following with {follow_model}' + (
+            '' if args.follow_model else ' (lowest CV error on the training examples)'
+            if record.follow_by_cv else ' (lowest test error)'))
 
         # 3. follow a demonstration live, then repeat it
         step = time.monotonic()

@@ -205,6 +205,33 @@ def test_brain_learns_from_rendered_images_and_saves(tmp_path):
         brain.train('perceptron')
 
 
+def test_brain_cross_validates_on_training_examples_only():
+    """CV errors are those of the out-of-fold predictions; test examples play no part."""
+    from eye_arm_nodes.brain import EyeArmBrain
+    from fuzzy_core.eye_arm import make_model
+    rng = np.random.default_rng(5)
+    brain = EyeArmBrain(('shoulder', 'elbow'), rows=2, cols=3)
+    X, Y = rng.uniform(0.0, 1.0, (6, 6)), rng.uniform(0.2, 0.8, (6, 2))
+    for x, y in zip(X, Y, strict=True):
+        brain.add_example('train', x.reshape(2, 3), y)
+    brain.add_example('test', np.zeros((2, 3)), [0.5, 0.5])   # would change folds if used
+    pred = np.zeros_like(Y)
+    for held, rest in (([0, 3], [1, 2, 4, 5]), ([1, 4], [0, 2, 3, 5]), ([2, 5], [0, 1, 3, 4])):
+        model = make_model('maxmin_alpha_0')
+        model.fit(X[rest], Y[rest])
+        pred[held] = np.clip(model.predict(X[held]), 0.0, 1.0)
+    result = brain.train('maxmin_alpha_0', cv_folds=3)
+    np.testing.assert_allclose(result.cv_rmse, np.sqrt(((pred - Y) ** 2).mean(axis=0)))
+    plain = make_model('maxmin_alpha_0')
+    plain.fit(X, Y)                       # the model kept is trained on all training examples
+    np.testing.assert_allclose(brain.predict(X[0].reshape(2, 3)),
+                               np.clip(plain.predict(X[:1]).ravel(), 0.0, 1.0))
+    assert brain.train('maxmin_alpha_0').cv_rmse is None
+    for folds in (1, 7):
+        with pytest.raises(ValueError, match=r'cv_folds must be 0 or in \[2, 6\] for 6'):
+            brain.train('maxmin_alpha_0', cv_folds=folds)
+
+
 # ---------------------------------------------------------------------- camera backends
 def test_opencv_backend_reads_a_video_file(tmp_path):
     import cv2

@@ -13,6 +13,7 @@ Public API (used by the ``eye_arm_neuron`` node)::
 
     MODEL_KINDS
     make_model(kind, **options) -> EyeArmModel
+    cross_validate(kind, X, Y, k=5, **options) -> RMSE per joint
     EyeArmModel.fit(X, Y) -> FitSummary
     EyeArmModel.partial_fit(x, y)
     EyeArmModel.predict(X)
@@ -45,6 +46,7 @@ __all__ = [
     'MaxMinModel',
     'MaxTFrankModel',
     'NotFittedError',
+    'cross_validate',
     'make_model',
 ]
 
@@ -837,3 +839,59 @@ def make_model(kind: str, **options: Any) -> EyeArmModel:
     if not isinstance(kind, str) or kind not in _REGISTRY:
         raise ValueError(f'unknown model kind {kind!r}; accepted: {list(MODEL_KINDS)}')
     return _REGISTRY[kind](**options)
+
+
+def cross_validate(kind: str, X: Any, Y: Any, k: int = 5, **options: Any) -> np.ndarray:
+    """k-fold cross-validated RMSE per joint of a model kind on examples.
+
+    Parameters
+    ----------
+    kind : str
+        One of :data:`MODEL_KINDS`.
+    X : array_like, shape (p, m)
+        Eyes in [0, 1], in the order they were taught.
+    Y : array_like, shape (p, n)
+        Normalised commands in [0, 1].
+    k : int
+        Folds, ``2 <= k <= p``.
+    **options
+        Model options, as for :func:`make_model`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        RMSE per joint, normalised units, of the out-of-fold predictions (each example
+        predicted by the model fitted on the other folds), clipped to [0, 1] as the
+        models' commands are.
+
+    Raises
+    ------
+    ValueError
+        For a bad kind, bad examples or ``k`` outside ``[2, p]``.
+
+    Notes
+    -----
+    Fold ``f`` holds examples ``f, f + k, f + 2k, ...``: the teaching poses follow a
+    serpentine over the workspace (sec. 6.1.4), so every fold is spread over all of it, as
+    the held-out poses are.  The estimate uses the training examples only, so a model can
+    be chosen by it without looking at the test set.
+
+    Examples
+    --------
+    >>> X = np.tile(np.array([[0.9, 0.1], [0.1, 0.9]]), (3, 1))
+    >>> Y = np.tile(np.array([[0.2], [0.8]]), (3, 1))
+    >>> cross_validate('maxmin_alpha', X, Y, k=3).round(6).tolist()
+    [0.0]
+    """
+    X, Y = _pair(X, Y, None, None)
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 2 <= k <= len(X):
+        raise ValueError(f'k must be an int in [2, {len(X)}] for {len(X)} examples, got {k!r}')
+    fold = np.arange(len(X)) % k
+    pred = np.zeros_like(Y)
+    for f in range(k):
+        inner = fold != f
+        model = make_model(kind, **options)
+        model.fit(X[inner], Y[inner])
+        pred[~inner] = np.clip(np.asarray(model.predict(X[~inner])).reshape(-1, Y.shape[1]),
+                               0.0, 1.0)
+    return _rmse(pred, Y)

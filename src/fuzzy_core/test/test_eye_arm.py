@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxt
-from fuzzy_core.eye_arm import MODEL_KINDS, EyeArmModel, NotFittedError, make_model
+from fuzzy_core.eye_arm import (
+    MODEL_KINDS,
+    EyeArmModel,
+    NotFittedError,
+    cross_validate,
+    make_model,
+)
 from fuzzy_core.mbms import MBMS
 
 FUZZY = [k for k in MODEL_KINDS if k != 'classic']
@@ -318,3 +324,38 @@ def test_classic_weight_decay_option_reaches_the_layer_and_round_trips():
     np.testing.assert_array_equal(clone.predict(X), decayed.predict(X))
     with pytest.raises(ValueError, match='weight_decay must be a finite number >= 0, got -1'):
         make_model('classic', weight_decay=-1)
+
+
+# -- cross-validation ------------------------------------------------------------------
+def test_cross_validate_equals_hand_written_folds():
+    """5 examples, 2 folds: {0, 2, 4} and {1, 3}, each predicted by a model of the other."""
+    rng = np.random.default_rng(3)
+    X, Y = rng.uniform(0.0, 1.0, (5, 6)), rng.uniform(0.2, 0.8, (5, 2))
+    pred = np.zeros_like(Y)
+    for held, rest in (([0, 2, 4], [1, 3]), ([1, 3], [0, 2, 4])):
+        model = make_model('maxmin_alpha_0')
+        model.fit(X[rest], Y[rest])
+        pred[held] = np.clip(model.predict(X[held]), 0.0, 1.0)
+    expected = np.sqrt(((pred - Y) ** 2).mean(axis=0))
+    np.testing.assert_allclose(cross_validate('maxmin_alpha_0', X, Y, k=2), expected)
+
+
+def test_cross_validate_of_repeated_patterns_is_exact():
+    """Every held-out eye is seen in the other folds with the same command: no error."""
+    X = np.tile(np.array([[1.0, 0.0, 0.5], [0.0, 1.0, 0.5]]), (4, 1))
+    Y = np.tile(np.array([[0.3], [0.7]]), (4, 1))
+    np.testing.assert_allclose(cross_validate('maxmin_alpha', X, Y, k=4), [0.0], atol=1e-12)
+
+
+def test_cross_validate_of_an_unseen_pattern_errs():
+    """Leave-one-out over two different eyes: each is predicted without its own example."""
+    X = np.array([[1.0, 0.0], [0.0, 1.0]])
+    Y = np.array([[0.9], [0.1]])
+    assert cross_validate('maxmin_alpha', X, Y, k=2)[0] > 0.1
+
+
+@pytest.mark.parametrize('k', [1, 6, 2.5, True])
+def test_cross_validate_refuses_bad_fold_counts(k):
+    X, Y = np.full((5, 2), 0.5), np.full((5, 1), 0.5)
+    with pytest.raises(ValueError, match=r'k must be an int in \[2, 5\] for 5 examples'):
+        cross_validate('maxmin_alpha', X, Y, k=k)
