@@ -6,7 +6,8 @@ with ``behaviour`` = the mode and ``mode`` = a demonstration name):
 * ``imitate`` - "the human imitates the robot": when the apprentice has come to rest in a new
   posture, the master takes the most similar posture of its own (with an imitation error),
   then publishes ``imitation_done`` (apprentice_msgs/ImitationDone, naming the posture it
-  copied; the person says "ready");
+  copied; the person says "ready"). The rules are :class:`rtx_sim.ImitationProtocol`'s; the
+  node feeds it the apprentice's and the master's joint states and applies what it returns;
 * ``demonstrate`` - plays a task trajectory (``wave``, ``reach``, ``circle``), or one
   received on ``trajectory`` (trajectory_msgs/JointTrajectory, SI units);
 * ``teleop`` - follows ``command`` (apprentice_msgs/ArmCommand, normalised);
@@ -32,7 +33,7 @@ from eye_arm_nodes.params import declare
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.sim_clock import RealTimeStepper
 from eye_arm_nodes.spin import run_node
-from rtx_sim import HumanImitator, SceneOptions, World, commands, poses
+from rtx_sim import ImitationConfig, ImitationProtocol, SceneOptions, World, poses
 
 MODES = ('imitate', 'demonstrate', 'teleop', 'hold')
 
@@ -50,30 +51,32 @@ class MasterArm(Node):
                              read_only=True)
         rate = declare(self, 'rate', 50.0, 'Physics and joint_states rate (Hz).', (1.0, 500.0),
                        read_only=True)
-        self.mode = declare(self, 'mode', 'imitate', 'Initial mode.', choices=MODES)
+        self.mode = declare(self, 'mode', 'imitate', 'Initial mode (then set_mode).',
+                            choices=MODES, read_only=True)
         error_std = declare(self, 'imitation_error_std', 4.0,
                             'Standard deviation of the imitation error per joint (deg).',
                             (0.0, 45.0), read_only=True)
         seed = declare(self, 'seed', 0, 'Seed of the imitation errors.', (0, 2**31 - 1),
                        read_only=True)
-        self.settle_speed = declare(self, 'settle_speed', 0.02,
-                                    'Joint speed under which an arm counts as at rest (rad/s).',
-                                    (1e-4, 1.0))
-        self.settle_time = declare(self, 'settle_time', 0.15,
-                                   'How long an arm stays at rest before it counts as still '
-                                   '(s).', (0.0, 5.0))
-        self.settle_tolerance = declare(
+        settle_speed = declare(self, 'settle_speed', 0.02,
+                               'Joint speed under which an arm counts as at rest (rad/s).',
+                               (1e-4, 1.0), read_only=True)
+        settle_time = declare(self, 'settle_time', 0.15,
+                              'How long an arm stays at rest before it counts as still (s).',
+                              (0.0, 5.0), read_only=True)
+        settle_tolerance = declare(
             self, 'settle_tolerance', 0.01,
             'How close (rad or m) the master must be to its imitated posture to be ready.',
-            (1e-4, 0.5))
-        self.reaction_time = declare(self, 'reaction_time', 0.1,
-                                     'Delay before the person starts to imitate (s).',
-                                     (0.0, 5.0))
-        self.track_while_moving = declare(
+            (1e-4, 0.5), read_only=True)
+        reaction_time = declare(self, 'reaction_time', 0.1,
+                                'Delay before the person starts to imitate (s).', (0.0, 5.0),
+                                read_only=True)
+        track_while_moving = declare(
             self, 'track_while_moving', True,
             'Imitate: follow the robot while it moves (consecutive poses change little, so a '
             'person can track them, sec. 6.1.4), misjudging it by one draw of the imitation '
-            'error held for the move, and settle in its final posture with that error.')
+            'error held for the move, and settle in its final posture with that error.',
+            read_only=True)
         self.demo_rate = declare(self, 'demo_rate', 50.0,
                                  'Sampling rate of demonstration trajectories (Hz).',
                                  (1.0, 500.0), read_only=True)
@@ -83,23 +86,13 @@ class MasterArm(Node):
         self.joint_names = self.world.joint_names(self.arm)
         self.apprentice_names = self.world.joint_names('apprentice')
         self.stepper = RealTimeStepper(self.world)
-        self._imitated_joints = [self.joint_names.index(f'{self.arm}_{j}') for j in (
-            ('shoulder', 'elbow') if self.scenario.master_kind == 'human'
-            else ('shoulder', 'elbow', 'zed'))]
-        self.imitator = HumanImitator(error_std_deg=error_std, seed=seed)
-        self.rng = np.random.default_rng(seed)
-        self.imitations = 0
-        self._apprentice_q: np.ndarray | None = None
-        self._apprentice_still_since: float | None = None
-        # the person imitates postures the robot moves to (not the one it starts in), each
-        # once: so every teaching pose gets one draw of the error, whatever the timing
-        self._apprentice_moved = False
-        self._imitated_at: np.ndarray | None = None
-        self._copied = np.zeros(0)
-        self._imitation_pending_since: float | None = None
-        self._held_error: np.ndarray | None = None
-        self._master_still_since: float | None = None
-        self._master_rest_since: float | None = None
+        # the person (or second RTX) who imitates the apprentice: its rules, errors and state
+        self.protocol = ImitationProtocol(
+            ImitationConfig(master_kind=self.scenario.master_kind, settle_speed=settle_speed,
+                            settle_time=settle_time, settle_tolerance=settle_tolerance,
+                            reaction_time=reaction_time, track_while_moving=track_while_moving,
+                            error_std_deg=error_std, seed=seed),
+            self.apprentice_names, self.joint_names, self.world.joint_limits(self.arm))
         self._demo: tuple[np.ndarray, np.ndarray, str] | None = None
         self._demo_start = 0.0
 
@@ -121,23 +114,14 @@ class MasterArm(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_apprentice(self, msg: JointState) -> None:
-        """Track whether the apprentice has come to rest in a new posture."""
+        """Show the imitation protocol the apprentice's posture (whether it rests, where)."""
         try:
             q = joint_state_positions(msg, self.apprentice_names)
             speed = np.abs(np.asarray(msg.velocity, dtype=float)).max() if msg.velocity else 0.0
+            self.protocol.observe_apprentice(self._now(), q, speed)
         except ValueError as exc:
             self.get_logger().warning(f'dropped apprentice joint state: {exc}',
                                       throttle_duration_sec=5.0)
-            return
-        self._apprentice_q = q
-        now = self._now()
-        if speed > self.settle_speed:
-            self._apprentice_still_since = None
-            if self._imitated_at is None or \
-                    np.abs(q - self._imitated_at).max() > self.settle_tolerance:
-                self._apprentice_moved = True   # a new posture to imitate once it rests
-        elif self._apprentice_still_since is None:
-            self._apprentice_still_since = now
 
     def on_command(self, msg: ArmCommand) -> None:
         """Teleoperation: move to a normalised command."""
@@ -238,96 +222,16 @@ class MasterArm(Node):
             self.world.joint_velocities(self.arm), self.get_clock().now().to_msg()))
 
     def _imitate(self, now: float) -> None:
-        q = self._apprentice_q
-        # is the master at rest in the posture it aims at (its targets), and since when
-        speed = np.abs(self.world.joint_velocities(self.arm)).max()
-        at = self._imitated_joints
-        reached = np.abs(self.world.joint_positions(self.arm)[at]
-                         - self.world.targets(self.arm)[at]).max() <= self.settle_tolerance
-        if speed > self.settle_speed or not reached:
-            self._master_still_since = None
-        elif self._master_still_since is None:
-            self._master_still_since = now
-        # at rest at all (a posture at the edge of the person's range may stay a little off)
-        if speed > self.settle_speed:
-            self._master_rest_since = None
-        elif self._master_rest_since is None:
-            self._master_rest_since = now
-        if self._imitation_pending_since is not None:
-            if self._apprentice_moved:
-                # the robot moved again before the person said "ready": track it again
-                self._imitation_pending_since = None
-                return
-            # settling in the imitated posture: "ready" once there and still a while, or
-            # once at rest for a long while where it cannot get closer
-            there = self._master_still_since is not None and \
-                now - self._master_still_since >= self.settle_time
-            stuck = self._master_rest_since is not None and \
-                now - max(self._master_rest_since, self._imitation_pending_since) >= \
-                self.settle_time + 0.5
-            if there or stuck:
-                self._imitation_pending_since = None
-                self._held_error = None   # the next move gets its own misjudgement
-                self.imitations += 1
-                done = ImitationDone(count=self.imitations, copied=self._copied.tolist())
-                done.header.stamp = self.get_clock().now().to_msg()
-                self.done_pub.publish(done)
-            return
-        if q is None:
-            return
-        if self._apprentice_still_since is None:
-            if self.track_while_moving:  # follow the robot's movement as it happens
-                if self._held_error is None:  # the misjudgement of this move
-                    self._held_error = self._draw_error()
-                self.world.set_targets(self.arm, self._imitation_target(q, record=False))
-            return
-        if now - self._apprentice_still_since < self.settle_time + self.reaction_time:
-            return
-        if not self._apprentice_moved:
-            return  # this posture is imitated already (or the robot only crept)
-        self._apprentice_moved = False
-        self._imitated_at = q.copy()
-        self._copied = self._robot_command(q)
-        if self._held_error is None:  # did not track: judge the posture now
-            self._held_error = self._draw_error()
-        target = self._imitation_target(q, record=True)
-        if np.abs(target - self.world.targets(self.arm))[at].max() > self.settle_tolerance:
-            self._master_still_since = None   # a new posture to reach, not the tracked one
-        self.world.set_targets(self.arm, target)
-        self._imitation_pending_since = now
-
-    def _robot_command(self, apprentice_q: np.ndarray) -> np.ndarray:
-        """The apprentice's posture as normalised commands (shoulder, elbow[, z])."""
-        joints = ('shoulder', 'elbow') if self.scenario.master_kind == 'human' else (
-            'shoulder', 'elbow', 'zed')
-        idx = [self.apprentice_names.index(f'apprentice_{j}') for j in joints]
-        return np.clip(commands.to_normalized('rtx', apprentice_q[idx]), 0.0, 1.0)
-
-    def _draw_error(self) -> np.ndarray:
-        """One misjudgement: the person's (see HumanImitator), or a second RTX's copy error."""
-        if self.scenario.master_kind == 'human':
-            return self.imitator.draw_error()
-        return self.rng.normal(0.0, self.imitator.error_std_deg / 180.0, 3)
-
-    def _imitation_target(self, apprentice_q: np.ndarray, record: bool) -> np.ndarray:
-        """The master's joint targets that copy the apprentice's posture.
-
-        The copy carries the misjudgement held for the current move (the person tracks the
-        moving robot with it and settles with it); ``record`` counts it as the error of a
-        final posture.
-        """
-        idx = [self.apprentice_names.index(f'apprentice_{j}') for j in ('shoulder', 'elbow')]
-        robot_cmd = np.clip(commands.to_normalized('rtx', apprentice_q[idx]), 0.0, 1.0)
-        if self.scenario.master_kind == 'human':
-            return self.imitator.imitate(robot_cmd, error=self._held_error, record=record)
-        # a second RTX copies the full command, zed included
-        zed = self.apprentice_names.index('apprentice_zed')
-        full = np.clip(commands.to_normalized('rtx', apprentice_q[idx + [zed]]), 0.0, 1.0)
-        copied = np.clip(full + self._held_error, 0.0, 1.0)
-        target = self.world.targets(self.arm)
-        target[self._imitated_joints] = commands.to_joint('rtx', copied)
-        return np.clip(target, self.world.joint_limits(self.arm)[:, 0],
-                       self.world.joint_limits(self.arm)[:, 1])
+        """One tick of "the human imitates the robot": apply the protocol's targets, say ready."""
+        result = self.protocol.step(now, self.world.joint_positions(self.arm),
+                                    self.world.joint_velocities(self.arm),
+                                    self.world.targets(self.arm))
+        if result.targets is not None:
+            self.world.set_targets(self.arm, result.targets)
+        if result.ready is not None:
+            done = ImitationDone(count=result.ready.count, copied=result.ready.copied.tolist())
+            done.header.stamp = self.get_clock().now().to_msg()
+            self.done_pub.publish(done)
 
     def on_status(self) -> None:
         """Publish mode, demonstration progress and the imitation count as JSON."""
@@ -337,7 +241,7 @@ class MasterArm(Node):
             demo = {'name': self._demo[2], 'duration': float(times[-1]),
                     'elapsed': float(self.world.time - self._demo_start)}
         self.status_pub.publish(String(data=json.dumps({
-            'mode': self.mode, 'demo': demo, 'imitations': self.imitations,
+            'mode': self.mode, 'demo': demo, 'imitations': self.protocol.count,
             'sim_time': self.world.time})))
 
     def destroy_node(self) -> None:

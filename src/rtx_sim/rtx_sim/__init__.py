@@ -15,7 +15,7 @@ if (_sys.platform.startswith('linux') and 'MUJOCO_GL' not in _os.environ
 
 from rtx_sim import commands, poses  # noqa: E402
 from rtx_sim.eye import Eye, eye  # noqa: E402
-from rtx_sim.imitation import HumanImitator  # noqa: E402
+from rtx_sim.imitation import HumanImitator, ImitationConfig, ImitationProtocol  # noqa: E402
 
 #: Names of :mod:`rtx_sim.world`, imported on first use: a process that only needs the eye,
 #: the commands or the poses (the eye-arm neuron, TINMAN) then starts without loading MuJoCo.
@@ -38,6 +38,8 @@ __all__ = [
     'DISTRACTORS',
     'Eye',
     'HumanImitator',
+    'ImitationConfig',
+    'ImitationProtocol',
     'LIGHTINGS',
     'SCENES',
     'SceneOptions',
