@@ -1,7 +1,8 @@
 """Declaring typed, described, ranged parameters in one line each."""
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -67,3 +68,38 @@ def enforce_choices(node, choices: dict[str, Sequence[str]]) -> None:
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(check)
+
+
+def apply_changes(node, targets: dict[str, str | Callable[[Any], None]]) -> None:
+    """Make later ``ros2 param set`` calls of these parameters take effect.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node that declared the parameters.
+    targets : dict
+        Parameter name -> the node attribute that holds its value (set to the new value), or
+        a function called with the new value.
+
+    Notes
+    -----
+    The values were read once at start-up; without this a changeable parameter would accept
+    a new value and go on acting on the old one. Ranges and choices are checked before
+    (by the descriptors and :func:`enforce_choices`), so only accepted values arrive here.
+    """
+    unknown = [name for name in targets if not node.has_parameter(name)]
+    if unknown:
+        raise ValueError(f'parameters {unknown} are not declared by {node.get_name()}')
+
+    def apply(parameters) -> None:
+        for parameter in parameters:
+            target = targets.get(parameter.name)
+            if target is None:
+                continue
+            if callable(target):
+                target(parameter.value)
+            else:
+                setattr(node, target, parameter.value)
+            node.get_logger().info(f'parameter {parameter.name} is now {parameter.value!r}')
+
+    node.add_post_set_parameters_callback(apply)

@@ -20,7 +20,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from eye_arm_nodes.conversions import command_to_array, joint_state
-from eye_arm_nodes.params import declare
+from eye_arm_nodes.params import apply_changes, declare
 from eye_arm_nodes.safety import CommandGate, MotionShaper, Watchdog
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.sim_clock import RealTimeStepper
@@ -47,15 +47,20 @@ class RtxDriver(Node):
                           'Hold the arm when no valid command came for this long (s).',
                           (0.05, 60.0))
         default_env = commands.command_range(scenario.name)
+        # the safe envelope is fixed for the driver's life: restart it to change the envelope
         low = declare(self, 'envelope_low', [float(v) for v in default_env[:, 0]],
-                      'Lowest accepted normalised command (shoulder, elbow[, z]).')
+                      'Lowest accepted normalised command (shoulder, elbow[, z]).',
+                      read_only=True)
         high = declare(self, 'envelope_high', [float(v) for v in default_env[:, 1]],
-                       'Highest accepted normalised command (shoulder, elbow[, z]).')
+                       'Highest accepted normalised command (shoulder, elbow[, z]).',
+                       read_only=True)
         self.scenario = scenario
         self.world = World(scenario.scene)
         self.joint_names = self.world.joint_names(self.arm)
         self.gate = CommandGate(np.column_stack([low, high])[:scenario.n_commands])
         self.watchdog = Watchdog(timeout)
+        apply_changes(self, {'watchdog_timeout': lambda v: setattr(self.watchdog, 'timeout',
+                                                                   float(v))})
         self.shaper = MotionShaper(
             self.world.velocity_limits(self.arm), self.world.joint_limits(self.arm),
             declare(self, 'speed_fraction', 0.9,

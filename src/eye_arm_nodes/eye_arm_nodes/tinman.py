@@ -39,7 +39,7 @@ from eye_arm_nodes.conversions import (
     stamp_to_seconds,
 )
 from eye_arm_nodes.memory import MemoryStore
-from eye_arm_nodes.params import declare, enforce_choices
+from eye_arm_nodes.params import apply_changes, declare, enforce_choices
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.spin import run_node
 from eye_arm_nodes.tinman_core import (
@@ -84,9 +84,11 @@ class Tinman(Node):
         self.follow_gain = declare(self, 'follow_gain', 0.5,
                                    'Closed-loop gain on the command difference.', (0.01, 1.0))
         self.memory_dir = declare(self, 'memory_dir', '',
-                                  'Directory of the memories (sleep writes, wake reads).')
+                                  'Directory of the memories (sleep writes, wake reads).',
+                                  read_only=True)
         wake_on_start = declare(self, 'wake_on_start', True,
-                                'Wake with the saved memories at start-up, if any.')
+                                'Wake with the saved memories at start-up, if any.',
+                                read_only=True)
         self.pos_tol = declare(self, 'settle_tolerance', 0.01,
                                'Joint error under which a pose is reached (rad, m).',
                                (1e-4, 0.5))
@@ -115,6 +117,14 @@ class Tinman(Node):
                                        'Rate at which a held command is repeated (Hz).',
                                        (1.0, 100.0), read_only=True)
         enforce_choices(self, {'model_kind': MODEL_KINDS, 'follow_mode': FOLLOW_MODES})
+        apply_changes(self, {
+            'model_kind': 'model_kind', 'train_epochs': 'train_epochs', 'n_poses': 'n_poses',
+            'n_test': 'n_test', 'pose_seed': 'pose_seed', 'auto_train': 'auto_train',
+            'follow_mode': self._set_follow_mode, 'follow_gain': 'follow_gain',
+            'settle_tolerance': 'pos_tol', 'settle_speed': 'vel_tol',
+            'settle_time': 'settle_time', 'imitation_match_tolerance': 'match_tol',
+            'phase_timeout': 'phase_timeout', 'repeat_max': 'repeat_max',
+            'service_wait': 'service_wait'})
 
         self.envelope = commands.command_range(self.scenario.name)
         self.apprentice_names = None
@@ -262,6 +272,11 @@ class Tinman(Node):
         self.status = f'following ({self.follow_mode}), {len(self.repeat)} commands'
 
     # ------------------------------------------------------------------ services
+    def _set_follow_mode(self, mode: str) -> None:
+        """Follow open- or closed-loop from now on (and remember it in the memories)."""
+        self.follow_mode = mode
+        self.memory.follow_mode = mode
+
     def on_set_behaviour(self, request, response):
         """Switch behaviour (the work itself happens in the timer)."""
         response.previous = self.behaviour
@@ -280,8 +295,7 @@ class Tinman(Node):
                 FOLLOW_MODES)
             return response
         if mode:
-            self.follow_mode = mode
-            self.memory.follow_mode = mode
+            self._set_follow_mode(mode)
         try:
             if recording:
                 from eye_arm_nodes.replay import repeat_buffer_from_recording

@@ -228,3 +228,32 @@ def test_camera_node_real_backend_publishes_a_video_file(graph, tmp_path):
     assert camera.frames >= 4
     grey = np.frombuffer(bytes(msg.data), np.uint8)
     assert grey.min() < 80 < 200 < grey.max()   # the dark arm on the light background
+
+
+def test_changeable_parameters_take_effect_and_fixed_ones_are_refused(graph):
+    """``ros2 param set`` of a changeable parameter changes what the node does; a value fixed
+    at start-up (the safe envelope, the person's rules) is refused, not silently ignored."""
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.master_arm import MasterArm
+    from eye_arm_nodes.rtx_driver import RtxDriver
+    from eye_arm_nodes.tinman import Tinman
+    tinman = graph.add(Tinman, '/tinman')
+    driver = graph.add(RtxDriver, '/apprentice')
+    master = graph.add(MasterArm, '/master')
+    results = tinman.set_parameters([Parameter('settle_time', value=0.3),
+                                     Parameter('settle_tolerance', value=0.02),
+                                     Parameter('follow_mode', value='closed_loop'),
+                                     Parameter('n_poses', value=12)])
+    assert all(r.successful for r in results)
+    assert (tinman.settle_time, tinman.pos_tol, tinman.n_poses) == (0.3, 0.02, 12)
+    assert tinman.follow_mode == tinman.memory.follow_mode == 'closed_loop'
+    assert not tinman.set_parameters([Parameter('follow_mode', value='sideways')])[0].successful
+    assert tinman.follow_mode == 'closed_loop'
+    assert not tinman.set_parameters([Parameter('memory_dir', value='/tmp/x')])[0].successful
+    assert driver.set_parameters([Parameter('watchdog_timeout', value=2.0)])[0].successful
+    assert driver.watchdog.timeout == 2.0
+    refused = driver.set_parameters([Parameter('envelope_low', value=[0.0, 0.0])])[0]
+    assert not refused.successful and 'read-only' in refused.reason
+    assert not master.set_parameters([Parameter('settle_time', value=1.0)])[0].successful
+    assert master.protocol.config.settle_time == 0.15
