@@ -401,6 +401,20 @@ def test_param_list_set_get_dump(ros2, talker):
     assert params['rate_hz'] == 20.0
 
 
+def test_param_describe_shows_type_description_and_range(ros2, talker):
+    result = ros2.run('param', 'describe', '/fixture_talker', 'rate_hz', 'greeting')
+    assert result.returncode == 0, result.stderr
+    lines = [line.rstrip() for line in result.stdout.splitlines()]
+    start = lines.index('Parameter name: rate_hz')
+    assert lines[start + 1:start + 6] == [
+        '  Type: double', '  Description: Publishing rate of chatter in Hz', '  Constraints:',
+        '    Min value: 1.0', '    Max value: 100.0']
+    assert lines[lines.index('Parameter name: greeting') + 1] == '  Type: string'
+    if ros2.lite:
+        missing = ros2.run('param', 'describe', '/fixture_talker', 'nothing_here')
+        assert missing.returncode != 0 and 'nothing_here' in missing.stderr
+
+
 def test_param_set_out_of_range_is_refused(ros2, talker):
     result = ros2.run('param', 'set', '/fixture_talker', 'rate_hz', '500.0')
     assert 'Setting parameter failed' in result.stderr, result.stdout + result.stderr

@@ -1,4 +1,4 @@
-"""``ros2 param list | get | set | dump | delete`` through the rcl_interfaces services."""
+"""``ros2 param list | get | set | describe | dump | delete`` (rcl_interfaces services)."""
 
 from __future__ import annotations
 
@@ -51,6 +51,13 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('value', help='Value of the parameter (YAML: 5, 1.5, true, foo, [1, 2])')
     common(p)
     p.set_defaults(func=set_main, _help_parser=p)
+
+    p = verbs.add_parser('describe', help='Show descriptive information about declared '
+                                           'parameters')
+    p.add_argument('node_name', help='Name of the ROS node')
+    p.add_argument('parameter_names', nargs='+', help='Names of the parameters')
+    common(p)
+    p.set_defaults(func=describe_main, _help_parser=p)
 
     p = verbs.add_parser('delete', help='Delete parameter')
     p.add_argument('node_name', help='Name of the ROS node')
@@ -193,6 +200,49 @@ def set_main(args: argparse.Namespace) -> int:
     if not result.successful:
         raise CliError(f'Setting parameter failed{reason}')
     print(f'Set parameter successful{reason}')
+    return 0
+
+
+def describe_lines(descriptor: Any) -> list[str]:
+    """The lines ``ros2 param describe`` prints for one parameter descriptor.
+
+    Name, type, description, then the constraints the descriptor sets: read-only, dynamic
+    typing, free-text constraints, and a floating-point or integer range (with its step
+    when it has one).
+    """
+    lines = [f'Parameter name: {descriptor.name}',
+             f'  Type: {paramvalues.TYPE_NAMES.get(descriptor.type, str(descriptor.type))}']
+    if descriptor.description:
+        lines.append(f'  Description: {descriptor.description}')
+    constraints = []
+    if descriptor.read_only:
+        constraints.append('    Read only: true')
+    if descriptor.dynamic_typing:
+        constraints.append('    Dynamic typing: true')
+    if descriptor.additional_constraints:
+        constraints.append(f'    Additional constraints: {descriptor.additional_constraints}')
+    for ranges in (descriptor.floating_point_range, descriptor.integer_range):
+        for r in ranges:
+            constraints += [f'    Min value: {r.from_value}', f'    Max value: {r.to_value}']
+            if r.step:
+                constraints.append(f'    Step: {r.step}')
+    if constraints:
+        lines += ['  Constraints:'] + constraints
+    return lines
+
+
+def describe_main(args: argparse.Namespace) -> int:
+    """Print the descriptor of each named parameter (unknown names fail)."""
+    with RosSession(discovery_from_args(args)) as session:
+        client = _open(session, args, args.node_name)
+        known = set(client.list_names())
+        missing = [n for n in args.parameter_names if n not in known]
+        if missing:
+            raise CliError(f'Parameter not set: {", ".join(missing)}')
+        response = client.call('describe_parameters', 'rcl_interfaces/srv/DescribeParameters',
+                               {'names': list(args.parameter_names)})
+    for descriptor in response.descriptors:
+        print('\n'.join(describe_lines(descriptor)))
     return 0
 
 
