@@ -20,6 +20,7 @@ import numpy as np  # noqa: E402
 from eye_arm_nodes.brain import EyeArmBrain  # noqa: E402
 from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_json  # noqa: E402
 from eye_arm_nodes.scenarios import get_scenario  # noqa: E402
+from fuzzy_core.eye_arm import FUZZY_KINDS  # noqa: E402
 from rtx_sim import commands  # noqa: E402
 
 DEG = 180.0  # normalised command unit -> thesis degrees (shoulder, elbow)
@@ -165,7 +166,7 @@ def plot_weights(brain: EyeArmBrain, kinds, path: Path) -> None:
         for c, joint in enumerate(brain.joints):
             ax = axes[r][c]
             image = w[:, c].reshape(rows, cols)
-            if kind == 'classic':
+            if kind not in FUZZY_KINDS:   # signed: classic weights, rbf mean gradients
                 im = ax.imshow(image, cmap='RdBu_r', vmin=-np.abs(image).max(),
                                vmax=np.abs(image).max())
             else:
@@ -335,7 +336,9 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
               '## Weights', '', 'Each weight modulates one cell of the '
               f'{brain.eye.rows} x {brain.eye.cols} eye (thesis Figs. 6.9, 6.11, 6.14, 6.22): '
               'fuzzy weights read as pictures of the arm\'s envelope ("rules in weights"); '
-              'the classic weights (red positive, blue negative) do not.', '',
+              'the classic weights (red positive, blue negative) do not. For the RBF network '
+              '(beyond the thesis) the map is the mean gradient of each output over the '
+              'training images.', '',
               '![weights](weights.png)', '']
     if has_history:
         lines += ['## Training', '', '![training curves](training.png)', '']

@@ -23,9 +23,10 @@ from eye_arm_nodes.graph import GraphOptions, apprentice_graph
 from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
 from eye_arm_nodes.report import RunRecord, Segment, load_record, save_record, write_report
 
-#: Models trained by default: the classic neuron and every fuzzy one.
+#: Models trained by default: the classic neuron, every fuzzy one and (beyond the thesis) the
+#: RBF network.
 DEFAULT_MODELS = ('maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'mbms', 'maxt_frank',
-                  'classic', 'maxmin_mbms')
+                  'classic', 'rbf', 'maxmin_mbms')
 
 
 def progress_bar(fraction: float, width: int = 30) -> str:

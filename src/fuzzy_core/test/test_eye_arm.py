@@ -7,6 +7,7 @@ import pytest
 
 from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxt
 from fuzzy_core.eye_arm import (
+    FUZZY_KINDS,
     MODEL_KINDS,
     EyeArmModel,
     NotFittedError,
@@ -15,7 +16,7 @@ from fuzzy_core.eye_arm import (
 )
 from fuzzy_core.mbms import MBMS
 
-FUZZY = [k for k in MODEL_KINDS if k != 'classic']
+FUZZY = list(FUZZY_KINDS)
 
 
 def _scene(p=24, m=30, n=2, seed=0, arm_lo=0.6, noise=0.03, arm_pixels=None):
@@ -220,7 +221,7 @@ def test_predict_shapes_and_range(kind):
 def test_arrays_round_trip(kind):
     X, W_true = _scene(seed=10, p=12, m=15)
     Y = np.clip((_maxmin_naive(X, W_true) - 0.2) / 0.35, 0, 1)
-    opts = {'epochs': 30} if kind == 'classic' else {'threshold': 0.05}
+    opts = {'classic': {'epochs': 30}, 'rbf': {'width': 0.7}}.get(kind, {'threshold': 0.05})
     model = make_model(kind, **opts)
     model.fit(X[:8], Y[:8])
     d = model.to_arrays()
@@ -359,3 +360,60 @@ def test_cross_validate_refuses_bad_fold_counts(k):
     X, Y = np.full((5, 2), 0.5), np.full((5, 1), 0.5)
     with pytest.raises(ValueError, match=r'k must be an int in \[2, 5\] for 5 examples'):
         cross_validate('maxmin_alpha', X, Y, k=k)
+
+
+# -- the RBF network (beyond the thesis) -------------------------------------------------
+def test_rbf_hand_worked_two_examples():
+    """Two images at distance 1: sigma = width * 1, phi(c0, c1) = exp(-1/2)."""
+    X = np.array([[0.0, 0.0], [1.0, 0.0]])
+    Y = np.array([[0.2], [0.6]])
+    model = make_model('rbf', width=1.0, ridge=0.0)
+    model.fit(X, Y)
+    e = np.exp(-0.5)
+    # (Phi) a = Y - 0.4 with Phi = [[1, e], [e, 1]]: a = (-0.2, 0.2) / (1 - e)
+    a = np.array([-0.2, 0.2]) / (1.0 - e)
+    np.testing.assert_allclose(model.predict(X).ravel(), [0.2, 0.6], atol=1e-9)
+    x = np.array([0.5, 0.5])         # at squared distance 0.5 from both centres
+    expected = 0.4 + np.exp(-0.25) * a.sum()
+    np.testing.assert_allclose(model.predict(x), [expected], atol=1e-12)
+    np.testing.assert_allclose(model.predict(np.array([0.5, 0.0])), [0.4], atol=1e-12)
+
+
+def test_rbf_interpolates_without_ridge_and_smooths_with_it():
+    rng = np.random.default_rng(4)
+    X, Y = rng.uniform(0, 1, (20, 8)), rng.uniform(0.1, 0.9, (20, 2))
+    exact = make_model('rbf', width=0.5, ridge=0.0)
+    exact.fit(X, Y)
+    np.testing.assert_allclose(exact.predict(X), Y, atol=1e-6)
+    smooth = make_model('rbf', width=0.5, ridge=10.0)
+    smooth.fit(X, Y)
+    assert np.abs(smooth.predict(X) - Y.mean(0)).max() < np.abs(Y - Y.mean(0)).max()
+
+
+def test_rbf_partial_fit_equals_fit_and_weights_are_mean_gradients():
+    rng = np.random.default_rng(5)
+    X, Y = rng.uniform(0, 1, (12, 5)), rng.uniform(0.3, 0.7, (12, 2))
+    batch = make_model('rbf', width=2.0, ridge=1e-2)
+    batch.fit(X, Y)
+    online = make_model('rbf', width=2.0, ridge=1e-2)
+    for x, y in zip(X, Y, strict=True):
+        online.partial_fit(x, y)
+    np.testing.assert_allclose(online.predict(X), batch.predict(X), atol=1e-12)
+    # weights: mean over the training images of d y / d x, by central differences of the
+    # unclipped output (the outputs stay inside (0, 1) here)
+    h, grads = 1e-6, np.zeros((5, 2))
+    for i in range(12):
+        for m in range(5):
+            up, down = X[i].copy(), X[i].copy()
+            up[m] += h
+            down[m] -= h
+            grads[m] += (batch._predict(up[None])[0] - batch._predict(down[None])[0]) / (2 * h)
+    np.testing.assert_allclose(batch.weights, grads / 12, rtol=1e-5, atol=1e-8)
+
+
+@pytest.mark.parametrize('options, message', [({'width': 0.0}, 'width must be'),
+                                              ({'ridge': -1.0}, 'ridge must be'),
+                                              ({'width': float('nan')}, 'width must be')])
+def test_rbf_refuses_bad_options(options, message):
+    with pytest.raises(ValueError, match=message):
+        make_model('rbf', **options)
