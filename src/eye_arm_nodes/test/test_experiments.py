@@ -28,7 +28,9 @@ from eye_arm_nodes.experiments.common import (
     scale_about,
     shoulder_pixel_2d,
     split_mask,
+    two_views,
 )
+from eye_arm_nodes.experiments.three_d import SIDE, eye_sensitivity
 from eye_arm_nodes.tinman_core import split_poses
 
 try:
@@ -146,6 +148,89 @@ def test_camera_view_moves_the_master_camera():
     with World('scene_3d') as world:
         with pytest.raises(ValueError, match=r'fovy must be in \[1, 180\) deg, got 0.5'):
             CameraView((1.0, 1.0, 1.0), (0.0, 0.0, 0.0), 0.5).apply(world, 'master_oblique')
+
+
+def test_two_views_stacks_the_eyes_and_needs_the_same_poses():
+    Y = np.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]])
+    train = np.array([True, False])
+    a = DataSet(np.array([[0.1, 0.2], [0.3, 0.4]]), Y, Y, train, (1, 2),
+                np.zeros((2, 3, 4), np.uint8), ('shoulder', 'elbow', 'z'))
+    b = DataSet(np.array([[0.5, 0.6], [0.7, 0.8]]), Y, Y, train, (1, 2),
+                np.full((2, 3, 4), 9, np.uint8), ('shoulder', 'elbow', 'z'))
+    both = two_views(a, b)
+    np.testing.assert_array_equal(both.X, [[0.1, 0.2, 0.5, 0.6], [0.3, 0.4, 0.7, 0.8]])
+    assert both.shape == (2, 2)                    # the two 1 x 2 eyes, one above the other
+    np.testing.assert_array_equal(both.X[0].reshape(both.shape), [[0.1, 0.2], [0.5, 0.6]])
+    assert both.images.shape == (2, 6, 4) and both.images[0, 3:].min() == 9
+    np.testing.assert_array_equal(both.train, train)
+    other = DataSet(b.X, Y[::-1], Y[::-1], train, (1, 2), b.images, b.joints)
+    with pytest.raises(ValueError, match='both views must hold the same poses'):
+        two_views(a, other)
+    with pytest.raises(ValueError, match=r'both views need the same eye, got \(1, 2\)'):
+        two_views(a, DataSet(np.zeros((2, 4)), Y, Y, train, (2, 2), b.images, b.joints))
+
+
+def test_eye_sensitivity_of_a_linear_eye_hand_worked():
+    # eye = commands @ A: shoulder moves pixel 0, elbow pixel 1, z all three pixels
+    A = np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [1.0, 1.0, 1.0]])
+    H = np.array([[0.5, 0.5, 0.5], [0.2, 0.99, 0.995]])   # the second steps elbow, z down
+    out = eye_sensitivity(lambda h: h @ A, H, (0.1, 0.1, 0.1))
+    assert out['per_step'] == pytest.approx([0.1, 0.2, 0.1 * np.sqrt(3.0)], abs=1e-4)
+    # the z change (1, 1, 1) minus its projection on (1, 0, 0), (0, 1, 0) leaves (0, 0, 1)
+    assert out['z_unexplained'] == pytest.approx(1.0 / np.sqrt(3.0), abs=1e-3)
+    assert out['z_over_shoulder'] == pytest.approx(np.sqrt(3.0), abs=0.01)
+    # z that looks exactly like a shoulder change is not its own
+    same = eye_sensitivity(lambda h: h @ np.array([[1.0, 0.0], [0.0, 1.0], [2.0, 0.0]]), H)
+    assert same['z_unexplained'] == pytest.approx(0.0, abs=1e-9)
+    with pytest.raises(ValueError, match=r'H must have shape \(p, 3\) with p >= 1'):
+        eye_sensitivity(lambda h: h, np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r'steps must be 3 numbers in \(0, 0.5\)'):
+        eye_sensitivity(lambda h: h, H, (0.1, 0.0, 0.1))
+
+
+@needs_gl
+def test_side_camera_sees_z_as_height_and_not_the_apprentice():
+    from rtx_sim import commands
+    with World('scene_3d') as world:
+        cid = world.model.camera(SIDE).id
+        f = 0.5 * 192 / np.tan(np.radians(world.model.cam_fovy[cid]) / 2)
+        # looks along +y at the column; the silhouette's top is the near face of the upper
+        # arm (a box 0.05 m either side of its axis, which lies along +x at y = 0)
+        depth = 0.0 - world.data.cam_xpos[cid][1] - 0.05
+        names = world.joint_names('master')
+        idx = [names.index(f'master_{j}') for j in ('shoulder', 'elbow', 'zed')]
+        u_col = world.project(SIDE, np.zeros(3))[0]        # image column of the master's axis
+        tops = []
+        for c_z in (0.3, 0.6):
+            q = world.keyframe_positions('master')
+            q[idx] = commands.to_joint('rtx', [0.5, 1.0, c_z])   # arm along +x, stretched
+            world.set_joint_positions('master', q)
+            img = world.render(SIDE)
+            beside = img[:, int(u_col) + 20:int(u_col) + 60] < 60   # the upper arm, dark
+            tops.append(np.flatnonzero(beside.any(axis=1))[0])
+        # pinhole: 0.18 m of column travel at depth 1.95 m moves the arm up f * 0.18 / 1.95 px
+        dz = 0.3 * (commands.ZED_STROKE_3D[1] - commands.ZED_STROKE_3D[0])
+        assert tops[0] - tops[1] == pytest.approx(f * dz / depth, abs=1.0)
+        before = world.render(SIDE)
+        seen = world.render('apprentice_oblique')
+        q = world.keyframe_positions('apprentice')
+        q[:3] = [0.9, 0.8, -1.2]                           # the apprentice moves a lot
+        world.set_joint_positions('apprentice', q)
+        assert not np.array_equal(world.render('apprentice_oblique'), seen)   # it moved
+        np.testing.assert_array_equal(world.render(SIDE), before)   # unseen by master_side
+
+
+@needs_gl
+def test_collect_3d_side_camera_and_pose_count():
+    cfg = ExperimentConfig(quick=True, n_poses_3d=6, n_test_3d=1)
+    oblique = collect_3d(cfg)
+    side = collect_3d(cfg, camera=SIDE)
+    np.testing.assert_array_equal(side.Y, oblique.Y)
+    assert side.X.shape == oblique.X.shape == (6, 192)
+    assert np.mean(side.images != oblique.images) > 0.2
+    assert collect_3d(cfg, n_poses=8).X.shape == (8, 192)
+    with pytest.raises(ValueError, match='n_poses must be >= n_test_3d \\+ 2 = 3, got 2'):
+        collect_3d(cfg, n_poses=2)
 
 
 def _bar(length: int, size: int = 64) -> np.ndarray:

@@ -19,6 +19,12 @@ def _camera_arm(camera):
     return camera.split('_')[0]
 
 
+def _looks_horizontally(world, camera):
+    # a camera looks along its -z axis; horizontal when that axis has no vertical part
+    axis = -world.data.cam_xmat[world.model.camera(camera).id].reshape(3, 3)[:, 2]
+    return abs(axis[2]) < 0.1
+
+
 @pytest.mark.parametrize('scene, cmds', [
     ('scene_2d', [(0.2, 0.5), (0.6, 0.9), (0.45, 0.3)]),
     ('scene_3d', [(0.3, 0.6, 0.2), (0.8, 0.95, 0.9)]),
@@ -37,7 +43,11 @@ def test_projected_hand_lies_on_the_dark_arm(scene, cmds):
                     u, v = w.project(cam, point)
                     assert 0 <= u < 256 and 0 <= v < 192
                     patch = img[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2]
-                    if w.arm_kind(arm) == 'rtx':
+                    if w.arm_kind(arm) == 'rtx' and _looks_horizontally(w, cam):
+                        # the hand and elbow sites lie on top faces, which a camera at the
+                        # arm's height sees edge-on: the point is on the silhouette's edge
+                        assert patch.min() < 90, (cam, cmd, patch)
+                    elif w.arm_kind(arm) == 'rtx':
                         assert patch.max() < 90, (cam, cmd, patch)
                     else:  # bare skin: darker than the table, not black
                         assert patch.max() < background - 40, (cam, cmd, patch)

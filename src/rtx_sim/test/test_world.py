@@ -30,7 +30,7 @@ def test_arms_and_names():
     w3 = World('scene_3d')
     assert w3.arms == ('apprentice', 'master')
     assert w3.joint_names('master')[0] == 'master_zed'
-    assert set(w3.camera_names) == {'master_oblique', 'apprentice_oblique'}
+    assert set(w3.camera_names) == {'master_oblique', 'apprentice_oblique', 'master_side'}
     w2.close()
     w3.close()
 

@@ -42,6 +42,7 @@ __all__ = [
     'scale_about',
     'shoulder_pixel_2d',
     'split_mask',
+    'two_views',
 ]
 
 _LOG = logging.getLogger(__name__)
@@ -376,7 +377,8 @@ EARLIER_MASTER_VIEW = CameraView((1.8, 1.1, 2.0), (0.2, 0.0, 0.78), 31.0)
 
 
 def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16),
-               view: CameraView | None = None) -> DataSet:
+               view: CameraView | None = None, camera: str = 'master_oblique',
+               n_poses: int | None = None) -> DataSet:
     """Image-command pairs of the 3D protocol: a second RTX copies the apprentice.
 
     Parameters
@@ -386,7 +388,13 @@ def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16),
     eye_shape : tuple of int
         Eye resolution.
     view : CameraView, optional
-        Another placement of ``master_oblique`` (diagnostics); default: the scene's.
+        Another placement of ``camera`` (diagnostics); default: the scene's.
+    camera : str
+        The camera of ``scene_3d`` that sees the master: ``master_oblique`` (the thesis'
+        single view) or ``master_side`` (a second view, beyond the thesis).
+    n_poses : int, optional
+        Teaching poses (default ``cfg.n_poses_3d``; more only for diagnostics), ``>= 4``;
+        ``cfg.n_test_3d`` of them are held out.
 
     Returns
     -------
@@ -399,8 +407,7 @@ def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16),
     apprentice's stored command list, so its command is the robot's (``H = Y`` with the
     default ``copy_error_std_deg = 0``); a non-zero ``copy_error_std_deg`` adds
     ``N(0, (copy_error_std_deg / 180)^2)`` to each normalised command, clipped to [0, 1]
-    (as ``master_arm`` does with its copy error).  The master is seen by
-    ``master_oblique``.
+    (as ``master_arm`` does with its copy error).  The master is seen by ``camera``.
 
     Examples
     --------
@@ -408,14 +415,57 @@ def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16),
     >>> bool(np.all(data.H == data.Y))  # doctest: +SKIP
     True
     """
-    P = poses.teaching_poses('3d', cfg.n_poses_3d, seed=cfg.seed)
+    n = cfg.n_poses_3d if n_poses is None else int(n_poses)
+    if not cfg.n_test_3d + 2 <= n:
+        raise ValueError(f'n_poses must be >= n_test_3d + 2 = {cfg.n_test_3d + 2}, got {n}')
+    P = poses.teaching_poses('3d', n, seed=cfg.seed)
     H = P.copy()
     if cfg.copy_error_std_deg > 0:
         rng = np.random.default_rng(cfg.seed)
         H = np.clip(P + rng.normal(0.0, cfg.copy_error_std_deg / 180.0, P.shape), 0.0, 1.0)
-    images, X = render_3d(H, eye_shape, view=view)
+    images, X = render_3d(H, eye_shape, camera=camera, view=view)
     return DataSet(X, P, H, split_mask(len(P), cfg.n_test_3d), eye_shape, images,
                    ('shoulder', 'elbow', 'z'))
+
+
+def two_views(first: DataSet, second: DataSet) -> DataSet:
+    """The pairs of two cameras that saw the same postures, one eye vector after the other.
+
+    Parameters
+    ----------
+    first, second : DataSet
+        The same poses, split and commands seen by two cameras with the same eye.
+
+    Returns
+    -------
+    DataSet
+        ``X`` of shape (p, 2 m): each row is ``first.X`` then ``second.X``; ``shape`` is
+        ``(2 rows, cols)`` (the two eye images stacked, the first on top) and ``images`` the
+        two camera images stacked the same way.
+
+    Notes
+    -----
+    Beyond the thesis, which used one camera (sec. 6.7): every neuron reads both eye
+    vectors, the same one-layer models of secs. 6.2-6.3 with twice the inputs.
+
+    Examples
+    --------
+    >>> a = DataSet(np.zeros((2, 2)), np.ones((2, 1)), np.ones((2, 1)), np.ones(2, bool),
+    ...             (1, 2), np.zeros((2, 1, 2), np.uint8), ('z',))
+    >>> b = DataSet(np.ones((2, 2)), a.Y, a.H, a.train, (1, 2), a.images, ('z',))
+    >>> two_views(a, b).X.tolist(), two_views(a, b).shape
+    ([[0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]], (2, 2))
+    """
+    if first.shape != second.shape or first.X.shape != second.X.shape:
+        raise ValueError(f'both views need the same eye, got {first.shape} with X '
+                         f'{first.X.shape} and {second.shape} with X {second.X.shape}')
+    if not (np.array_equal(first.Y, second.Y) and np.array_equal(first.H, second.H)
+            and np.array_equal(first.train, second.train)):
+        raise ValueError('both views must hold the same poses, commands and split')
+    rows, cols = first.shape
+    return DataSet(np.hstack([first.X, second.X]), first.Y, first.H, first.train,
+                   (2 * rows, cols), np.concatenate([first.images, second.images], axis=1),
+                   first.joints)
 
 
 def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),

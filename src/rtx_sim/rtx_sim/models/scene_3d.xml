@@ -9,7 +9,7 @@
   apprentice_oblique has the same placement relative to the apprentice (3 m along -y), so that
   one model reads both views: closed-loop follow compares the model's command for the
   master's image with its command for the apprentice's own image. Neither camera sees the
-  other robot.
+  other robot. master_side (below) is a second view of the master, beyond the thesis.
 -->
 <mujoco model="rtx_scene_3d">
   <compiler angle="radian" autolimits="true"/>
@@ -47,5 +47,15 @@
             fovy="39"/>
     <camera name="apprentice_oblique" pos="1.2 -2.38 1.8" mode="targetbody"
             target="apprentice_view" fovy="39"/>
+    <!-- master_side: beyond the thesis (it used one camera). A fixed camera on a tripod,
+         0.75 m high (the middle of the arm's height over the z stroke), 2 m from the master's
+         column on the side facing the apprentice, looking horizontally along +y at the column:
+         z moves the arm up and down in this image, where in master_oblique z and the reach
+         towards the camera both move it along the image's vertical. fovy 31 frames the arm's
+         whole height over the stroke (about 1.1 m). It has the apprentice behind it and sees
+         only the master. Chosen among side and overhead placements by 5-fold cross-validation
+         of the 3D classic model on the training poses (eye_arm_nodes EXPERIMENTS.md,
+         experiment 6). -->
+    <camera name="master_side" pos="0.15 -2 0.75" xyaxes="1 0 0 0 0 1" fovy="31"/>
   </worldbody>
 </mujoco>
