@@ -35,6 +35,8 @@ FUZZY = tuple(k for k in KINDS if k != 'classic')
 #: (not in the thesis) and the compressed targets of footnote 4 of sec. 6.2.
 CLASSIC_GRID = tuple({'weight_decay': wd, 'compressed_output': co}
                      for wd in (0.0, 0.001, 0.003) for co in (False, True))
+#: Widths of the RBF network (beyond the thesis, ``rbf_cv``) tried by cross-validation.
+RBF_WIDTHS = (0.5, 1.0, 2.0)
 
 
 def _runs(data: DataSet, cfg: ExperimentConfig) -> tuple[dict, dict, dict]:
@@ -47,10 +49,11 @@ def _runs(data: DataSet, cfg: ExperimentConfig) -> tuple[dict, dict, dict]:
 def _select(data: DataSet, cfg: ExperimentConfig, scores: dict) -> dict:
     """Choose the best model by 5-fold cross-validation on the training poses only.
 
-    Every kind of :data:`KINDS` with its defaults, and ``classic_cv``: the classic neuron
-    with the :data:`CLASSIC_GRID` options of lowest CV error.  Adds the ``classic_cv``
-    scores to ``scores`` and returns the CV table, the grid and the choice; the held-out
-    poses are not looked at.
+    Every kind of :data:`KINDS` with its defaults, ``classic_cv``: the classic neuron
+    with the :data:`CLASSIC_GRID` options of lowest CV error, and ``rbf_cv`` (beyond the
+    thesis): the RBF network with the :data:`RBF_WIDTHS` width of lowest CV error.  Adds the
+    ``classic_cv`` and ``rbf_cv`` scores to ``scores`` and returns the CV table, the grids
+    and the choice; the held-out poses are not looked at.
     """
     cv = {kind: cross_validate(kind, data, cfg) for kind in KINDS if kind != 'classic'}
     grid = []
@@ -63,8 +66,15 @@ def _select(data: DataSet, cfg: ExperimentConfig, scores: dict) -> dict:
     scores['classic_cv'] = fit_and_score('classic', data, cfg, **opts)[1]
     scores['classic_cv']['options'] = opts
     cv['classic_cv'] = chosen['cv']
+    rbf_grid = [{'width': w, 'cv': cross_validate('rbf', data, cfg, width=w)}
+                for w in RBF_WIDTHS]
+    rbf = min(rbf_grid, key=lambda g: sum(g['cv']))
+    scores['rbf_cv'] = fit_and_score('rbf', data, cfg, width=rbf['width'])[1]
+    scores['rbf_cv']['options'] = {'width': rbf['width']}
+    cv['rbf_cv'] = rbf['cv']
     best = min(cv, key=lambda k: sum(cv[k]))
-    return {'cv5_train_poses': cv, 'classic_grid': grid, 'best_by_cv': best}
+    return {'cv5_train_poses': cv, 'classic_grid': grid, 'rbf_grid': rbf_grid,
+            'best_by_cv': best}
 
 
 def run(cfg: ExperimentConfig, out: Path) -> Result:
