@@ -62,7 +62,8 @@ VELOCITY_LIMITS: dict[str, tuple[float, ...]] = {
     'rtx': (0.6, 3.5, 4.0, 4.0, 0.15),
     'human': (3.0, 4.0, 4.0),
 }
-#: Surface (z, m) on which distractors stand, per camera.
+#: Surface (z, m) on which distractors stand, per camera that looks down at one; the others
+#: (master_side, horizontal) get none.
 _SURFACE_Z = {
     'apprentice_overhead': 0.0,
     'human_overhead': 0.75,
@@ -378,7 +379,9 @@ class World:
         w, h = self.options.width, self.options.height
         points: list[np.ndarray] = []
         for cam in self.camera_names:
-            z = _SURFACE_Z.get(cam, 0.0)
+            if cam not in _SURFACE_Z:
+                continue   # a camera that does not look down at a surface (master_side)
+            z = _SURFACE_Z[cam]
             if where == 'outside':
                 uvs = [(u * w, v * h) for u, v in _OUTSIDE_UV]
             else:
