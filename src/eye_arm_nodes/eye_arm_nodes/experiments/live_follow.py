@@ -150,11 +150,13 @@ def run(cfg: ExperimentConfig, out: Path, timeout: float = 1200.0) -> Result:
                   f'{la["count"]} commands: median {la["median"]:.1f} ms, 95th percentile '
                   f'{la["p95"]:.1f} ms, max {la["max"]:.1f} ms (recorder receive time minus '
                   f'the image stamp).', 'yes',
-                  'The camera node stamps an image after rendering it (camera.py), so the '
-                  'render time (about 28 ms a frame here) comes before the stamp and is not '
-                  'counted; the apprentice\'s response lag of the previous row includes it and '
-                  'the drive\'s motion. A node-graph run depends on process timing, so these '
-                  'figures (and the follow RMSE above) change from run to run, unlike '
-                  'experiments 1-6.')
+                  'The camera stamps each image with the time of the scene it shows (the '
+                  'joint state of the watched arm it renders, camera.py), so the figure counts '
+                  'the camera\'s wait for its next frame, the render, the eye, the inference '
+                  'and the transport, and also the recorder\'s own delay in taking the message '
+                  '(it writes the MCAP file meanwhile); bench/bench_graph.py measures the same '
+                  'chain to the command\'s stamp, without the recorder. A node-graph run '
+                  'depends on process timing, so these figures (and the follow RMSE above) '
+                  'change from run to run, unlike experiments 1-6.')
     res.seconds = round(time.monotonic() - t0, 2)
     return res
