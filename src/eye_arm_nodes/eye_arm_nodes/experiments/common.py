@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fuzzy_core.eye_arm import EyeArmModel, make_model  # noqa: E402
+from fuzzy_core.eye_arm import cross_validate as fuzzy_cross_validate  # noqa: E402
 from rtx_sim import Eye, HumanImitator, SceneOptions, World, commands, poses  # noqa: E402
 
 __all__ = [
@@ -774,7 +775,8 @@ def cross_validate(kind: str, data: DataSet, cfg: ExperimentConfig, k: int = 5,
     Fold ``f`` holds the training pairs ``f, f + k, f + 2k, ...`` in pose order: the pose
     list is a serpentine over the workspace, so each fold is spread over all of it, as the
     held-out poses are (sec. 6.1.4).  Used to choose settings (camera, eye, model, weight
-    decay) without looking at the held-out poses.
+    decay) without looking at the held-out poses.  The folds and fits are those of
+    :func:`fuzzy_core.eye_arm.cross_validate`, which the node graph's neuron uses too.
 
     Examples
     --------
@@ -789,14 +791,9 @@ def cross_validate(kind: str, data: DataSet, cfg: ExperimentConfig, k: int = 5,
         raise ValueError(f'k must be in [2, {len(Xt)}] for {len(Xt)} training pairs, got {k}')
     if kind == 'classic':
         options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
-    fold = np.arange(len(Xt)) % k
-    pred = np.zeros_like(Yt)
-    for f in range(k):
-        inner = fold != f
-        model = make_model(kind, **options)
-        model.fit(Xt[inner], Yt[inner])
-        pred[~inner] = model.predict(Xt[~inner])
-    return errors_si(pred, Yt, data.joints)
+    rmse = fuzzy_cross_validate(kind, Xt, Yt, k=k, **options)
+    scale = np.array([Z_MM if j == 'z' else DEG for j in data.joints])
+    return [round(float(v), 4) for v in rmse * scale]
 
 
 def fmt(values: list[float], joints: tuple[str, ...] = ('shoulder', 'elbow')) -> str:
