@@ -30,6 +30,7 @@ from apprentice_msgs.srv import (
 )
 import numpy as np
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from eye_arm_nodes.conversions import (
@@ -277,6 +278,12 @@ class Tinman(Node):
         self.follow_mode = mode
         self.memory.follow_mode = mode
 
+    def _choose_follow_mode(self, mode: str) -> None:
+        """A follow mode chosen by a behaviour request or a memory: the parameter says it too."""
+        if mode in FOLLOW_MODES and mode != self.get_parameter('follow_mode').value:
+            self.set_parameters([Parameter('follow_mode', value=mode)])  # applies it
+        self._set_follow_mode(mode)
+
     def on_set_behaviour(self, request, response):
         """Switch behaviour (the work itself happens in the timer)."""
         response.previous = self.behaviour
@@ -295,7 +302,7 @@ class Tinman(Node):
                 FOLLOW_MODES)
             return response
         if mode:
-            self._set_follow_mode(mode)
+            self._choose_follow_mode(mode)
         try:
             if recording:
                 from eye_arm_nodes.replay import repeat_buffer_from_recording
@@ -634,7 +641,7 @@ class Tinman(Node):
             result = task['future'].result()
             if result is not None and result.success:
                 self.memory, self.repeat = task['memory'], task['repeat']
-                self.follow_mode = self.memory.follow_mode
+                self._choose_follow_mode(self.memory.follow_mode)
                 self.counts = (result.n_train, result.n_test)
                 self._log(f'awake with memories of {task["path"].name}: age '
                           f'{self.memory.age}, {result.n_train}+{result.n_test} examples, '

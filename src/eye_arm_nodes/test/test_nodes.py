@@ -131,7 +131,7 @@ def _example(eye):
 
 def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
     from eye_arm_nodes.tinman import Tinman
-    graph.add(Tinman, '/tinman')
+    tinman = graph.add(Tinman, '/tinman')
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
                           SetBehaviour.Request(behaviour='dance'))
     assert not response.success
@@ -151,6 +151,8 @@ def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
                           SetBehaviour.Request(behaviour='follow', mode='closed_loop'))
     assert response.success and response.previous == 'idle'
+    # the follow mode a behaviour request chose is what its parameter says
+    assert tinman.get_parameter('follow_mode').value == 'closed_loop' == tinman.follow_mode
 
 
 def test_tinman_repeats_a_recorded_follow(graph, tmp_path):
