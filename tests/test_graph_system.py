@@ -165,3 +165,33 @@ def test_short_scenario_end_to_end(tmp_path):
     assert {'/apprentice/joint_states', '/master/joint_states'} <= topics
     assert sum(summary.statistics.channel_message_counts.values()) > 100
     assert (out / 'memory' / 'CURRENT').is_file()
+
+
+def test_short_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
+    """3D, beyond the thesis' one camera: the master is seen by master_oblique and master_side,
+    the neuron learns from both views stacked (2 x 12 x 16 cells) and the apprentice follows.
+
+    Measured on this machine with 48 poses (42 training examples, the RBF network chosen by
+    CV): follow RMSE after the delay 6.6 deg at the elbow and 23 mm in z, against 15.5 deg and
+    44 mm for an apprentice standing still (0.43 and 0.52 of "still"). The bounds, 0.7 and
+    0.8 of "still", fail an apprentice that does not follow.
+    """
+    env = env_for(160 + os.getpid() % 60)
+    out = tmp_path / 'run3d'
+    result = subprocess.run(
+        [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--scenario', '3d', '--poses',
+         '48', '--test-poses', '6', '--models', 'rbf,classic', '--out', str(out),
+         '--quiet-nodes'], env=env, capture_output=True, text=True, timeout=900, check=False)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert 'master_side' in result.stdout     # the graph started the second camera
+    from eye_arm_nodes.brain import EyeArmBrain
+    from eye_arm_nodes.report import load_record
+    brain = EyeArmBrain(('shoulder', 'elbow', 'z'))
+    brain.load(load_record(out).memory_gen)
+    X, _ = brain.memory.arrays('train')
+    assert X.shape == (42, 2 * 12 * 16)
+    follow = json.loads((out / 'figures.json').read_text())['tracking']['follow']
+    _, elbow, z = follow['rmse_aligned']
+    assert elbow < 0.7 * follow['rmse_still'][1], follow
+    assert z < 0.8 * follow['rmse_still'][2], follow
+    assert 'no master_command' not in (out / 'logs' / 'eye_arm_neuron.log').read_text()

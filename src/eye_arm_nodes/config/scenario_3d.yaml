@@ -1,5 +1,5 @@
 # Parameters of the 3D scenario: the apprentice RTX imitates a second, identical RTX seen by
-# one oblique camera at a person's eye position.
+# one oblique camera at a person's eye position and (beyond the thesis) a side camera.
 /**:
   ros__parameters:
     scenario: 3d
@@ -25,6 +25,13 @@
     backend: sim
     rate: 20.0
 
+# beyond the thesis: a second, fixed camera sees the master's column from the side
+/master_side/master_side:
+  ros__parameters:
+    camera: master_side
+    backend: sim
+    rate: 20.0
+
 /apprentice_oblique/apprentice_oblique:
   ros__parameters:
     camera: apprentice_oblique
@@ -36,6 +43,9 @@
     eye_rows: 12
     eye_cols: 16
     master_image_topic: /master_oblique/image_raw
+    # its eye is stacked under master_oblique's (the robot's own arm keeps one camera, so
+    # closed-loop follow falls back to open loop with two master views)
+    master_second_image_topic: /master_side/image_raw
     own_image_topic: /apprentice_oblique/image_raw
 
 /tinman/tinman:

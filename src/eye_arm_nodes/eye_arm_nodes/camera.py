@@ -64,6 +64,7 @@ class Camera(Node):
         # sim: the image shows the watched arm as its newest joint state said; that state's
         # stamp is the image's (the time of the scene it shows), as a real camera's is
         self._watched = {scenario.master_camera: scenario.master_arm,
+                         scenario.master_second_camera: scenario.master_arm,
                          scenario.own_camera: 'apprentice'}.get(config.name)
         self._scene_stamp = None
         if backend == 'sim':

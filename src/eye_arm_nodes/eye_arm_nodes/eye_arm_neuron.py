@@ -5,8 +5,11 @@ turns each image into the low-resolution eye, publishes it (``master_eye``, ``ow
 apprentice_msgs/EyeImage) and, once a model is trained, the command the neurons give for it
 (``master_command``, ``own_command``, apprentice_msgs/ArmCommand, stamped with the image's
 time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, ``save``,
-``load``. The parameter ``active_model`` selects among the trained models. Run it in the
-``/eye_arm`` namespace.
+``load``. The parameter ``active_model`` selects among the trained models. With
+``master_second_image_topic`` set, the master is seen by a second camera too (beyond the
+thesis, e.g. ``master_side`` in 3D): the eye of its newest frame, taken within
+``view_sync_tolerance`` of the first camera's, is stacked under the first camera's eye, and
+the pair is stamped with the older of the two stamps. Run it in the ``/eye_arm`` namespace.
 """
 from __future__ import annotations
 
@@ -19,6 +22,7 @@ from apprentice_msgs.srv import (
     SaveMemory,
     TrainModel,
 )
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -33,12 +37,46 @@ from eye_arm_nodes.conversions import (
     command_to_array,
     eye_to_array,
     image_to_grey,
+    stamp_to_seconds,
 )
 from eye_arm_nodes.memory import MemoryStore
 from eye_arm_nodes.params import declare
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.spin import run_node
 from fuzzy_core.eye_arm import MODEL_KINDS
+
+
+def pair_views(first: np.ndarray, t_first: float,
+               second: tuple[float, np.ndarray, object] | None,
+               tolerance: float) -> tuple[np.ndarray, bool] | None:
+    """Stack the second camera's eye under the first one's, if taken close enough in time.
+
+    Parameters
+    ----------
+    first : numpy.ndarray, shape (rows, cols)
+        Eye of the first camera's image, taken at ``t_first`` (s).
+    second : (t, eye, stamp) or None
+        The second camera's newest eye and its time (s).
+    tolerance : float
+        Largest accepted ``|t - t_first|`` (s).
+
+    Returns
+    -------
+    (numpy.ndarray of shape (2 rows, cols), bool) or None
+        The stacked eye and whether the second view is the older one (its stamp then
+        stamps the pair); None when there is no second view within ``tolerance`` or its
+        eye has another shape.
+
+    Examples
+    --------
+    >>> eye, older = pair_views(np.zeros((1, 2)), 1.0, (0.95, np.ones((1, 2)), None), 0.1)
+    >>> eye.tolist(), older
+    ([[0.0, 0.0], [1.0, 1.0]], True)
+    """
+    if second is None or abs(second[0] - t_first) > tolerance or \
+            second[1].shape != first.shape:
+        return None
+    return np.vstack([first, second[1]]), second[0] < t_first
 
 
 class EyeArmNeuron(Node):
@@ -64,6 +102,13 @@ class EyeArmNeuron(Node):
                                'Images of the master arm.', read_only=True)
         own_topic = declare(self, 'own_image_topic', f'/{self.scenario.own_camera}/image_raw',
                             'Images of the robot\'s own arm.', read_only=True)
+        second_topic = declare(self, 'master_second_image_topic', '',
+                               'Images of the master from a second camera, whose eye is '
+                               'stacked under the first one\'s (\'\' = one camera).',
+                               read_only=True)
+        self.view_sync = declare(self, 'view_sync_tolerance', 0.1,
+                                 'Largest stamp difference of the two master views paired '
+                                 'into one eye (s).', (0.001, 5.0), read_only=True)
         declare(self, 'active_model', '', 'Trained model used for predictions.',
                 choices=('', *MODEL_KINDS))
         self.max_epochs = declare(self, 'max_epochs', 100000,
@@ -76,6 +121,9 @@ class EyeArmNeuron(Node):
         self.image_shape = (height, width)
         self.brain = EyeArmBrain(self.scenario.joints, rows, cols, offset)
         self.dropped = 0
+        self.unpaired = 0
+        self._second: tuple[float, np.ndarray, object] | None = None   # stamp s, eye, stamp
+        self._size_warned: set[str] = set()
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.pubs = {
@@ -91,6 +139,11 @@ class EyeArmNeuron(Node):
                                  qos_profile_sensor_data, callback_group=images)
         self.create_subscription(Image, own_topic, lambda m: self.on_image('own', m),
                                  qos_profile_sensor_data, callback_group=images)
+        self.two_views = bool(second_topic)
+        if self.two_views:
+            self.create_subscription(Image, second_topic,
+                                     lambda m: self.on_image('master_second', m),
+                                     qos_profile_sensor_data, callback_group=images)
         for srv_type, name, handler in (
                 (AddExample, 'add_example', self.on_add_example),
                 (ClearExamples, 'clear_examples', self.on_clear),
@@ -100,7 +153,8 @@ class EyeArmNeuron(Node):
                 (LoadMemory, 'load', self.on_load)):
             self.create_service(srv_type, name, handler, callback_group=services)
         self.get_logger().info(f'eye-arm neuron up: eye {rows}x{cols}, joints '
-                               f'{", ".join(self.scenario.joints)}, images {master_topic} and '
+                               f'{", ".join(self.scenario.joints)}, images {master_topic}'
+                               f'{" + " + second_topic if second_topic else ""} and '
                                f'{own_topic}')
         if memory_dir:
             self._wake(MemoryStore(memory_dir))
@@ -146,11 +200,35 @@ class EyeArmNeuron(Node):
             self._seen.add(which)
             self.get_logger().info(f'first {which} image received')
         eye = self.brain.see(grey)
+        stamp = msg.header.stamp
+        if which == 'master_second':
+            self._second = (stamp_to_seconds(stamp), eye, stamp)
+            return
+        if which == 'master' and self.two_views:
+            paired = pair_views(eye, stamp_to_seconds(stamp), self._second, self.view_sync)
+            if paired is None:
+                self.unpaired += 1
+                self.get_logger().info(
+                    f'master image without a second view within {self.view_sync:g} s '
+                    f'({self.unpaired} so far); waiting for both cameras',
+                    throttle_duration_sec=5.0)
+                return
+            eye, older = paired
+            if older:
+                stamp = self._second[2]
         eye_pub, cmd_pub = self.pubs[which]
-        eye_pub.publish(array_to_eye(EyeImage, eye, msg.header.stamp, which))
+        eye_pub.publish(array_to_eye(EyeImage, eye, stamp, which))
+        model = self.brain.models.get(self.brain.active)
+        if model is not None and model.n_inputs != eye.size:
+            if which not in self._size_warned:   # e.g. one own camera, two master views
+                self._size_warned.add(which)
+                self.get_logger().warning(
+                    f'{which} eye has {eye.size} cells, the {self.brain.active} model reads '
+                    f'{model.n_inputs}: no {which}_command from these images')
+            return
         command = self.brain.predict(eye)
         if command is not None:
-            cmd_pub.publish(array_to_command(ArmCommand, command, msg.header.stamp))
+            cmd_pub.publish(array_to_command(ArmCommand, command, stamp))
 
     def on_add_example(self, request, response):
         """Store an example from a TrainingExample."""

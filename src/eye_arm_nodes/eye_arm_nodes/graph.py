@@ -90,6 +90,9 @@ def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
         ('eye_arm_neuron', 'eye_arm_neuron', '/eye_arm', {}, True),
         ('tinman', 'tinman', '/tinman', {'memory_dir': options.memory_dir}, True),
     ]
+    if scenario.master_second_camera:
+        cam = scenario.master_second_camera
+        nodes.insert(3, (cam, 'camera', '/' + cam, {'camera': cam}, True))
     if options.record:
         nodes.append(('recorder', 'recorder', '/', {'output': options.record,
                                                     'topics': list(RECORDED_TOPICS)}, False))

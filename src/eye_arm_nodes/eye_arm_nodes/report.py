@@ -156,7 +156,7 @@ def _unit(joint: str) -> str:
 
 def plot_weights(brain: EyeArmBrain, kinds, path: Path) -> None:
     """Weight maps (rows x cols per joint and model), like thesis Figs. 6.9, 6.11, 6.14."""
-    rows, cols = brain.eye.rows, brain.eye.cols
+    cols = brain.eye.cols
     kinds = [k for k in kinds if k in brain.models]
     n_j = len(brain.joints)
     fig, axes = plt.subplots(len(kinds), n_j, figsize=(3.2 * n_j, 2.6 * len(kinds)),
@@ -165,7 +165,7 @@ def plot_weights(brain: EyeArmBrain, kinds, path: Path) -> None:
         w = np.asarray(brain.models[kind].weights)
         for c, joint in enumerate(brain.joints):
             ax = axes[r][c]
-            image = w[:, c].reshape(rows, cols)
+            image = w[:, c].reshape(-1, cols)   # two master views: stacked, 2 rows x cols
             if kind not in FUZZY_KINDS:   # signed: classic weights, rbf mean gradients
                 im = ax.imshow(image, cmap='RdBu_r', vmin=-np.abs(image).max(),
                                vmax=np.abs(image).max())

@@ -17,6 +17,7 @@ class Scenario:
     master_camera: str
     own_camera: str
     joints: tuple[str, ...]  # neurons / normalised command components
+    master_second_camera: str = ''   # a second view of the master ('' = none)
 
     @property
     def n_commands(self) -> int:
@@ -27,8 +28,10 @@ class Scenario:
 SCENARIOS = {
     '2d': Scenario('2d', 'scene_2d', 'human', 'human', 'human_overhead', 'apprentice_overhead',
                    ('shoulder', 'elbow')),
+    # 3D: beyond the thesis' one camera, master_side sees the master's column from the side
+    # (eye_arm_nodes EXPERIMENTS.md, experiment 6: two views read z and the shoulder better)
     '3d': Scenario('3d', 'scene_3d', 'master', 'rtx', 'master_oblique', 'apprentice_oblique',
-                   ('shoulder', 'elbow', 'z')),
+                   ('shoulder', 'elbow', 'z'), 'master_side'),
 }
 
 

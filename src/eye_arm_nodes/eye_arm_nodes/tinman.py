@@ -144,6 +144,7 @@ class Tinman(Node):
         self._imitation_done: tuple[float, np.ndarray] = (0.0, np.zeros(0))
         self._eyes: dict[str, EyeImage | None] = {'master': None, 'own': None}
         self._own_pred: np.ndarray | None = None
+        self._follow_since = 0.0
         self._pending = None
         self._task = None
 
@@ -261,16 +262,24 @@ class Tinman(Node):
                                       throttle_duration_sec=5.0)
             return
         env = self.envelope
-        if self.follow_mode == 'closed_loop' and self._own_pred is not None \
+        mode = self.follow_mode
+        if mode == 'closed_loop' and self._own_pred is not None \
                 and self.current_cmd is not None:
             cmd = closed_loop_command(self.current_cmd, master, self._own_pred,
                                       self.follow_gain, env)
         else:
             cmd = np.clip(master, env[:, 0], env[:, 1])
+            if mode == 'closed_loop' and \
+                    self._now() - self._follow_since > 1.0:   # not just its first frames
+                mode = 'open_loop: no own_command'   # e.g. two master views, one own view
+                self.get_logger().warning(
+                    'closed_loop follow without an own_command from the neuron (it gives '
+                    'none when the own camera\'s eye does not fit the model): following '
+                    'open-loop', throttle_duration_sec=10.0)
         self._send(cmd)
         self.repeat.append(self._now(), cmd)
         self.repeat.trim(self.repeat_max)   # a long follow keeps its last repeat_max commands
-        self.status = f'following ({self.follow_mode}), {len(self.repeat)} commands'
+        self.status = f'following ({mode}), {len(self.repeat)} commands'
 
     # ------------------------------------------------------------------ services
     def _set_follow_mode(self, mode: str) -> None:
@@ -357,6 +366,7 @@ class Tinman(Node):
         elif behaviour == 'follow':
             self.repeat.clear()
             self.behaviour = 'follow'
+            self._follow_since = self._now()
             self._log(f'following the master ({self.follow_mode})')
         elif behaviour == 'repeat':
             if not len(self.repeat):

@@ -35,8 +35,8 @@ def graph():
     nodes = []
 
     class Graph:
-        def add(self, node_class, namespace=''):
-            node = node_class(context=context, namespace=namespace)
+        def add(self, node_class, namespace='', **kwargs):
+            node = node_class(context=context, namespace=namespace, **kwargs)
             executor.add_node(node)
             nodes.append(node)
             return node
@@ -121,6 +121,44 @@ def test_neuron_drops_bad_images_and_refuses_bad_examples(graph):
     response = graph.call(AddExample, '/eye_arm/add_example', AddExample.Request(
         example=_example(eyes[-1]), set='train'))
     assert response.success and response.n_train == 1
+
+
+def _grey_image(level: int, stamp_s: float) -> Image:
+    msg = Image(height=192, width=256, encoding='mono8', step=256,
+                data=bytes([level]) * (192 * 256))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp_s), int(stamp_s % 1 * 1e9)
+    return msg
+
+
+def test_neuron_stacks_two_master_views_taken_together(graph):
+    """A second master camera's eye goes under the first one's when their stamps are within
+    view_sync_tolerance; the pair carries the older stamp; a lone first view is held back."""
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm', parameter_overrides=[
+        Parameter('master_second_image_topic', value='/second/image_raw'),
+        Parameter('view_sync_tolerance', value=0.1)])
+    eyes = []
+    graph.probe.create_subscription(EyeImage, '/eye_arm/master_eye', eyes.append, 10)
+    first = graph.probe.create_publisher(Image, '/human_overhead/image_raw',
+                                         qos_profile_sensor_data)
+    second = graph.probe.create_publisher(Image, '/second/image_raw', qos_profile_sensor_data)
+    assert graph.spin_until(lambda: first.get_subscription_count() > 0 and
+                            second.get_subscription_count() > 0)
+    first.publish(_grey_image(255, 100.0))               # no second view yet: held back
+    assert graph.spin_until(lambda: neuron.unpaired == 1)
+    assert graph.spin_until(lambda: (second.publish(_grey_image(0, 100.95)),
+                                     neuron._second is not None)[1])
+    first.publish(_grey_image(255, 101.3))                # 0.35 s apart: not a pair
+    assert graph.spin_until(lambda: neuron.unpaired == 2)
+    assert graph.spin_until(lambda: (first.publish(_grey_image(255, 101.0)), bool(eyes))[1])
+    eye = eyes[-1]
+    assert (eye.rows, eye.cols) == (24, 16)
+    data = np.asarray(eye.data).reshape(24, 16)
+    np.testing.assert_allclose(data[:12], 0.0, atol=1e-6)      # first camera: white
+    np.testing.assert_allclose(data[12:], 1.0, atol=1e-6)      # second camera: black
+    assert (eye.header.stamp.sec, round(eye.header.stamp.nanosec, -6)) == (100, 950_000_000)
 
 
 def _example(eye):
