@@ -98,6 +98,14 @@ class EyeArmBrain:
         """Camera image (uint8, H x W) -> eye (rows x cols in [0, 1])."""
         return self.eye(grey)
 
+    def reads(self, eye: np.ndarray) -> bool:
+        """Whether the active model takes eyes of this size (True before any training).
+
+        An eye of two stacked camera views does not fit a model trained on one view.
+        """
+        model = self.models.get(self.active)
+        return model is None or model.n_inputs in (None, np.size(eye))
+
     def predict(self, eye: np.ndarray, kind: str | None = None) -> np.ndarray | None:
         """Command the active (or named) model gives for an eye; None before training."""
         model = self.models.get(kind or self.active)

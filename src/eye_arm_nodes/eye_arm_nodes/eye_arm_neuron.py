@@ -218,13 +218,13 @@ class EyeArmNeuron(Node):
                 stamp = self._second[2]
         eye_pub, cmd_pub = self.pubs[which]
         eye_pub.publish(array_to_eye(EyeImage, eye, stamp, which))
-        model = self.brain.models.get(self.brain.active)
-        if model is not None and model.n_inputs != eye.size:
+        if not self.brain.reads(eye):
             if which not in self._size_warned:   # e.g. one own camera, two master views
                 self._size_warned.add(which)
                 self.get_logger().warning(
                     f'{which} eye has {eye.size} cells, the {self.brain.active} model reads '
-                    f'{model.n_inputs}: no {which}_command from these images')
+                    f'{self.brain.models[self.brain.active].n_inputs}: no {which}_command '
+                    'from these images')
             return
         command = self.brain.predict(eye)
         if command is not None:

@@ -227,6 +227,9 @@ def test_brain_cross_validates_on_training_examples_only():
     np.testing.assert_allclose(brain.predict(X[0].reshape(2, 3)),
                                np.clip(plain.predict(X[:1]).ravel(), 0.0, 1.0))
     assert brain.train('maxmin_alpha_0').cv_rmse is None
+    # the active model reads 2 x 3 eyes, not two stacked views of them
+    assert brain.reads(np.zeros((2, 3))) and not brain.reads(np.zeros((4, 3)))
+    assert EyeArmBrain(('shoulder', 'elbow'), rows=2, cols=3).reads(np.zeros((4, 3)))
     for folds in (1, 7):
         with pytest.raises(ValueError, match=r'cv_folds must be 0 or in \[2, 6\] for 6'):
             brain.train('maxmin_alpha_0', cv_folds=folds)

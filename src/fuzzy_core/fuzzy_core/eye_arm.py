@@ -578,8 +578,9 @@ class RBFModel(EyeArmModel):
         self._sigma = self.options.width * median
         Phi = np.exp(-D / (2.0 * self._sigma ** 2))
         self._mean = Y.mean(axis=0)
-        self._coef = np.linalg.solve(Phi + self.options.ridge * np.eye(len(C)) +
-                                     1e-12 * np.eye(len(C)), Y - self._mean)
+        # a tiny floor under the ridge keeps the solve regular for repeated images
+        self._coef = np.linalg.solve(Phi + (self.options.ridge + 1e-12) * np.eye(len(C)),
+                                     Y - self._mean)
 
     def _fit(self, X: np.ndarray, Y: np.ndarray) -> tuple[int, list[float]]:
         self._centres, self._targets = X.copy(), Y.copy()
