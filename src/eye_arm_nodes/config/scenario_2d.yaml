@@ -6,7 +6,7 @@
 
 /apprentice/rtx_driver:
   ros__parameters:
-    rate: 50.0                 # Hz, physics and joint_states
+    rate: 100.0                # Hz, physics and joint_states
     watchdog_timeout: 0.5      # s without a valid command before the arm is held
     # safe envelope of normalised (shoulder, elbow) commands; outside it commands are refused
     envelope_low: [0.05, 0.25]
@@ -14,7 +14,7 @@
 
 /master/master_arm:
   ros__parameters:
-    rate: 50.0
+    rate: 100.0                # Hz: the person's ticks (judging rest); its joint_states
     mode: imitate              # imitate | demonstrate | teleop | hold
     appearance: skin           # skin | grey | black | arm2
     imitation_error_std: 4.0   # deg, how far "similar by eye" is from exact

@@ -185,3 +185,19 @@ def joint_state_positions(msg, names: Sequence[str]) -> np.ndarray:
 def stamp_to_seconds(stamp) -> float:
     """Seconds of a ``builtin_interfaces/Time``."""
     return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+
+
+def seconds_to_stamp(msg_type, seconds: float):
+    """A ``builtin_interfaces/Time`` of ``msg_type`` for ``seconds`` >= 0 (nanoseconds rounded).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> stamp = seconds_to_stamp(SimpleNamespace, 12.25)
+    >>> stamp.sec, stamp.nanosec, stamp_to_seconds(stamp)
+    (12, 250000000, 12.25)
+    """
+    if not np.isfinite(seconds) or seconds < 0:
+        raise ValueError(f'seconds must be a finite number >= 0, got {seconds}')
+    ns = int(round(float(seconds) * 1e9))
+    return msg_type(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)

@@ -22,13 +22,19 @@ import json
 
 from apprentice_msgs.msg import ArmCommand, ImitationDone
 from apprentice_msgs.srv import SetBehaviour
+from builtin_interfaces.msg import Time as TimeMsg
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
-from eye_arm_nodes.conversions import command_to_array, joint_state, joint_state_positions
+from eye_arm_nodes.conversions import (
+    command_to_array,
+    joint_state,
+    joint_state_positions,
+    seconds_to_stamp,
+)
 from eye_arm_nodes.params import declare
 from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.sim_clock import RealTimeStepper
@@ -49,7 +55,7 @@ class MasterArm(Node):
         appearance = declare(self, 'appearance', 'skin',
                              'Appearance of the person\'s arm (2d): skin, grey, black, arm2.',
                              read_only=True)
-        rate = declare(self, 'rate', 50.0, 'Physics and joint_states rate (Hz).', (1.0, 500.0),
+        rate = declare(self, 'rate', 100.0, 'Physics and joint_states rate (Hz).', (1.0, 500.0),
                        read_only=True)
         self.mode = declare(self, 'mode', 'imitate', 'Initial mode (then set_mode).',
                             choices=MODES, read_only=True)
@@ -231,6 +237,7 @@ class MasterArm(Node):
         if result.ready is not None:
             done = ImitationDone(count=result.ready.count, copied=result.ready.copied.tolist())
             done.header.stamp = self.get_clock().now().to_msg()
+            done.still_since = seconds_to_stamp(TimeMsg, result.ready.still_since)
             self.done_pub.publish(done)
 
     def on_status(self) -> None:

@@ -38,7 +38,7 @@ class RtxDriver(Node):
             choices=SCENARIO_NAMES, read_only=True))
         self.arm = declare(self, 'arm', 'apprentice', 'Arm of the scene this driver owns.',
                            read_only=True)
-        rate = declare(self, 'rate', 50.0, 'Control and joint_states rate (Hz).', (1.0, 500.0),
+        rate = declare(self, 'rate', 100.0, 'Control and joint_states rate (Hz).', (1.0, 500.0),
                        read_only=True)
         status_rate = declare(self, 'status_rate', 1.0,
                               'Rate of the driver_status counters (Hz).', (0.1, 100.0),

@@ -4,7 +4,9 @@ Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehavi
 
 * ``learn`` - poses itself through the teaching poses and watches its own arm;
 * ``watch`` - poses; the master (a person in 2D) imitates; stores the master's eye images
-  with the commands ("the human imitates the robot"), then trains ``model_kind``;
+  with the commands ("the human imitates the robot"), then trains ``model_kind``. The look
+  for a pose is the first eye of the master stamped at or after the ``still_since`` of the
+  master's ready for that pose; the next pose is commanded while the neuron stores it;
 * ``follow`` - imitates the master live at the camera rate, ``open_loop`` (master camera
   alone) or ``closed_loop`` (moving by the difference between the model's command for the
   master's image and for its own arm's image);
@@ -141,7 +143,8 @@ class Tinman(Node):
         self._last_sent = 0.0
         self._q = None
         self._qd = None
-        self._imitation_done: tuple[float, np.ndarray] = (0.0, np.zeros(0))
+        #: the master's last "ready": (stamp, copied posture, still_since) in s
+        self._imitation_done: tuple[float, np.ndarray, float] = (0.0, np.zeros(0), 0.0)
         self._eyes: dict[str, EyeImage | None] = {'master': None, 'own': None}
         self._own_pred: np.ndarray | None = None
         self._follow_since = 0.0
@@ -227,7 +230,8 @@ class Tinman(Node):
                 f'dropped imitation_done: copied must hold 2 or 3 finite normalised values, '
                 f'got {copied.tolist()}', throttle_duration_sec=5.0)
             return
-        self._imitation_done = (stamp_to_seconds(msg.header.stamp), copied)
+        self._imitation_done = (stamp_to_seconds(msg.header.stamp), copied,
+                                stamp_to_seconds(msg.still_since))
         self._kick('imitate')
 
     def _on_eye(self, which: str, msg: EyeImage) -> None:
@@ -360,7 +364,8 @@ class Tinman(Node):
             pose_list = poses.teaching_poses(self.scenario.name, self.n_poses,
                                              seed=self.pose_seed)
             self._task = {'plan': split_poses(pose_list, min(self.n_test, self.n_poses - 2)),
-                          'i': 0, 'phase': 'move', 't': self._now(), 'added': 0}
+                          'i': 0, 'phase': 'move', 't': self._now(), 'added': 0,
+                          'adding': []}
             self.behaviour = behaviour
             self._log(f'{behaviour}: {self.n_poses} poses, {self.n_test} held out')
         elif behaviour == 'follow':
@@ -421,7 +426,13 @@ class Tinman(Node):
         if task['phase'] == 'train':
             self._tick_train(task)
             return
+        self._collect_added(task)
         if i >= len(plan):
+            if task['adding'] and now - task['t'] <= self.phase_timeout:
+                return          # the last examples are still being stored
+            if task['adding']:
+                self._log(f'{len(task["adding"])} example(s) not acknowledged in '
+                          f'{self.phase_timeout:.0f} s', warn=True)
             self.progress = 1.0
             self._log(f'{self.behaviour} done: {task["added"]} examples stored')
             if self.auto_train:
@@ -453,6 +464,8 @@ class Tinman(Node):
                 task['still_since'] = task.get('still_since') or now
                 if now - task['still_since'] >= self.settle_time:
                     task['settled_at'] = now
+                    # learning on its own arm: an image of it at rest at the pose will do
+                    task['look_from'] = task['still_since']
                     task['phase'] = 'imitate' if self.behaviour == 'watch' else 'look'
                     task['t'] = now
             else:
@@ -461,10 +474,14 @@ class Tinman(Node):
             # the master's "ready" for this pose: said after the move began and naming this
             # posture (it may come before TINMAN judged its own arm settled: the person
             # watches the arm too; a late ready for the previous posture must not count)
-            stamp, copied = self._imitation_done
-            if stamp > task.get('moved_at', task['settled_at']):
+            stamp, copied, still_since = self._imitation_done
+            moved_at = task.get('moved_at', task['settled_at'])
+            if stamp > moved_at:
                 if copied.size == len(pose) and np.abs(copied - pose).max() <= self.match_tol:
-                    task['ready_at'] = stamp
+                    # an image of the master at rest in its copy will do: stamped at or after
+                    # the still_since it names (after the ready when it names none)
+                    task['look_from'] = max(still_since, moved_at) if 0.0 < still_since <= \
+                        stamp else float(np.nextafter(stamp, np.inf))
                     task['phase'], task['t'] = 'look', now
                 elif task.get('mismatch') != stamp:
                     task['mismatch'] = stamp
@@ -474,36 +491,37 @@ class Tinman(Node):
         elif task['phase'] == 'look':
             which_eye = 'master' if self.behaviour == 'watch' else 'own'
             eye = self._eyes[which_eye]
-            ready = task.get('ready_at', task['settled_at'])
-            if eye is not None and stamp_to_seconds(eye.header.stamp) > ready:
+            if eye is not None and stamp_to_seconds(eye.header.stamp) >= task['look_from']:
                 example = TrainingExample(
                     eye=eye, command=array_to_command(ArmCommand, pose),
                     arm=self.scenario.master_arm if which_eye == 'master' else 'apprentice',
                     camera=self.scenario.master_camera if which_eye == 'master'
                     else self.scenario.own_camera)
                 example.header.stamp = eye.header.stamp
-                task['future'] = self._call('add', AddExample.Request(example=example,
-                                                                      set=which))
-                task['phase'], task['t'] = 'adding', now
-                task['future'].add_done_callback(lambda _f: self._kick('adding'))
-        elif task['phase'] == 'adding':
-            future = task['future']
-            if future.done():
-                result = future.result()
-                if result is not None and result.success:
-                    task['added'] += 1
-                    self.counts = (result.n_train, result.n_test)
-                    self.status = (f'{self.behaviour}: pose {i + 1}/{len(plan)} stored '
-                                   f'({which})')
-                else:
-                    self._log(f'pose {i + 1}: example refused: '
-                              f'{getattr(result, "message", "no answer")}', warn=True)
+                # the look is taken: move on to the next pose while the neuron stores it
+                future = self._call('add', AddExample.Request(example=example, set=which))
+                task['adding'].append((i, which, future))
+                future.add_done_callback(lambda _f: self._kick('move'))
                 self._next_pose(task)
+
+    def _collect_added(self, task) -> None:
+        """Count the examples the neuron has acknowledged, in the order they were sent."""
+        while task['adding'] and task['adding'][0][2].done():
+            i, which, future = task['adding'].pop(0)
+            result = future.result()
+            if result is not None and result.success:
+                task['added'] += 1
+                self.counts = (result.n_train, result.n_test)
+                self.status = (f'{self.behaviour}: pose {i + 1}/{len(task["plan"])} stored '
+                               f'({which})')
+            else:
+                self._log(f'pose {i + 1}: example refused: '
+                          f'{getattr(result, "message", "no answer")}', warn=True)
 
     def _next_pose(self, task) -> None:
         task['i'] += 1
         task['phase'], task['t'] = 'move', self._now()
-        task.pop('ready_at', None)
+        task.pop('look_from', None)
         task.pop('moved_at', None)
 
     def _tick_train(self, task) -> None:

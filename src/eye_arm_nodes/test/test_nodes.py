@@ -297,3 +297,128 @@ def test_changeable_parameters_take_effect_and_fixed_ones_are_refused(graph):
     assert not refused.successful and 'read-only' in refused.reason
     assert not master.set_parameters([Parameter('settle_time', value=1.0)])[0].successful
     assert master.protocol.config.settle_time == 0.15
+
+
+def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example_is_stored(
+        graph):
+    """Watch, with the probe as robot, master and eye, and a slow neuron in its own thread.
+
+    The look takes an eye stamped at or after the ready's ``still_since`` (and never one of
+    the master before the move or before it was still); a ready without ``still_since``
+    needs an eye after the ready. The next pose is commanded while the neuron still holds
+    the previous example; the watch ends only when every example is acknowledged.
+    """
+    import threading
+
+    from apprentice_msgs.msg import ImitationDone
+    from builtin_interfaces.msg import Time as TimeMsg
+    from rclpy.callback_groups import ReentrantCallbackGroup
+    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.conversions import array_to_eye, seconds_to_stamp
+    from eye_arm_nodes.tinman import Tinman
+    from rtx_sim import commands
+
+    # the slow neuron: answers add_example only when the test lets it
+    context = Context()
+    rclpy.init(context=context)
+    neuron = rclpy.create_node('fake_neuron', context=context)
+    received, release = [], threading.Semaphore(0)
+
+    def on_add(request, response):
+        received.append(request.example.header.stamp)
+        release.acquire(timeout=20.0)
+        response.success, response.n_train = True, len(received)
+        return response
+
+    # each request waits in a thread of its own, so that later ones arrive meanwhile
+    neuron.create_service(AddExample, '/eye_arm/add_example', on_add,
+                          callback_group=ReentrantCallbackGroup())
+    neuron_exec = MultiThreadedExecutor(num_threads=4, context=context)
+    neuron_exec.add_node(neuron)
+    thread = threading.Thread(target=neuron_exec.spin, daemon=True)
+    thread.start()
+    try:
+        tinman = graph.add(Tinman, '/tinman', parameter_overrides=[
+            Parameter('n_poses', value=3), Parameter('n_test', value=0),
+            Parameter('auto_train', value=False), Parameter('settle_time', value=0.0),
+            Parameter('phase_timeout', value=30.0)])
+        sent = []
+        graph.probe.create_subscription(ArmCommand, '/apprentice/command',
+                                        lambda m: sent.append((m.shoulder, m.elbow)), 10)
+        joints = graph.probe.create_publisher(JointState, '/apprentice/joint_states', 10)
+        done = graph.probe.create_publisher(ImitationDone, '/master/imitation_done', 10)
+        eyes = graph.probe.create_publisher(EyeImage, '/eye_arm/master_eye', 10)
+
+        def robot_at_last_command():   # the robot is where it was last told to be
+            if sent:
+                q = commands.to_joint('rtx', np.array(sent[-1]))
+                joints.publish(JointState(
+                    name=['apprentice_zed', 'apprentice_shoulder', 'apprentice_elbow'],
+                    position=[0.0, *q], velocity=[0.0, 0.0, 0.0]))
+
+        graph.probe.create_timer(0.02, robot_at_last_command)
+        now = lambda: graph.probe.get_clock().now().nanoseconds * 1e-9  # noqa: E731
+
+        def eye(stamp):
+            eyes.publish(array_to_eye(EyeImage, np.full((2, 2), 0.5), seconds_to_stamp(
+                TimeMsg, stamp), 'human_overhead'))
+
+        def ready(pose, still_since):
+            msg = ImitationDone(count=1, copied=list(pose))
+            msg.header.stamp = seconds_to_stamp(TimeMsg, now())
+            msg.still_since = seconds_to_stamp(TimeMsg, still_since)
+            done.publish(msg)
+            return stamp_seconds(msg.header.stamp)
+
+        def stamp_seconds(stamp):
+            return stamp.sec + 1e-9 * stamp.nanosec
+
+        def wait(seconds):
+            graph.spin_until(lambda: False, timeout=seconds)
+
+        assert graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='watch')).success
+        plan = [pose for pose, _ in tinman._task['plan']]
+        looked = []
+        for i, pose in enumerate(plan):
+            assert graph.spin_until(lambda p=pose: bool(sent) and np.allclose(sent[-1], p))
+            assert graph.spin_until(lambda: tinman._task['phase'] == 'imitate')
+            moved_at = tinman._task['moved_at']
+            eye(moved_at - 0.05)                  # the master before this move
+            wait(0.1)
+            still = now()
+            wait(0.1)
+            if i < 2:
+                t_ready = ready(pose, still)      # at rest since `still`
+                wait(0.2)
+                assert tinman._task['phase'] == 'look' and len(received) == i
+                eye(still - 0.02)                 # just before it was still: not the copy
+                wait(0.2)
+                assert tinman._task['phase'] == 'look' and len(received) == i
+                looked.append(still + 0.01)       # in the copy, before the ready
+            else:                                 # a master that does not say since when
+                t_ready = ready(pose, 0.0)
+                eye(t_ready - 0.01)               # before the ready: not taken
+                wait(0.2)
+                assert tinman._task['phase'] == 'look' and len(received) == i
+                looked.append(t_ready + 0.01)
+            eye(looked[-1])
+            assert graph.spin_until(lambda n=i + 1: len(received) == n)
+            assert stamp_seconds(received[-1]) == pytest.approx(looked[-1], abs=1e-6)
+            if i + 1 < len(plan):                 # the next pose before the neuron answered
+                assert graph.spin_until(lambda p=plan[i + 1]: np.allclose(sent[-1], p))
+                assert tinman._task['added'] == 0 and tinman.behaviour == 'watch'
+        wait(0.3)
+        assert tinman.behaviour == 'watch'        # waits for the acknowledgements
+        for _ in plan:
+            release.release()
+        assert graph.spin_until(lambda: tinman.behaviour == 'idle')
+        assert 'watch done: 3 examples stored' in tinman.status
+    finally:
+        for _ in range(3):
+            release.release()
+        neuron_exec.shutdown()
+        neuron.destroy_node()
+        rclpy.try_shutdown(context=context)

@@ -314,10 +314,16 @@ class ImitationReady:
     copied : numpy.ndarray, shape (2,) or (3,)
         The robot's posture that was copied, as normalised commands in [0, 1]: (shoulder,
         elbow), and z for a second RTX. Read-only.
+    still_since : float
+        Time (s) from which the master has been at rest in this posture: still within
+        ``settle_tolerance`` of its copy (or, when it cannot get closer, at rest since the
+        copy or later). What the master's arm showed at or after this time is the copy, so a
+        look need not wait for an image taken after the "ready".
     """
 
     count: int
     copied: np.ndarray
+    still_since: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -390,8 +396,9 @@ class ImitationProtocol:
        posture's normalised command is what its "ready" will name.
     4. "Ready" once the master has been within ``settle_tolerance`` of its targets and at
        rest for ``settle_time``, or at rest at all for ``settle_time + stuck_margin``
-       (counted from the copy at the earliest) where it cannot get closer. The next move
-       draws a new error.
+       (counted from the copy at the earliest) where it cannot get closer. The "ready"
+       says since when the master has been at rest there (:attr:`ImitationReady.still_since`).
+       The next move draws a new error.
     5. If the robot moves to a new posture before the "ready", the master tracks it again
        (with the same held error: a new one is drawn only after a "ready") and the
        abandoned posture gets no "ready".
@@ -417,8 +424,8 @@ class ImitationProtocol:
     >>> person.step(0.25, copy, still, copy).ready is None               # in posture...
     True
     >>> ready = person.step(0.4, copy, still, copy).ready                # ...still 0.1 s
-    >>> ready.count, ready.copied.round(4).tolist()
-    (1, [0.4045, 0.8408])
+    >>> ready.count, ready.copied.round(4).tolist(), ready.still_since   # still from 0.25 s
+    (1, [0.4045, 0.8408], 0.25)
     """
 
     def __init__(self, config: ImitationConfig, apprentice_joints: Sequence[str],
@@ -608,12 +615,15 @@ class ImitationProtocol:
                 now - max(self._master_rest_since, self._pending_since) >= \
                 cfg.settle_time + cfg.stuck_margin
             if there or stuck:
+                still_since = self._master_still_since if there else max(
+                    self._master_rest_since, self._pending_since)
                 self._pending_since = None
                 self._held_error = None   # the next move gets its own misjudgement
                 self._count += 1
                 copied = self._copied.copy()
                 copied.setflags(write=False)
-                return ImitationStep(ready=ImitationReady(count=self._count, copied=copied))
+                return ImitationStep(ready=ImitationReady(count=self._count, copied=copied,
+                                                          still_since=float(still_since)))
             return ImitationStep()
         q = self._apprentice_q
         if q is None:

@@ -70,6 +70,8 @@ class Run:
         self.k = 0
         self.targets: list[tuple[int, np.ndarray]] = []
         self.readies: list[tuple[int, int, list[float]]] = []
+        #: each ready's still_since, in ticks
+        self.still: list[float] = []
 
     def tick(self, q: np.ndarray | None, speed: float = 0.0) -> None:
         t = self.k * DT
@@ -83,6 +85,7 @@ class Run:
             self.targets.append((self.k, result.targets.copy()))
         if result.ready is not None:
             self.readies.append((self.k, result.ready.count, result.ready.copied.tolist()))
+            self.still.append(result.ready.still_since / DT)
         self.master.advance()
         self.k += 1
 
@@ -132,12 +135,14 @@ def test_one_ready_per_posture_naming_it_at_the_hand_worked_tick():
     run.rest(a, 100)
     assert [k for k, _ in run.targets] == [18]
     assert [(k, n) for k, n, _ in run.readies] == [(24, 1)]
+    assert run.still == pytest.approx([20])          # at rest in the copy since tick 20
     assert run.readies[0][2] == pytest.approx([0.5, 0.5], abs=1e-12)
     start = run.k
     run.move(a, b, 10)
     run.rest(b, 100)
     assert [k - start for k, _ in run.targets[1:]] == [18]
     assert [(k - start, n) for k, n, _ in run.readies[1:]] == [(24, 2)]
+    assert run.still[1] - start == pytest.approx(20)
     assert run.readies[1][2] == pytest.approx([0.25, 2.0 / 3.0], abs=1e-12)
     assert run.protocol.count == 2 and not run.protocol.pending
 
@@ -150,6 +155,7 @@ def test_tracking_master_already_in_posture_says_ready_one_tick_after_the_copy()
     run.rest(robot(0.6, 1.6), 40)
     assert [k for k, _ in run.targets] == list(range(10)) + [18]
     assert [(k, n) for k, n, _ in run.readies] == [(19, 1)]
+    assert run.still == pytest.approx([11])          # in the copy since before the copy
 
 
 def test_a_robot_that_only_creeps_is_not_imitated_again():
@@ -189,6 +195,8 @@ def test_robot_moving_on_before_the_ready_is_tracked_and_the_abandoned_posture_i
     np.testing.assert_allclose(run.targets[-1][1], person_copy(b, e1), atol=1e-12)
     assert [(n, c) for _, n, c in run.readies] == [(1, pytest.approx(thesis_command(-0.2, 0.9),
                                                                      abs=1e-12))]
+    # a master arriving after the copy says ready settle_time (4 ticks) after it came to rest
+    assert run.still == pytest.approx([run.readies[0][0] - 4])
 
 
 def test_master_stuck_at_rest_off_its_posture_says_ready_after_settle_time_plus_margin():
@@ -205,6 +213,7 @@ def test_master_stuck_at_rest_off_its_posture_says_ready_after_settle_time_plus_
     run.rest(a, 80)
     assert [k for k, _ in run.targets] == [18]
     assert [(k, n) for k, n, _ in run.readies] == [(40, 1)]
+    assert run.still == pytest.approx([20])          # at rest (off the copy) since tick 20
     assert run.readies[0][2] == pytest.approx(thesis_command(0.6, 1.6), abs=1e-12)
 
 
@@ -216,6 +225,7 @@ def test_the_stuck_wait_counts_from_the_copy_when_the_master_rested_before():
     run.move(robot(0.2, 1.0), robot(0.6, 1.6), 10)
     run.rest(robot(0.6, 1.6), 80)
     assert [(k, n) for k, n, _ in run.readies] == [(38, 1)]
+    assert run.still == pytest.approx([18])          # at rest since 0, counted from the copy
 
 
 # ------------------------------------------------------------------------- the errors
