@@ -41,14 +41,12 @@ import numpy as np  # noqa: E402
 THESIS_SAMPLE_RATE = 1.0      # Hz: one image-command sample per finished move
 THESIS_LEARNING = 300.0       # s: "under five minutes" for the 97 poses
 GOAL_RATE, GOAL_P95, GOAL_LEARNING = 15.0, 0.050, 60.0
-#: Faster settle detection and a quicker person (``--tuned``): rest is judged at 0.05 rad/s
-#: for 50 ms, a pose is reached within 0.02 rad (1.1 degrees, a quarter of the person's
-#: imitation error), the person reacts in 50 ms, the apprentice's reference reaches full
-#: speed in 50 ms.
+#: Looser settle detection (``--tuned``): rest is judged at 0.05 rad/s for 50 ms (as the
+#: scenario files do) and a pose is reached within 0.02 rad (1.1 degrees, a quarter of the
+#: person's imitation error) instead of 0.01 rad.
 TUNED = ['master_arm.settle_speed=0.05', 'master_arm.settle_time=0.05',
          'master_arm.reaction_time=0.05', 'tinman.settle_time=0.05',
-         'tinman.settle_speed=0.05', 'tinman.settle_tolerance=0.02',
-         'rtx_driver.accel_time=0.05']
+         'tinman.settle_speed=0.05', 'tinman.settle_tolerance=0.02']
 
 
 def floor_step(repeats: int = 40) -> dict:

@@ -50,6 +50,9 @@ class Camera(Node):
                              choices=('normal', 'dim', 'bright'), read_only=True),
             noisy_background=declare(self, 'noisy_background', False,
                                      'Textured, noisy background.', read_only=True),
+            antialias=declare(self, 'antialias', False,
+                              'Multisample antialiasing of the rendered image (sim; about '
+                              'twice the render time on a CPU renderer).', read_only=True),
             device=declare(self, 'device', '0', 'OpenCV device index or video file path.',
                            read_only=True),
             loop=declare(self, 'loop', True, 'Loop a video file.', read_only=True),

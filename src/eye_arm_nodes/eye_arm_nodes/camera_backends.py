@@ -30,8 +30,8 @@ class CameraConfig:
         The rtx_sim scene and the person's appearance (sim).
     distractors, lighting : str
         Scene options (sim).
-    noisy_background : bool
-        Scene option (sim).
+    noisy_background, antialias : bool
+        Scene options (sim).
     device : str
         OpenCV source: a device index (``'0'``) or a video file path (opencv).
     loop : bool
@@ -46,6 +46,7 @@ class CameraConfig:
     distractors: str = 'none'
     lighting: str = 'normal'
     noisy_background: bool = False
+    antialias: bool = False
     device: str = '0'
     loop: bool = True
 
@@ -59,7 +60,7 @@ class SimCamera:
         self.world = World(config.scene, SceneOptions(
             appearance=config.appearance, distractors=config.distractors,
             lighting=config.lighting, noisy_background=config.noisy_background,
-            width=config.width, height=config.height))
+            width=config.width, height=config.height, antialias=config.antialias))
         if config.name not in self.world.camera_names:
             names = ', '.join(self.world.camera_names)
             self.world.close()

@@ -66,7 +66,7 @@ class RtxDriver(Node):
             declare(self, 'speed_fraction', 0.9,
                     'Fraction of the joints\' speed limits the reference moves at.',
                     (0.05, 1.0), read_only=True),
-            declare(self, 'accel_time', 0.1,
+            declare(self, 'accel_time', 0.05,
                     'Seconds from rest to full speed of the reference (0 = no limit).',
                     (0.0, 5.0), read_only=True))
         self.shaper.reset(self.world.joint_positions(self.arm))

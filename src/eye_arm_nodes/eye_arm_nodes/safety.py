@@ -150,7 +150,7 @@ class MotionShaper:
     vmax: np.ndarray
     limits: np.ndarray
     speed_fraction: float = 0.9
-    accel_time: float = 0.1
+    accel_time: float = 0.05
 
     def __post_init__(self) -> None:
         self.vmax = np.asarray(self.vmax, dtype=np.float64).ravel()

@@ -135,3 +135,46 @@ def test_no_gl_gives_a_clear_runtime_error(monkeypatch):
     with pytest.raises(RuntimeError, match=r'set MUJOCO_GL=egl .* or MUJOCO_GL=osmesa'):
         w.render('apprentice_overhead')
     w.close()
+
+
+def test_the_camera_sized_offscreen_buffer_renders_what_a_larger_one_does():
+    """The World sizes its offscreen buffer to its images (less to clear and multisample
+    each frame); the pixels equal those of the same model on the scene file's larger
+    buffer."""
+    import copy
+
+    import cv2
+    import mujoco
+
+    from rtx_sim.world import scene_path
+
+    file_width = mujoco.MjSpec.from_file(str(scene_path('scene_2d'))).visual.global_.offwidth
+    with World('scene_2d') as w:
+        assert w.model.vis.global_.offwidth == 256 < file_width
+        q = w.joint_positions('apprentice')
+        q[[1, 2]] = commands.to_joint('rtx', [0.4, 0.7])
+        w.set_joint_positions('apprentice', q)
+        ours = w.render('human_overhead')
+        larger = copy.copy(w.model)
+        larger.vis.global_.offwidth, larger.vis.global_.offheight = 1024, 768
+        with mujoco.Renderer(larger, height=192, width=256) as renderer:
+            renderer.update_scene(w.data, camera='human_overhead')
+            reference = cv2.cvtColor(renderer.render(), cv2.COLOR_RGB2GRAY)
+    assert w.model.vis.global_.offwidth == 256      # the copy's change stayed in the copy
+    np.testing.assert_array_equal(ours, reference)
+
+
+def test_antialiasing_softens_edges_and_hardly_moves_the_eye():
+    """Multisampling adds intermediate greys at the arm's edges; the block means of the
+    eye barely change."""
+    eye = Eye(12, 16)
+    images = {}
+    for antialias in (False, True):
+        with World('scene_2d', SceneOptions(antialias=antialias)) as w:
+            images[antialias] = w.render('human_overhead')
+    hard, soft = images[False], images[True]
+    assert not np.array_equal(hard, soft)
+    assert len(np.unique(soft)) > len(np.unique(hard))   # edge pixels between the shades
+    assert np.abs(eye(soft) - eye(hard)).max() < 0.05
+    with pytest.raises(TypeError, match='antialias must be a bool'):
+        SceneOptions(antialias=1)
