@@ -10,8 +10,15 @@ time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, `
 thesis, e.g. ``master_side`` in 3D): the eye of its newest frame, taken within
 ``view_sync_tolerance`` of the first camera's, is stacked under the first camera's eye, and
 the pair is stamped with the older of the two stamps. Run it in the ``/eye_arm`` namespace.
+
+One thread spins the node (rclpy's multi-threaded executor cost four times the CPU for the
+same images). A training runs in a worker thread while images keep flowing; the services are
+one mutually exclusive callback group, so they answer one at a time, each after the training
+before it.
 """
 from __future__ import annotations
+
+import threading
 
 from apprentice_msgs.msg import ArmCommand, EyeImage
 from apprentice_msgs.srv import (
@@ -28,6 +35,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.task import Future
 from sensor_msgs.msg import Image
 
 from eye_arm_nodes.brain import EyeArmBrain, parse_options
@@ -132,18 +140,21 @@ class EyeArmNeuron(Node):
             'own': (self.create_publisher(EyeImage, 'own_eye', 10),
                     self.create_publisher(ArmCommand, 'own_command', 10)),
         }
-        images = MutuallyExclusiveCallbackGroup()
         services = MutuallyExclusiveCallbackGroup()
         self._seen: set[str] = set()
+        #: the training in progress (its worker thread completes it), or None
+        self._training: Future | None = None
+        # wakes the executor when a training ends, so its service call answers at once
+        self._trained = self.create_guard_condition(lambda: None)
         self.create_subscription(Image, master_topic, lambda m: self.on_image('master', m),
-                                 qos_profile_sensor_data, callback_group=images)
+                                 qos_profile_sensor_data)
         self.create_subscription(Image, own_topic, lambda m: self.on_image('own', m),
-                                 qos_profile_sensor_data, callback_group=images)
+                                 qos_profile_sensor_data)
         self.two_views = bool(second_topic)
         if self.two_views:
             self.create_subscription(Image, second_topic,
                                      lambda m: self.on_image('master_second', m),
-                                     qos_profile_sensor_data, callback_group=images)
+                                     qos_profile_sensor_data)
         for srv_type, name, handler in (
                 (AddExample, 'add_example', self.on_add_example),
                 (ClearExamples, 'clear_examples', self.on_clear),
@@ -151,6 +162,7 @@ class EyeArmNeuron(Node):
                 (Evaluate, 'evaluate', self.on_evaluate),
                 (SaveMemory, 'save', self.on_save),
                 (LoadMemory, 'load', self.on_load)):
+            # one group: a training's call holds it (awaiting its worker) until it is done
             self.create_service(srv_type, name, handler, callback_group=services)
         self.get_logger().info(f'eye-arm neuron up: eye {rows}x{cols}, joints '
                                f'{", ".join(self.scenario.joints)}, images {master_topic}'
@@ -256,7 +268,22 @@ class EyeArmNeuron(Node):
         response.n_test = self.brain.memory.count('test')
         return response
 
-    def on_train(self, request, response):
+    def _train_in_worker(self, kind: str, options: dict, cv_folds: int) -> Future:
+        """Run ``brain.train`` in a worker thread; the returned future completes with it."""
+        done = Future()
+
+        def work() -> None:
+            try:
+                done.set_result(self.brain.train(kind, options, cv_folds))
+            except BaseException as exc:  # noqa: BLE001 - handed to the service call
+                done.set_exception(exc)
+            finally:
+                self._trained.trigger()
+
+        threading.Thread(target=work, name=f'train-{kind}', daemon=True).start()
+        return done
+
+    async def on_train(self, request, response):
         """Train a model kind on the stored training examples and make it active."""
         try:
             options = parse_options(request.option_names, request.option_values)
@@ -266,7 +293,12 @@ class EyeArmNeuron(Node):
                                      f'{options[name]}')
             self.get_logger().info(f'training {request.model_kind} on '
                                    f'{self.brain.memory.count("train")} examples {options}')
-            result = self.brain.train(request.model_kind, options, int(request.cv_folds))
+            self._training = self._train_in_worker(request.model_kind, options,
+                                                   int(request.cv_folds))
+            try:
+                result = await self._training
+            finally:
+                self._training = None
         except (ValueError, TypeError) as exc:
             response.success, response.message = False, str(exc)
             return response
@@ -330,5 +362,5 @@ class EyeArmNeuron(Node):
 
 
 def main(args=None) -> None:
-    """Run the eye_arm_neuron node (services on their own thread)."""
-    run_node(EyeArmNeuron, args, threads=2)
+    """Run the eye_arm_neuron node (trainings in a worker thread)."""
+    run_node(EyeArmNeuron, args)

@@ -422,3 +422,45 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
         neuron_exec.shutdown()
         neuron.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def test_neuron_sees_while_it_trains_and_answers_services_after_the_training(graph):
+    """A training runs beside the images: eyes keep coming while it runs; a service called
+    meanwhile answers after it, with the trained model."""
+    from apprentice_msgs.msg import TrainingExample
+    from apprentice_msgs.srv import Evaluate, TrainModel
+
+    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm')
+    eyes, answers = [], []
+    graph.probe.create_subscription(EyeImage, '/eye_arm/master_eye', eyes.append, 10)
+    pub = graph.probe.create_publisher(Image, '/human_overhead/image_raw',
+                                       qos_profile_sensor_data)
+    rng = np.random.default_rng(0)
+    for i in range(12):
+        eye = EyeImage(rows=12, cols=16, data=rng.uniform(0, 1, 192).tolist())
+        example = TrainingExample(eye=eye, command=ArmCommand(shoulder=0.2 + 0.05 * i,
+                                                              elbow=0.6))
+        response = graph.call(AddExample, '/eye_arm/add_example', AddExample.Request(
+            example=example, set='train' if i < 9 else 'test'))
+        assert response.success
+    train = graph.probe.create_client(TrainModel, '/eye_arm/train')
+    evaluate = graph.probe.create_client(Evaluate, '/eye_arm/evaluate')
+    assert graph.spin_until(lambda: train.service_is_ready() and evaluate.service_is_ready()
+                            and pub.get_subscription_count() > 0)
+    assert graph.spin_until(lambda: (pub.publish(_grey_image(100, 0.5)), bool(eyes))[1])
+    training = train.call_async(TrainModel.Request(
+        model_kind='classic', option_names=['epochs'], option_values=[40000.0]))
+    training.add_done_callback(lambda _f: answers.append('train'))
+    assert graph.spin_until(lambda: neuron._training is not None)
+    evaluation = evaluate.call_async(Evaluate.Request(set='test'))
+    evaluation.add_done_callback(lambda _f: answers.append('evaluate'))
+    seen = len(eyes)
+    assert graph.spin_until(lambda: (pub.publish(_grey_image(100, 1.0)), len(eyes) >= seen + 3)[1]
+                            or training.done(), timeout=60.0)
+    assert not training.done(), 'the training ended before three images were seen'
+    assert graph.spin_until(lambda: len(answers) == 2, timeout=120.0)
+    assert answers == ['train', 'evaluate']
+    assert training.result().success and training.result().epochs == 40000
+    assert evaluation.result().success and 'classic on 3 test examples' in \
+        evaluation.result().message
