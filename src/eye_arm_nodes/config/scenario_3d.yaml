@@ -6,14 +6,15 @@
 
 /apprentice/rtx_driver:
   ros__parameters:
-    rate: 100.0
+    # 50 Hz here (100 in 2D): three cameras and a second RTX already load two cores
+    rate: 50.0
     watchdog_timeout: 0.5
     envelope_low: [0.05, 0.25, 0.0]
     envelope_high: [0.95, 1.0, 1.0]
 
 /master/master_arm:
   ros__parameters:
-    rate: 100.0
+    rate: 50.0
     mode: imitate
     # deg: 0, as in the thesis the second RTX runs the same stored command list (its listing,
     # behaviour 6: "a copy program running on a second robot"), no judgement by eye

@@ -14,7 +14,8 @@ the pair is stamped with the older of the two stamps. Run it in the ``/eye_arm``
 One thread spins the node (rclpy's multi-threaded executor cost four times the CPU for the
 same images). A training runs in a worker thread while images keep flowing; the services are
 one mutually exclusive callback group, so they answer one at a time, each after the training
-before it.
+before it. The other services are short and run on the node's thread (a save or a load, done
+while the arm rests, holds the images for its file writes).
 """
 from __future__ import annotations
 

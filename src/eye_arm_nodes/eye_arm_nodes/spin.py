@@ -15,8 +15,9 @@ def run_node(node_class, args=None, threads: int = 1) -> None:
     args : list of str, optional
         Command-line arguments (``--ros-args ...``).
     threads : int
-        1 spins in the calling thread; more uses a multi-threaded executor (for nodes whose
-        service callbacks take long, e.g. training, while topics keep flowing).
+        1 spins in the calling thread; more uses a multi-threaded executor (rclpy's costs
+        several times the CPU per callback; a long job is better a worker thread awaited by
+        a coroutine callback, as the neuron's training is).
 
     Notes
     -----
