@@ -316,7 +316,7 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.conversions import array_to_eye, seconds_to_stamp
+    from eye_arm_nodes.conversions import array_to_eye, seconds_to_stamp, stamp_to_seconds
     from eye_arm_nodes.tinman import Tinman
     from rtx_sim import commands
 
@@ -370,10 +370,7 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
             msg.header.stamp = seconds_to_stamp(TimeMsg, now())
             msg.still_since = seconds_to_stamp(TimeMsg, still_since)
             done.publish(msg)
-            return stamp_seconds(msg.header.stamp)
-
-        def stamp_seconds(stamp):
-            return stamp.sec + 1e-9 * stamp.nanosec
+            return stamp_to_seconds(msg.header.stamp)
 
         def wait(seconds):
             graph.spin_until(lambda: False, timeout=seconds)
@@ -406,7 +403,7 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
                 looked.append(t_ready + 0.01)
             eye(looked[-1])
             assert graph.spin_until(lambda n=i + 1: len(received) == n)
-            assert stamp_seconds(received[-1]) == pytest.approx(looked[-1], abs=1e-6)
+            assert stamp_to_seconds(received[-1]) == pytest.approx(looked[-1], abs=1e-6)
             if i + 1 < len(plan):                 # the next pose before the neuron answered
                 assert graph.spin_until(lambda p=plan[i + 1]: np.allclose(sent[-1], p))
                 assert tinman._task['added'] == 0 and tinman.behaviour == 'watch'
