@@ -5,6 +5,12 @@ backend loads the scene, follows ``/apprentice/joint_states`` and ``/master/join
 and renders its camera offscreen; the ``opencv`` backend reads a webcam or a video file.
 Publishes ``image_raw`` (sensor_msgs/Image, mono8) and ``camera_info`` with sensor-data QoS.
 Run it in a namespace named after the camera (the bringup does: ``/human_overhead/image_raw``).
+
+The frame timer does not render: it triggers a guard condition whose callback renders. rclpy's
+executor runs a node's ready timers before its ready subscriptions, and ready guard conditions
+after both, so a frame is rendered after the joint states that arrived by its time have been
+taken in. Rendering in the timer's callback showed, after a stall of the process, the scene as
+it was before the stall (the joint states waiting behind the timer came in only after it).
 """
 from __future__ import annotations
 
@@ -83,7 +89,8 @@ class Camera(Node):
         self.info_pub = self.create_publisher(CameraInfo, 'camera_info',
                                               qos_profile_sensor_data)
         self.info = self._camera_info()
-        self.create_timer(1.0 / rate, self.on_frame)
+        self._render = self.create_guard_condition(self.on_frame)
+        self.create_timer(1.0 / rate, self._render.trigger)
         self.get_logger().info(f'camera {config.name} up ({backend}, {config.width}x'
                                f'{config.height} at {rate:g} Hz)')
 

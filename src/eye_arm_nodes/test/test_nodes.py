@@ -18,6 +18,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Image, JointState
+from std_msgs.msg import Header
 
 os.environ.setdefault('MUJOCO_GL', 'egl')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
@@ -268,6 +269,65 @@ def test_camera_node_real_backend_publishes_a_video_file(graph, tmp_path):
     assert camera.frames >= 4
     grey = np.frombuffer(bytes(msg.data), np.uint8)
     assert grey.min() < 80 < 200 < grey.max()   # the dark arm on the light background
+
+
+def test_sim_camera_shows_the_newest_joint_state_after_a_stall(graph):
+    """A simulated camera's image shows its arm as the newest joint state says, stamped with
+    that state's stamp, also for the first frame after the camera's process stalled (here: the
+    executor does not spin) while its frame timer fell due and a new joint state came in."""
+    from builtin_interfaces.msg import Time
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.camera import Camera
+    from eye_arm_nodes.scenarios import get_scenario
+    from rtx_sim import SceneOptions, World
+    scenario = get_scenario('2d')
+    images = []
+    graph.probe.create_subscription(Image, '/human_overhead/image_raw', images.append,
+                                    qos_profile_sensor_data)
+    master = graph.probe.create_publisher(JointState, '/master/joint_states', 10)
+
+    class SimCamera(Camera):
+        def __init__(self, **kwargs):
+            super().__init__(parameter_overrides=[
+                Parameter('camera', value='human_overhead'), Parameter('rate', value=30.0)],
+                **kwargs)
+
+    camera = graph.add(SimCamera, '/human_overhead')
+    names = list(camera._arm_names[scenario.master_arm])
+    reference = World(scenario.scene, SceneOptions(width=256, height=192))
+    lo, hi = reference.joint_limits(scenario.master_arm).T
+
+    def send(frac, sec):
+        q = lo + frac * (hi - lo)
+        master.publish(JointState(header=Header(stamp=Time(sec=sec, nanosec=250_000_000)),
+                                  name=names, position=q.tolist()))
+        reference.set_joint_positions(scenario.master_arm, q)
+        return (sec, 250_000_000), reference.render('human_overhead')
+
+    def stamp(msg):
+        return (msg.header.stamp.sec, msg.header.stamp.nanosec)
+
+    def pixels(msg):
+        return np.frombuffer(bytes(msg.data), np.uint8).reshape(192, 256)
+
+    try:
+        assert graph.spin_until(lambda: master.get_subscription_count() > 0 and bool(images))
+        first, first_image = send(0.2, 1000)
+        assert graph.spin_until(lambda: bool(images) and stamp(images[-1]) == first)
+        graph.spin_until(lambda: False, timeout=0.15)   # frames in flight arrive
+        assert stamp(images[-1]) == first
+        np.testing.assert_array_equal(pixels(images[-1]), first_image)
+        n = len(images)
+        # the stall: the frame timer falls due and a new state arrives, nothing runs
+        second, second_image = send(0.8, 1001)
+        time.sleep(0.2)
+        assert graph.spin_until(lambda: len(images) > n)
+        assert stamp(images[n]) == second      # not the scene as it was before the stall
+        np.testing.assert_array_equal(pixels(images[n]), second_image)
+        assert not np.array_equal(first_image, second_image)
+    finally:
+        reference.close()
 
 
 def test_changeable_parameters_take_effect_and_fixed_ones_are_refused(graph):
