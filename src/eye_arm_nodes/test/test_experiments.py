@@ -24,6 +24,7 @@ from eye_arm_nodes.experiments.common import (
     collect_3d,
     cross_validate,
     errors_si,
+    learning_curve,
     length_normalised,
     scale_about,
     shoulder_pixel_2d,
@@ -120,6 +121,52 @@ def test_cross_validate_never_uses_held_out_pairs():
                                                                        k=3)
     with pytest.raises(ValueError, match=r'k must be in \[2, 6\] for 6 training pairs, got 7'):
         cross_validate('maxmin_alpha', a, cfg, k=7)
+
+
+def _blob_data(p: int, n_test: int, seed: int) -> DataSet:
+    """A dark blob moving along 12 pixels; the joints are its place and its square."""
+    rng = np.random.default_rng(seed)
+    t = rng.uniform(0.0, 1.0, p)
+    X = np.exp(-((np.arange(12)[None, :] / 11.0 - t[:, None]) / 0.15) ** 2)
+    Y = np.column_stack([t, t ** 2]) * 0.8 + 0.1
+    H = np.clip(Y + rng.normal(0.0, 0.01, Y.shape), 0.0, 1.0)
+    return DataSet(X, Y, H, split_mask(p, n_test), (1, 12), np.zeros((p, 1, 12), np.uint8))
+
+
+def _naive_rbf_test_rmse(data: DataSet, width: float, ridge: float = 1e-3) -> np.ndarray:
+    """Held-out RMSE (deg) of a Gaussian RBF network written out here."""
+    A, Y = data.X[data.train], data.Y[data.train]
+    D = np.sqrt(((A[:, None, :] - A[None, :, :]) ** 2).sum(-1))
+    sigma = width * np.median(D[np.triu_indices(len(A), 1)])
+    coef = np.linalg.solve(np.exp(-D ** 2 / (2 * sigma ** 2)) + ridge * np.eye(len(A)),
+                           Y - Y.mean(0))
+    B = data.X[~data.train]
+    Kb = np.exp(-((B[:, None, :] - A[None, :, :]) ** 2).sum(-1) / (2 * sigma ** 2))
+    pred = Kb @ coef + Y.mean(0)
+    return 180.0 * np.sqrt(np.mean((pred - data.Y[~data.train]) ** 2, axis=0))
+
+
+def test_learning_curve_chooses_each_joints_width_by_cv_and_scores_the_held_out_poses():
+    cfg = ExperimentConfig()
+    widths = (0.3, 1.0, 3.0)
+    sets = [_blob_data(20, 4, 1), _blob_data(60, 8, 2)]
+    rows = learning_curve(sets, cfg, widths)
+    assert [(r['train_pairs'], r['test_pairs']) for r in rows] == [(16, 4), (52, 8)]
+    for row, data in zip(rows, sets, strict=True):
+        cv = {w: cross_validate('rbf', data, cfg, width=w) for w in widths}
+        for j in range(2):
+            best = min(widths, key=lambda w, j=j: cv[w][j])
+            assert row['width'][j] == best
+            assert row['cv5'][j] == cv[best][j]
+            assert row['test'][j] == pytest.approx(_naive_rbf_test_rmse(data, best)[j],
+                                                   abs=1e-3)
+        te = ~data.train
+        assert row['floor'] == errors_si(data.H[te], data.Y[te], data.joints)
+    # the held-out pairs never enter a choice
+    other = _blob_data(60, 8, 2)
+    other.X[~other.train] = 1.0 - other.X[~other.train]
+    again = learning_curve([other], cfg, widths)[0]
+    assert (again['width'], again['cv5']) == (rows[1]['width'], rows[1]['cv5'])
 
 
 @needs_gl

@@ -1,9 +1,11 @@
 """Experiment 1: classic against fuzzy neurons on the 2D human (thesis secs. 6.2-6.3).
 
-97 pairs (88 train, 9 test), then double the examples (194: 176 + 18).  Models: the classic
-sum-product-logsig neuron (batch GD, Fig. 6.5-6.9), MAX-MIN with alpha, alpha_m and alpha_0
-compositions (Figs. 6.11-6.15), alpha filtered by MBMS (Figs. 6.21-6.24), raw MBMS
-(Fig. 6.20) and MAX-T Frank (sec. 6.3.7).
+97 pairs (88 train, 9 test), then double the examples (194: 176 + 18); beyond the thesis,
+the RBF network also with four and eight times the examples (352 and 704 training pairs),
+a learning curve.
+Models: the classic sum-product-logsig neuron (batch GD, Fig. 6.5-6.9), MAX-MIN with alpha,
+alpha_m and alpha_0 compositions (Figs. 6.11-6.15), alpha filtered by MBMS (Figs. 6.21-6.24),
+raw MBMS (Fig. 6.20) and MAX-T Frank (sec. 6.3.7).
 """
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ from eye_arm_nodes.experiments.common import (
     errors_si,
     fit_and_score,
     fmt,
+    learning_curve,
+    plot_learning_curve,
     plot_maps,
     plot_outputs,
 )
@@ -282,6 +286,33 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'of pixels. MAX-MIN cannot interpolate between the target values moulded in '
               'its weights (sec. 6.3.6); MAX-T Frank interpolates but its one-pass solution '
               'is far from the least-squares one.')
+    # beyond the thesis: the RBF network with more examples of the same protocol
+    more = [collect_2d(cfg, n_poses=f * cfg.n_poses_2d, n_test=f * cfg.n_test_2d)
+            for f in (4, 8)]
+    curve = learning_curve([base, double, *more], cfg, RBF_WIDTHS)
+    fig['learning_curve_rbf'] = curve
+    plot_learning_curve(curve, {'shoulder': lim[0], 'elbow': lim[1]},
+                        str(out / 'learning_curve_2d.png'),
+                        'RBF network (width by CV), 2D human, held-out poses')
+    res.images.append('learning_curve_2d.png')
+    curve_ok = {r['train_pairs']: meets(r['test_vs_master']) for r in curve}
+    fig['learning_curve_goal_met_vs_person_posture'] = curve_ok
+    enough = [n for n, met in curve_ok.items() if met]
+    res.claim('(Beyond the thesis, which taught 88 and 176 pairs.) The goal of the issue '
+              'with more examples of the same protocol: the RBF network, each joint\'s width '
+              'chosen by 5-fold CV on the training poses.',
+              '; '.join(f'{r["train_pairs"]} pairs: test {fmt(r["test"])} against the '
+                        f'commands, {fmt(r["test_vs_master"])} against the posture, CV '
+                        f'{fmt(r["cv5"])} (floor {fmt(r["floor"])}, {r["test_pairs"]} test '
+                        f'poses)' for r in curve)
+              + '. Goal met against the person\'s posture with: '
+              + (', '.join(f'{n} pairs' for n in enough) if enough else 'none of them') + '.',
+              'yes' if enough else 'no',
+              'Against the posture, which the image shows, the error falls with the number '
+              'of examples: with 88 or 176 pairs the network interpolates between taught '
+              'postures too far apart. Against the commands the floor (the imitation error, '
+              f'{cfg.error_std_deg:g} deg per joint in expectation) stays, whatever the '
+              'number of examples.')
     # footnote 4 of sec. 6.2: compressed output [0.25, 0.75] for the classic neuron
     _, sc, _ = fit_and_score('classic', base, cfg, compressed_output=True)
     fig['classic_compressed_output'] = sc

@@ -38,6 +38,7 @@ __all__ = [
     'arm_reach',
     'errors_si',
     'fit_and_score',
+    'learning_curve',
     'length_normalised',
     'render_3d',
     'scale_about',
@@ -898,6 +899,102 @@ def plot_bars(groups: dict[str, dict[str, float]], ylabel: str, path: str,
     if title:
         ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def learning_curve(datasets: list[DataSet], cfg: ExperimentConfig,
+                   widths: tuple[float, ...]) -> list[dict]:
+    """The RBF network at growing numbers of examples: held-out RMSE per joint.
+
+    Parameters
+    ----------
+    datasets : list of DataSet
+        The same protocol with more and more teaching poses (each with its own held-out
+        poses).
+    cfg : ExperimentConfig
+        Seed and sizes.
+    widths : tuple of float
+        Widths of :class:`fuzzy_core.eye_arm.RBFModel` tried; each joint's neuron takes the
+        width of lowest 5-fold CV error for that joint on the training poses.
+
+    Returns
+    -------
+    list of dict
+        One row per data set: ``train_pairs``, ``test_pairs``, and per joint (lists in
+        ``joints`` order) the chosen ``width``, its ``cv5``, ``test`` (against the robot's
+        commands), ``test_vs_master`` (against the master's posture) and ``floor`` (the
+        master's posture itself scored against the commands: the imitation error).
+
+    Notes
+    -----
+    Beyond the thesis, which taught 88 (2D) and 175 (3D) examples: the error left at those
+    numbers is that of interpolating between too few taught postures, or not, as the curve
+    shows.  The held-out poses are only scored, never used for a choice.
+    """
+    rows = []
+    for data in datasets:
+        tried = []
+        for width in widths:
+            scores = fit_and_score('rbf', data, cfg, width=width)[1]
+            tried.append((width, cross_validate('rbf', data, cfg, width=width), scores))
+        te = ~data.train
+        row: dict[str, Any] = {'train_pairs': int(data.train.sum()),
+                               'test_pairs': int(te.sum()), 'joints': list(data.joints),
+                               'width': [], 'cv5': [], 'test': [], 'test_vs_master': [],
+                               'floor': errors_si(data.H[te], data.Y[te], data.joints)}
+        for j in range(len(data.joints)):
+            width, cv, scores = min(tried, key=lambda t, j=j: t[1][j])
+            row['width'].append(width)
+            row['cv5'].append(cv[j])
+            row['test'].append(scores['test'][j])
+            row['test_vs_master'].append(scores['test_vs_master'][j])
+        rows.append(row)
+    return rows
+
+
+def plot_learning_curve(rows: list[dict], goals: dict[str, float], path: str,
+                        title: str, against_master: bool = True) -> None:
+    """Held-out RMSE per joint against the number of training pairs, with the goals.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`learning_curve` rows.
+    goals : dict
+        ``{joint: goal}`` (deg, z in mm); drawn as dotted lines.
+    path : str
+        PNG file.
+    title : str
+        Figure title.
+    against_master : bool
+        Also draw the error against the master's posture (dashed) and the floor.
+    """
+    joints = rows[0]['joints']
+    n = [r['train_pairs'] for r in rows]
+    fig, axes = plt.subplots(1, len(joints), figsize=(3.4 * len(joints), 3.0), squeeze=False)
+    for j, (ax, name) in enumerate(zip(axes[0], joints, strict=True)):
+        unit = 'mm' if name == 'z' else 'deg'
+        ax.plot(n, [r['test'][j] for r in rows], 'o-', label='test, vs commands')
+        ax.plot(n, [r['cv5'][j] for r in rows], 's:', label='5-fold CV (train)')
+        if against_master:
+            ax.plot(n, [r['test_vs_master'][j] for r in rows], 'o--',
+                    label='test, vs posture')
+            ax.plot(n, [r['floor'][j] for r in rows], 'x', color='grey',
+                    label='floor (imitation error)')
+        if name in goals:
+            ax.axhline(goals[name], color='k', lw=0.8, ls=':', label='goal')
+        ax.set_xscale('log', base=2)
+        ax.set_xticks(n)
+        ax.set_xticklabels([str(v) for v in n])
+        ax.set_xlabel('training pairs')
+        ax.set_ylabel(f'RMSE ({unit})')
+        ax.set_title(name, fontsize=9)
+        ax.set_ylim(bottom=0)
+        if j == 0:
+            ax.legend(fontsize=6)
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

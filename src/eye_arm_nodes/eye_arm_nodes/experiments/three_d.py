@@ -18,6 +18,7 @@ figures beside the two-camera ones.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 import time
 
@@ -34,9 +35,12 @@ from eye_arm_nodes.experiments.common import (
     errors_si,
     fit_and_score,
     fmt,
+    learning_curve,
+    plot_learning_curve,
     plot_maps,
     plot_outputs,
     render_3d,
+    split_mask,
     two_views,
 )
 from rtx_sim import Eye, World, commands
@@ -258,6 +262,17 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     more_b = two_views(more_o, collect_3d(cfg, camera=SIDE, n_poses=n_more))
     fig['more_poses'] = {'poses': n_more, 'train': int(more_o.train.sum()),
                          'classic_cv5_oblique+side': cross_validate('classic', more_b, cfg)}
+    # beyond the thesis: the RBF network on both views with more examples (learning curve),
+    # each larger set with proportionally more held-out poses
+    n_two = 2 * cfg.n_poses_3d
+    twice = two_views(collect_3d(cfg, n_poses=n_two), collect_3d(cfg, camera=SIDE, n_poses=n_two))
+    curve_sets = [both, replace(twice, train=split_mask(n_two, 2 * cfg.n_test_3d)),
+                  replace(more_b, train=split_mask(n_more, 4 * cfg.n_test_3d))]
+    curve = learning_curve(curve_sets, cfg, RBF_WIDTHS)
+    fig['learning_curve_rbf_oblique+side'] = curve
+    plot_learning_curve(curve, {'z': GOAL_Z_MM}, str(out / 'learning_curve_3d.png'),
+                        f'RBF network (width by CV), master_oblique + {SIDE}, held-out poses',
+                        against_master=False)
 
     te = ~tr
     zkey = chosen['two_cameras']['z']
@@ -274,7 +289,7 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               + [('Fig. 6.35 an eye image', data.X[len(data.X) // 2]),
                  (f'{SIDE} eye image (beyond the thesis)', side.X[len(side.X) // 2])],
               data.shape, str(out / 'fig6_35_3d_weights.png'), cols=3)
-    res.images = ['fig6_36_3d_outputs.png', 'fig6_35_3d_weights.png']
+    res.images = ['fig6_36_3d_outputs.png', 'fig6_35_3d_weights.png', 'learning_curve_3d.png']
     cl = scores['classic']['test']
     mm = scores['maxmin_mbms']['test']
     res.claim('3D with 175 examples at 12 x 16: classic neurons "performed better than the '
@@ -371,6 +386,22 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'so the place of the arm in the image can carry z; it needs neighbours: with '
               f'{fig["pairs"][0]} poses over a 3-joint workspace its CV error stays above its '
               'test error on these well-spread held-out poses.')
+    enough = [r['train_pairs'] for r in curve if r['test'][2] <= GOAL_Z_MM]
+    fig['learning_curve_goal_z_met'] = {r['train_pairs']: r['test'][2] <= GOAL_Z_MM
+                                        for r in curve}
+    res.claim('(Beyond the thesis, which taught 175 examples.) The z goal with more examples '
+              'of the same protocol: the RBF network on both views, each joint\'s width '
+              'chosen by 5-fold CV on the training poses.',
+              '; '.join(f'{r["train_pairs"]} pairs: test {fmt(r["test"], JOINTS)}, CV '
+                        f'{fmt(r["cv5"], JOINTS)} ({r["test_pairs"]} test poses)'
+                        for r in curve)
+              + '. z goal met with: '
+              + (', '.join(f'{n} pairs' for n in enough) if enough else 'none of them') + '.',
+              'yes' if enough else 'no',
+              'The labels are exact (the master copies), so what is left at 175 examples is '
+              'the interpolation between taught postures: over three joints 175 poses are '
+              'about 5.6 a joint, some 100 mm of z apart, while an eye cell spans about '
+              '90 mm of z in the side view. More examples of the same protocol close the gap.')
     # the thesis compares 3D with 2D: errors as a percentage of each joint's teaching range
     span3 = np.ptp(np.asarray(commands.COMMAND_RANGE_3D), axis=1) * np.array([180, 180, 600])
     span2 = np.ptp(np.asarray(commands.COMMAND_RANGE_2D), axis=1) * 180.0
