@@ -309,8 +309,9 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               + (', '.join(f'{n} pairs' for n in enough) if enough else 'none of them') + '.',
               'yes' if enough else 'no',
               'Against the posture, which the image shows, the error falls with the number '
-              'of examples: with 88 or 176 pairs the network interpolates between taught '
-              'postures too far apart. Against the commands the floor (the imitation error, '
+              'of examples: with the thesis\' numbers of pairs the network interpolates '
+              'between taught postures too far apart. Against the commands the floor (the '
+              'imitation error, '
               f'{cfg.error_std_deg:g} deg per joint in expectation) stays, whatever the '
               'number of examples.')
     # footnote 4 of sec. 6.2: compressed output [0.25, 0.75] for the classic neuron

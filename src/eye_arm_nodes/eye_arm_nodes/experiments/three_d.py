@@ -26,6 +26,7 @@ import numpy as np
 
 from eye_arm_nodes.experiments.common import (
     EARLIER_MASTER_VIEW,
+    Z_MM,
     DataSet,
     ExperimentConfig,
     Result,
@@ -387,6 +388,9 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               f'{fig["pairs"][0]} poses over a 3-joint workspace its CV error stays above its '
               'test error on these well-spread held-out poses.')
     enough = [r['train_pairs'] for r in curve if r['test'][2] <= GOAL_Z_MM]
+    per_joint = curve[0]['train_pairs'] ** (1.0 / 3.0)
+    labels = ('The labels are exact (the master copies), so' if cfg.copy_error_std_deg == 0
+              else f'Besides the master\'s {cfg.copy_error_std_deg:g} deg copy error,')
     fig['learning_curve_goal_z_met'] = {r['train_pairs']: r['test'][2] <= GOAL_Z_MM
                                         for r in curve}
     res.claim('(Beyond the thesis, which taught 175 examples.) The z goal with more examples '
@@ -398,10 +402,11 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               + '. z goal met with: '
               + (', '.join(f'{n} pairs' for n in enough) if enough else 'none of them') + '.',
               'yes' if enough else 'no',
-              'The labels are exact (the master copies), so what is left at 175 examples is '
-              'the interpolation between taught postures: over three joints 175 poses are '
-              'about 5.6 a joint, some 100 mm of z apart, while an eye cell spans about '
-              '90 mm of z in the side view. More examples of the same protocol close the gap.')
+              f'{labels} what is left at {curve[0]["train_pairs"]} examples is the '
+              'interpolation between taught postures: over three joints they are about '
+              f'{per_joint:.1f} a joint, some '
+              f'{Z_MM / per_joint:.0f} mm of z apart. More examples of the same protocol '
+              'close the gap.')
     # the thesis compares 3D with 2D: errors as a percentage of each joint's teaching range
     span3 = np.ptp(np.asarray(commands.COMMAND_RANGE_3D), axis=1) * np.array([180, 180, 600])
     span2 = np.ptp(np.asarray(commands.COMMAND_RANGE_2D), axis=1) * 180.0
