@@ -275,10 +275,19 @@ def test_every_joint_state_reader_drops_malformed_joint_states(env):
                'apprentice_overhead': 'dropped apprentice joint state',
                'master_arm': 'dropped apprentice joint state',
                'tinman': 'dropped joint state'}
-    for msg in bad:
-        pub.publish(msg)
-    for key, text in readers.items():
-        expect_log(env, key, text)
+    # every reader keeps only the newest joint state (depth 1) and the driver publishes its
+    # own at 100 Hz, so a bad one can be replaced before it is taken in: publish them again
+    # until each reader has logged a drop
+    deadline = time.monotonic() + LOG_TIMEOUT
+    while not all(text in harness.log_text(env['run_dir'], key)
+                  for key, text in readers.items()):
+        assert time.monotonic() < deadline, 'no drop logged by ' + ', '.join(
+            key for key, text in readers.items()
+            if text not in harness.log_text(env['run_dir'], key))
+        for msg in bad:
+            pub.publish(msg)
+        c.spin_for(0.25)
+    assert not env['graph'].dead()
     count('joint_state readers', len(bad) * len(readers))
     c.node.destroy_publisher(pub)
 
