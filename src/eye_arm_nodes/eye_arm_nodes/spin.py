@@ -46,7 +46,7 @@ def run_node(node_class, args=None, threads: int = 1) -> None:
     first node creates the process's DDS participant, which then discovers the other
     processes' endpoints while the module imports numpy, MuJoCo or the models (a few
     tenths of a second). The node, created in the same participant, matches them at once;
-    the hidden node is destroyed when it exists. A restarted node rejoins that much sooner:
+    the hidden node is destroyed once the node exists. A restarted node rejoins that much sooner:
     a new participant learns the others' endpoints in 0.1 to 0.4 s, and in 1 s or more
     when the first endpoint announcements reach it before it knows their participant.
     """
