@@ -20,6 +20,8 @@ asynchronous: service calls to the neuron and the driver are polled from a timer
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from apprentice_msgs.msg import ArmCommand, EyeImage, ImitationDone, TinmanState, TrainingExample
 from apprentice_msgs.srv import (
     AddExample,
@@ -62,6 +64,9 @@ from rtx_sim import commands, poses
 
 class Tinman(Node):
     """The TINMAN node."""
+
+    #: Seconds after an unanswered wake before TINMAN tries it again (see ``_retry_wake``).
+    RETRY_WAKE_AFTER = 5.0
 
     def __init__(self, **kwargs) -> None:
         super().__init__('tinman', **kwargs)
@@ -138,6 +143,14 @@ class Tinman(Node):
         self.status = 'idle'
         self.progress = 0.0
         self.counts = (0, 0)
+        # a wake the neuron did not answer (it was restarting, or not yet discovered): the
+        # generation it could not load, and when. Until a wake succeeds, and unless it has
+        # been taught since, TINMAN refuses to sleep (its newborn memories would become the
+        # newest generation, and the learned ones would be pruned after two more saves) and
+        # tries the wake again once the neuron's load service is there.
+        self._unloaded: str | None = None
+        self._unloaded_at = 0.0
+        self._taught_since = False
         self.last_eval = None
         self.current_cmd: np.ndarray | None = None
         self._last_sent = 0.0
@@ -357,6 +370,13 @@ class Tinman(Node):
     def _start(self, behaviour: str, move_home: bool = True) -> None:
         if behaviour in ('sleep', 'wake') and self.store is None:
             raise ValueError(f'{behaviour} needs the memory_dir parameter to name a directory')
+        if behaviour == 'sleep' and self._unloaded is not None and not self._taught_since:
+            raise ValueError(f'sleep refused: the memories of {self._unloaded} on disk were '
+                             'never loaded (the neuron did not answer the wake); saving now '
+                             'would put these newborn memories over them. Wake first '
+                             '(behaviour wake); the memories on disk are kept')
+        if behaviour in ('learn', 'watch'):
+            self._taught_since = True
         self._task = None
         self._pending = None
         self.progress = 0.0
@@ -408,9 +428,13 @@ class Tinman(Node):
                 self._tick_sleep()
             elif self.behaviour == 'wake':
                 self._tick_wake()
+            elif self.behaviour == 'idle' and self._unloaded is not None:
+                self._retry_wake()
         except (RuntimeError, OSError, ValueError) as exc:  # a neighbour is missing, a
             # file cannot be written, a value is refused: report, go idle, stay alive
             self._log(f'{self.behaviour} stopped: {exc}', warn=True)
+            if self.behaviour == 'wake':
+                self._wake_unanswered()
             if self._task and self._task.get('staging') is not None and self.store:
                 self.store.abort(self._task['staging'])
             self.behaviour, self._task = 'idle', None
@@ -578,10 +602,31 @@ class Tinman(Node):
             return False
         self._log(f'{self.behaviour}: no answer to {what} in {self.phase_timeout:.0f} s; '
                   'memories unchanged', warn=True)
+        if self.behaviour == 'wake':
+            self._wake_unanswered()
         if task.get('staging') is not None:
             self.store.abort(task['staging'])
         self.behaviour, self._task = 'idle', None
         return True
+
+    def _wake_unanswered(self) -> None:
+        """A wake ends because the neuron did not answer: remember what stays unloaded."""
+        path = (self._task or {}).get('path')
+        if path is None and self.store is not None:
+            candidates = self.store.candidates()[0]
+            path = candidates[0] if candidates else None
+        if path is not None:
+            self._unloaded, self._unloaded_at = Path(path).name, self._now()
+            self._taught_since = False
+
+    def _retry_wake(self) -> None:
+        """Idle after an unanswered wake: wake again once the neuron's load is there."""
+        if self._taught_since or self._now() - self._unloaded_at < self.RETRY_WAKE_AFTER:
+            return
+        if self.srv_clients['load'].service_is_ready():
+            self._log(f'the neuron\'s load service is there: waking again for '
+                      f'{self._unloaded}')
+            self._start('wake')
 
     def _tick_sleep(self) -> None:
         task = self._task
@@ -633,6 +678,7 @@ class Tinman(Node):
                 for problem in problems:
                     self._log(f'wake: {problem}; trying the generations on disk', warn=True)
                 if not task['candidates']:
+                    self._unloaded = None
                     self._log('wake: no memories yet; starting newborn (age 0)'
                               if not problems else
                               'wake refused: no generation on disk; keeping the present '
@@ -640,6 +686,7 @@ class Tinman(Node):
                     self.behaviour, self._task = 'idle', None
                     return
             if not task['candidates']:
+                self._unloaded = None
                 self._log('wake refused: no generation loads completely; keeping the '
                           'present memories', warn=True)
                 self.behaviour, self._task = 'idle', None
@@ -671,6 +718,7 @@ class Tinman(Node):
                 self.memory, self.repeat = task['memory'], task['repeat']
                 self._choose_follow_mode(self.memory.follow_mode)
                 self.counts = (result.n_train, result.n_test)
+                self._unloaded = None
                 self._log(f'awake with memories of {task["path"].name}: age '
                           f'{self.memory.age}, {result.n_train}+{result.n_test} examples, '
                           f'{len(self.repeat)} commands to repeat')

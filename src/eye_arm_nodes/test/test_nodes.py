@@ -194,6 +194,60 @@ def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
     assert tinman.get_parameter('follow_mode').value == 'closed_loop' == tinman.follow_mode
 
 
+def test_tinman_unanswered_wake_keeps_the_memories_on_disk_and_wakes_again_later(graph,
+                                                                                 tmp_path):
+    """A wake the neuron does not answer leaves TINMAN newborn: it refuses to sleep (which
+    would commit its newborn memories over the learned ones) and wakes again by itself once
+    the neuron's load service is there."""
+    from apprentice_msgs.srv import LoadMemory
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.memory import MemoryStore
+    from eye_arm_nodes.tinman import Tinman
+    from eye_arm_nodes.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
+    store = MemoryStore(tmp_path)
+    stage = store.begin()
+    RepeatBuffer().save(stage / REPEAT_FILE)
+    TinmanMemory(age=7).save(stage / TINMAN_FILE)
+    learned = store.commit(stage)
+
+    class QuickTinman(Tinman):
+        RETRY_WAKE_AFTER = 0.3
+
+        def __init__(self, **kwargs):
+            super().__init__(parameter_overrides=[
+                Parameter('memory_dir', value=str(tmp_path)), Parameter('service_wait', value=0.3),
+                Parameter('phase_timeout', value=0.5), Parameter('wake_on_start', value=True)],
+                **kwargs)
+
+    tinman = graph.add(QuickTinman, '/tinman')
+    # no neuron: the wake gives up, the learned generation stays unloaded
+    assert graph.spin_until(lambda: tinman._unloaded == learned.name and
+                            tinman.behaviour == 'idle', 10.0)
+    assert tinman.memory.age == 0
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='sleep'))
+    assert not response.success
+    assert 'never loaded' in response.message and learned.name in response.message
+    assert store.current() == learned                      # nothing was committed over it
+    # the neuron appears: TINMAN wakes again by itself, with the learned age
+    loads = []
+
+    def on_load(request, reply):
+        loads.append(request.path)
+        reply.success, reply.n_train, reply.n_test = True, 3, 1
+        return reply
+
+    graph.probe.create_service(LoadMemory, '/eye_arm/load', on_load)
+    assert graph.spin_until(lambda: tinman.memory.age == 7 and tinman.behaviour == 'idle', 15.0)
+    assert loads == [str(learned)] and tinman._unloaded is None
+    assert 'awake with memories' in tinman.status
+    # and sleeping is allowed again
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='sleep'))
+    assert response.success, response.message
+
+
 def test_tinman_repeats_a_recorded_follow(graph, tmp_path):
     from apprentice_msgs.msg import TinmanState
     from rclpy.serialization import serialize_message
