@@ -336,9 +336,6 @@ def test_sim_camera_shows_the_newest_joint_state_after_a_stall(graph):
     from eye_arm_nodes.scenarios import get_scenario
     from rtx_sim import SceneOptions, World
     scenario = get_scenario('2d')
-    images = []
-    graph.probe.create_subscription(Image, '/human_overhead/image_raw', images.append,
-                                    qos_profile_sensor_data)
     master = graph.probe.create_publisher(JointState, '/master/joint_states', 10)
 
     class SimCamera(Camera):
@@ -348,6 +345,17 @@ def test_sim_camera_shows_the_newest_joint_state_after_a_stall(graph):
                 **kwargs)
 
     camera = graph.add(SimCamera, '/human_overhead')
+    images = []   # the images as the camera publishes them, in order (none in flight)
+
+    class Tap:
+        def __init__(self, publisher):
+            self.publisher = publisher
+
+        def publish(self, msg):
+            images.append(msg)
+            self.publisher.publish(msg)
+
+    camera.image_pub = Tap(camera.image_pub)
     names = list(camera._arm_names[scenario.master_arm])
     reference = World(scenario.scene, SceneOptions(width=256, height=192))
     lo, hi = reference.joint_limits(scenario.master_arm).T
@@ -369,13 +377,11 @@ def test_sim_camera_shows_the_newest_joint_state_after_a_stall(graph):
         assert graph.spin_until(lambda: master.get_subscription_count() > 0 and bool(images))
         first, first_image = send(0.2, 1000)
         assert graph.spin_until(lambda: bool(images) and stamp(images[-1]) == first)
-        graph.spin_until(lambda: False, timeout=0.15)   # frames in flight arrive
-        assert stamp(images[-1]) == first
         np.testing.assert_array_equal(pixels(images[-1]), first_image)
         n = len(images)
         # the stall: the frame timer falls due and a new state arrives, nothing runs
         second, second_image = send(0.8, 1001)
-        time.sleep(0.2)
+        time.sleep(0.5)
         assert graph.spin_until(lambda: len(images) > n)
         assert stamp(images[n]) == second      # not the scene as it was before the stall
         np.testing.assert_array_equal(pixels(images[n]), second_image)
