@@ -23,12 +23,12 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'camera = eye_arm_nodes.executables:camera',
-            'master_arm = eye_arm_nodes.executables:master_arm',
-            'rtx_driver = eye_arm_nodes.executables:rtx_driver',
-            'eye_arm_neuron = eye_arm_nodes.executables:eye_arm_neuron',
-            'tinman = eye_arm_nodes.executables:tinman',
-            'recorder = eye_arm_nodes.executables:recorder',
+            'camera = eye_arm_nodes.camera:main',
+            'master_arm = eye_arm_nodes.master_arm:main',
+            'rtx_driver = eye_arm_nodes.rtx_driver:main',
+            'eye_arm_neuron = eye_arm_nodes.eye_arm_neuron:main',
+            'tinman = eye_arm_nodes.tinman:main',
+            'recorder = eye_arm_nodes.recorder:main',
             'bringup = eye_arm_nodes.bringup:main',
             'apprentice_scenario = eye_arm_nodes.scenario:main',
             'experiments = eye_arm_nodes.experiments.cli:main',
