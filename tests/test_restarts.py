@@ -1,20 +1,29 @@
 """Restarts during follow (issue 8, item 4).
 
-The whole 2D graph runs as processes; TINMAN learns from a few watched poses, sleeps (saves)
-and follows the master's demonstration. Then the rtx_driver, the master's camera and the
-neuron are each killed with SIGKILL and started again: the restarted process must rejoin and
-following resume. The time from the kill to the first command (or, for the driver, the first
-accepted command) of the restarted chain is measured and printed against the 2 s goal.
+The whole 2D graph runs as processes, with respawn and warm spares on (``bringup
+--respawn``); TINMAN learns from a few watched poses, sleeps (saves) and follows the master's
+demonstration. Then the rtx_driver, the master's camera and the neuron are each killed with
+SIGKILL twice:
 
-The assertion on that time is a functional deadline, not a speed test: a restarted node
-imports rclpy, numpy and MuJoCo and (a camera) opens an EGL context, which takes a few
-seconds on 2 CPU cores shared with other jobs, and varies several-fold with their load. The
-deadline is therefore 5 x the 2 s goal; the printed figures say whether the goal is met.
-Finally a restarted TINMAN must wake with its memories (its age and examples).
+- *cold*: the graph kills it and starts a new process (``restart(..., use_spare=False)``),
+  which imports rclpy, numpy and MuJoCo first;
+- *respawn*: the test kills it from outside, as a crash would; the graph's supervisor sees it
+  die and starts its warm spare, which has done those imports already.
+
+Either way the new process must rejoin and following resume. The time from the kill to the
+first command (or, for the driver, the first accepted command) of the restarted chain is
+measured and printed against the 2 s goal.
+
+The assertion on that time is a functional deadline, not a speed test: a start on 2 CPU cores
+shared with other jobs varies several-fold with their load, so the deadline is 5 x the 2 s
+goal; the printed figures say whether the goal is met. Finally a restarted TINMAN must wake
+with its memories (its age and examples).
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
+import signal
 import sys
 import time
 
@@ -22,6 +31,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
 import harness  # noqa: E402
+
+from eye_arm_nodes.process_graph import RESPAWN_MIN_UPTIME  # noqa: E402
 
 pytestmark = pytest.mark.system
 
@@ -42,7 +53,8 @@ def following(tmp_path_factory):
         overrides = {**harness.QUICK_OVERRIDES,
                      'rtx_driver': {'status_rate': 20.0},
                      'eye_arm_neuron': {'memory_dir': str(memory)}}
-        graph = harness.start_graph(run_dir, harness.NODES_2D, overrides, str(memory))
+        graph = harness.start_graph(run_dir, harness.NODES_2D, overrides, str(memory),
+                                    respawn=True)
         client = GraphClient('restarts_probe')
         try:
             for key, fqn in harness.FQN_2D.items():
@@ -54,7 +66,7 @@ def following(tmp_path_factory):
             harness.wait_until(lambda: len(commands.messages) > 20, 60.0,
                                'TINMAN to follow', client=client, graph=graph)
             yield {'graph': graph, 'client': client, 'run_dir': run_dir, 'memory': memory,
-                   'commands': commands}
+                   'commands': commands, 'started': {}}
         finally:
             client.close()
             graph.stop()
@@ -64,8 +76,12 @@ def _wall_now() -> float:
     return time.time()
 
 
-def restart_and_time(env, key: str) -> float:
-    """Kill ``key``, start it again; seconds until following has resumed."""
+def restart_and_time(env, key: str, how: str) -> float:
+    """Kill ``key`` and have it started again; seconds until following has resumed.
+
+    ``how`` is ``cold`` (the graph kills it and starts a new process) or ``respawn`` (killed
+    from outside; the supervisor starts its warm spare).
+    """
     from apprentice_msgs.msg import ArmCommand
 
     from eye_arm_nodes.conversions import stamp_to_seconds
@@ -75,16 +91,32 @@ def restart_and_time(env, key: str) -> float:
     sub = c.node.create_subscription(
         ArmCommand, '/eye_arm/master_command',
         lambda m: fresh.append(stamp_to_seconds(m.header.stamp)), 50)
+    spare = None
+    if how == 'respawn':
+        harness.wait_until(lambda: graph.spare_pid(key) is not None, 60.0,
+                           f'the warm spare of {key}', client=c, graph=graph)
+        spare = graph.spare_pid(key)
+        # a node that dies sooner than this after its start is not respawned (it could not
+        # start): let the one started by the cold restart run that long
+        c.spin_for(max(0.0, RESPAWN_MIN_UPTIME + 0.5 -
+                       (time.monotonic() - env['started'].get(key, 0.0))))
     c.spin_for(0.5)
     t_kill_wall, t_kill = _wall_now(), time.monotonic()
-    graph.restart(key)
+    if how == 'cold':
+        graph.restart(key, use_spare=False)
+        pid = graph.pid(key)
+    else:
+        os.killpg(graph.pid(key), signal.SIGKILL)
+        pid = spare    # what the supervisor starts
+    # until the supervisor has respawned it the killed node counts as dead: no graph check
+    watch = graph if how == 'cold' else None
     if key == 'rtx_driver':
         # the new driver's counters start from 0: resumed when it accepts commands again
         c.driver_status = {}
-        pid = graph.pid(key)   # a status in flight from the killed driver must not count
+        # a status in flight from the killed driver must not count
         harness.wait_until(lambda: c.driver_status.get('accepted', 0) > 0 and
                            c.driver_status.get('pid') == pid, 60.0,
-                           'the new driver to accept commands', client=c, graph=graph,
+                           'the new driver to accept commands', client=c, graph=watch,
                            poll=0.01)
     else:
         # resumed when an image taken after the kill has become an apprentice command
@@ -94,13 +126,15 @@ def restart_and_time(env, key: str) -> float:
                 env['commands'].times[-1] > t_kill
         harness.wait_until(lambda: any(t > t_kill_wall for t in fresh), 60.0,
                            f'a command from an image after the {key} restart', client=c,
-                           graph=graph, poll=0.01)
-        harness.wait_until(resumed, 10.0, 'TINMAN to send it on', client=c, graph=graph,
+                           graph=watch, poll=0.01)
+        harness.wait_until(resumed, 10.0, 'TINMAN to send it on', client=c, graph=watch,
                            poll=0.01)
     elapsed = time.monotonic() - t_kill
+    env['started'][key] = t_kill
     c.node.destroy_subscription(sub)
-    RESULTS[key] = elapsed
-    UP[key] = up_after(env['run_dir'], key, t_kill_wall)
+    assert graph.pid(key) == pid and graph.dead() == []
+    RESULTS[f'{key} {how}'] = elapsed
+    UP[f'{key} {how}'] = up_after(env['run_dir'], key, t_kill_wall)
     return elapsed
 
 
@@ -114,12 +148,16 @@ def up_after(run_dir, key: str, t_kill_wall: float) -> float | None:
     return float(match.group(1)) - t_kill_wall if match else None
 
 
+@pytest.mark.parametrize('how', ['cold', 'respawn'])
 @pytest.mark.parametrize('key', ['rtx_driver', 'human_overhead', 'eye_arm_neuron'])
-def test_following_resumes_after_a_restart(following, key):
-    elapsed = restart_and_time(following, key)
-    print(f'\n[restarts] {key}: killed and restarted, following resumed after '
-          f'{elapsed:.2f} s (goal {GOAL:.0f} s: {"met" if elapsed <= GOAL else "NOT met"}); '
-          f'its process logged its first line after {UP[key] or float("nan"):.2f} s')
+def test_following_resumes_after_a_restart(following, key, how):
+    elapsed = restart_and_time(following, key, how)
+    what = ('killed and started cold' if how == 'cold' else
+            'killed from outside and respawned from its warm spare')
+    up = UP[f'{key} {how}']
+    print(f'\n[restarts] {key}: {what}, following resumed after {elapsed:.2f} s '
+          f'(goal {GOAL:.0f} s: {"met" if elapsed <= GOAL else "NOT met"}); its process '
+          f'logged its first line after {float("nan") if up is None else up:.2f} s')
     assert elapsed <= DEADLINE
     assert following['client'].state.behaviour == 'follow'
 

@@ -1,11 +1,13 @@
 """bringup: start the whole apprentice graph for a scenario, as separate processes.
 
     ros2 run eye_arm_nodes bringup [--scenario 2d|3d] [--memory-dir DIR] [--record FILE]
-                                   [--set NODE.PARAM=VALUE ...]
+                                   [--respawn] [--set NODE.PARAM=VALUE ...]
 
 Every node runs in its own process with the scenario's parameters (``config/``); the
 bringup prints a line each time TINMAN's behaviour, progress or status changes, and stops
-every process cleanly on Ctrl-C or when one dies.
+every process cleanly on Ctrl-C or when one dies. With ``--respawn`` a node whose process
+dies is started again at once from a warm spare (a process that has done its imports), and
+the graph goes on; one that dies within 3 s of its start still stops the graph.
 Then drive the apprentice with ``ros2 service call /tinman/set_behaviour ...``.
 """
 from __future__ import annotations
@@ -40,6 +42,8 @@ def main(argv=None) -> None:
     parser.add_argument('--memory-dir', default='', help='TINMAN\'s memory directory')
     parser.add_argument('--record', default='', help='MCAP file to record the run to')
     parser.add_argument('--run-dir', default='', help='logs and parameters (default: a tmp dir)')
+    parser.add_argument('--respawn', action='store_true',
+                        help='start a node that dies again, from a warm spare')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
                         help='override a node parameter, e.g. tinman.n_poses=20')
     args, _ros_args = parser.parse_known_args(sys.argv[1:] if argv is None else argv)
@@ -47,7 +51,7 @@ def main(argv=None) -> None:
         overrides = parse_overrides(args.set)
         run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix='apprentice-'))
         specs = apprentice_graph(GraphOptions(args.scenario, args.memory_dir, args.record,
-                                              overrides), run_dir)
+                                              overrides, respawn=args.respawn), run_dir)
     except ValueError as exc:
         print(f'bringup: {exc}', file=sys.stderr)
         sys.exit(2)

@@ -33,12 +33,16 @@ class GraphOptions:
         MCAP file to record to ('' = no recording).
     overrides : dict
         Per node (graph key) extra parameters, e.g. ``{'tinman': {'n_poses': 20}}``.
+    respawn : bool
+        Start a node again, from a warm spare, when its process dies (all but the recorder,
+        whose file would be started anew); see :class:`~eye_arm_nodes.process_graph.NodeSpec`.
     """
 
     scenario: str = '2d'
     memory_dir: str = ''
     record: str = ''
     overrides: dict = field(default_factory=dict)
+    respawn: bool = False
 
 
 def merged_parameters(options: GraphOptions, fqns: dict[str, str]) -> dict:
@@ -105,9 +109,11 @@ def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
     merged = merged_parameters(
         GraphOptions(options.scenario, options.memory_dir, options.record,
                      {k: {**extra[k], **options.overrides.get(k, {})} for k in fqns}), fqns)
+    respawn = {key: options.respawn and exe != 'recorder' for key, exe, _, _, _ in nodes}
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     params_file = run_dir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(merged, sort_keys=True))
     return [NodeSpec(key, exe, params_file=str(params_file), remaps={'__ns': ns},
-                     required=required) for key, exe, ns, _, required in nodes]
+                     required=required, respawn=respawn[key], warm_spare=respawn[key])
+            for key, exe, ns, _, required in nodes]

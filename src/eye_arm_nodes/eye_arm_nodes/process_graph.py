@@ -5,8 +5,14 @@ names an executable installed by an ament package (``<prefix>/lib/<package>/<exe
 ``ros2 run`` layout), its node name, parameters and remappings. :class:`ProcessGraph`
 starts every node in its own process group, copies each output line to the console with a
 ``[name] `` prefix and to ``<log_dir>/<name>.log``, watches the processes, stops the whole
-graph when a required node dies and never leaves a child behind: stopping escalates
-SIGINT, SIGTERM, SIGKILL to each process group.
+graph when a required node dies (or, for a node that asks for it, starts it again) and never
+leaves a child behind: stopping escalates SIGINT, SIGTERM, SIGKILL to each process group.
+
+A node may keep a *warm spare*: a second process of the same command that has done its
+imports (rclpy, numpy, MuJoCo: most of a Python node's start-up) and waits, without any ROS
+context, until the graph needs it. A restart or a respawn then starts the spare instead of a
+cold process, and a new spare is started a few seconds later. The child's side of that
+protocol is :func:`wait_if_warm_spare`, which ``eye_arm_nodes.spin.run_node`` calls.
 
 Examples
 --------
@@ -42,7 +48,41 @@ _LOG = logging.getLogger(__name__)
 _NODE_NAME_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 _PARAM_NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_.]*$')
 _SUPERVISE_PERIOD = 0.05
+#: A node that exits sooner than this after its start is not respawned (seconds).
+RESPAWN_MIN_UPTIME = 3.0
 _TAIL_LINES = 40
+
+#: Set to 1 in a warm spare's environment (see :func:`wait_if_warm_spare`).
+SPARE_ENV = 'EYE_ARM_NODES_WARM_SPARE'
+#: The line a warm spare prints when its imports are done and it waits.
+SPARE_READY = '--- warm spare ready'
+#: What the graph writes to a warm spare's stdin to start it.
+_SPARE_START = b'start\n'
+
+
+def wait_if_warm_spare() -> None:
+    """In a warm spare, wait until the graph starts it; elsewhere return at once.
+
+    A :class:`ProcessGraph` starts a node's warm spare with ``EYE_ARM_NODES_WARM_SPARE=1``
+    and its stdin on a pipe. Call this after the imports and before anything else (no ROS
+    context may exist yet: a spare must be invisible to the graph). It prints
+    :data:`SPARE_READY`, then blocks until a line arrives on stdin.
+
+    Raises
+    ------
+    SystemExit
+        With status 0 when stdin closes (or SIGINT comes) before the start line: the graph
+        stopped, or no longer needs this spare.
+    """
+    if os.environ.pop(SPARE_ENV, None) != '1':
+        return
+    print(SPARE_READY, flush=True)
+    try:
+        line = sys.stdin.buffer.readline()
+    except KeyboardInterrupt:
+        line = b''
+    if line != _SPARE_START:
+        raise SystemExit(0)
 
 
 class GraphDied(RuntimeError):
@@ -163,7 +203,15 @@ class NodeSpec:
     env : dict
         Extra environment variables for this process.
     required : bool
-        When a required node exits, the whole graph stops.
+        When a required node exits (and is not respawned), the whole graph stops.
+    respawn : bool
+        Start the node again when it exits by itself after running at least
+        :data:`RESPAWN_MIN_UPTIME` seconds (one that dies sooner cannot start, and is not
+        respawned: it would fail again at once).
+    warm_spare : bool
+        Keep a warm spare of the node, used by a respawn or :meth:`ProcessGraph.restart`.
+        The executable must call :func:`wait_if_warm_spare` (every ``eye_arm_nodes``
+        executable does, through ``run_node``).
     """
 
     name: str
@@ -174,6 +222,8 @@ class NodeSpec:
     remaps: dict = field(default_factory=dict)
     env: dict = field(default_factory=dict)
     required: bool = True
+    respawn: bool = False
+    warm_spare: bool = False
 
     def __post_init__(self) -> None:
         for label in ('name', 'executable', 'package'):
@@ -202,8 +252,10 @@ class NodeSpec:
         if self.params_file is not None and not isinstance(self.params_file, (str, Path)):
             raise TypeError(f'NodeSpec.params_file must be a str path or None, got '
                             f'{type(self.params_file).__name__}')
-        if not isinstance(self.required, bool):
-            raise TypeError(f'NodeSpec.required must be a bool, got {self.required!r}')
+        for label in ('required', 'respawn', 'warm_spare'):
+            if not isinstance(getattr(self, label), bool):
+                raise TypeError(f'NodeSpec.{label} must be a bool, got '
+                                f'{getattr(self, label)!r}')
 
     def arguments(self) -> list[str]:
         """Return the ``--ros-args`` part of the command line.
@@ -274,8 +326,18 @@ def resolve_executable(package: str, executable: str) -> Path:
     return path
 
 
+class _Spare:
+    """A warm spare of a node: its process, output reader and readiness."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self.proc = proc
+        self.ready = threading.Event()
+        self.started = False
+        self.reader: threading.Thread | None = None
+
+
 class _Child:
-    """One running (or finished) process of the graph."""
+    """One running (or finished) process of the graph, and its warm spare."""
 
     def __init__(self, spec: NodeSpec, command: list[str]) -> None:
         self.spec = spec
@@ -285,6 +347,10 @@ class _Child:
         self.tail: deque[str] = deque(maxlen=_TAIL_LINES)
         self.returncode: int | None = None
         self.expected_exit = False
+        self.started_at = 0.0
+        self.respawns = 0
+        self.spare: _Spare | None = None
+        self.spare_due: float | None = None
 
 
 def _live_groups() -> set[int]:
@@ -329,19 +395,28 @@ class ProcessGraph:
         Where to echo, default ``sys.stdout`` at the time of writing.
     stop_timeout : float
         Seconds each stop stage waits when the graph stops itself (a required node died).
+    spare_delay : float
+        Seconds after a node's start (and after each restart or respawn) before its warm
+        spare is started, so that the spare's imports do not slow the node's own start.
 
     Notes
     -----
     Each child runs in a new session (own process group, no controlling terminal), with
     stdin from /dev/null and stdout+stderr on one pipe read by a thread. A supervisor thread
-    polls the children; when a required one exits unexpectedly, the failure is recorded (see
-    :class:`GraphDied`) and the rest of the graph is stopped. The supervision is meant for
-    one controlling thread (the test or the bringup script).
+    polls the children; when one exits unexpectedly it is respawned if its spec says so,
+    else, if it is required, the failure is recorded (see :class:`GraphDied`) and the rest of
+    the graph is stopped. It also keeps the warm spares. The supervision is meant for one
+    controlling thread (the test or the bringup script).
+
+    A warm spare runs the node's command with ``EYE_ARM_NODES_WARM_SPARE=1`` and stdin on a
+    pipe, in its own session; it is stopped with the graph. Its output goes to the node's log
+    and console with ``(warm spare)`` before it is started, unchanged after.
     """
 
     def __init__(self, specs: Iterable[NodeSpec], log_dir: Path | None = None,
                  prefix_output: bool = True, echo: bool = True,
-                 stream: IO[str] | None = None, stop_timeout: float = 10.0) -> None:
+                 stream: IO[str] | None = None, stop_timeout: float = 10.0,
+                 spare_delay: float = 5.0) -> None:
         specs = list(specs)
         for spec in specs:
             if not isinstance(spec, NodeSpec):
@@ -354,6 +429,10 @@ class ProcessGraph:
             raise ValueError('specs must name at least one node')
         if not (isinstance(stop_timeout, (int, float)) and stop_timeout >= 0):
             raise ValueError(f'stop_timeout must be >= 0, got {stop_timeout!r}')
+        if not (isinstance(spare_delay, (int, float)) and math.isfinite(spare_delay)
+                and spare_delay >= 0):
+            raise ValueError(f'spare_delay must be a finite number >= 0, got {spare_delay!r}')
+        self._spare_delay = float(spare_delay)
         self._specs = {s.name: s for s in specs}
         self._log_dir = None if log_dir is None else Path(log_dir)
         self._prefix = prefix_output
@@ -407,32 +486,108 @@ class ProcessGraph:
     def _stop_at_exit(self) -> None:
         self.stop(self._stop_timeout)
 
-    def _launch(self, child: _Child) -> None:
+    def _environment(self, child: _Child) -> dict[str, str]:
         env = dict(os.environ)
         env.setdefault('PYTHONUNBUFFERED', '1')
         env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
         env.update(child.spec.env)
-        child.proc = subprocess.Popen(
-            child.command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, env=env, start_new_session=True, close_fds=True)
+        env.pop(SPARE_ENV, None)
+        return env
+
+    def _open_log(self, child: _Child) -> IO[str] | None:
+        if self._log_dir is None:
+            return None
+        return open(self._log_dir / f'{child.spec.name}.log', 'a', encoding='utf-8')
+
+    def _launch(self, child: _Child, use_spare: bool = True) -> None:
+        """Start the node: its warm spare if it has a live one (and may), else a new process."""
+        spare = child.spare if use_spare else None
+        if spare is not None:
+            child.spare = None
+        how = 'warm spare' if spare is not None and self._start_spare(child, spare) else ''
+        if not how:
+            if spare is not None:
+                self._discard_spare(child, spare, 'it could not be started')
+            child.proc = subprocess.Popen(
+                child.command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT, env=self._environment(child),
+                start_new_session=True, close_fds=True)
+            log_file = self._open_log(child)
+            if log_file is not None:
+                log_file.write(f'--- started pid {child.proc.pid}: {" ".join(child.command)}\n')
+                log_file.flush()
+            child.reader = threading.Thread(
+                target=self._pump, args=(child, child.proc, log_file),
+                name=f'graph-output-{child.spec.name}', daemon=True)
+            child.reader.start()
         child.returncode = None
         child.expected_exit = False
-        log_file = None
-        if self._log_dir is not None:
-            log_file = open(self._log_dir / f'{child.spec.name}.log', 'a', encoding='utf-8')
-            log_file.write(f'--- started pid {child.proc.pid}: {" ".join(child.command)}\n')
-            log_file.flush()
-        child.reader = threading.Thread(target=self._pump, args=(child, child.proc, log_file),
-                                        name=f'graph-output-{child.spec.name}', daemon=True)
-        child.reader.start()
-        _LOG.info('started %s (pid %d)', child.spec.name, child.proc.pid)
+        child.started_at = time.monotonic()
+        child.spare_due = (child.started_at + self._spare_delay
+                           if child.spec.warm_spare and child.spare is None else None)
+        _LOG.info('started %s (pid %d%s)', child.spec.name, child.proc.pid,
+                  ', its warm spare' if how else '')
 
-    def _pump(self, child: _Child, proc: subprocess.Popen, log_file: IO[str] | None) -> None:
+    def _spawn_spare(self, child: _Child) -> None:
+        """Start a warm spare of ``child`` (it imports, then waits for its start line)."""
+        env = self._environment(child)
+        env[SPARE_ENV] = '1'
+        spare = _Spare(subprocess.Popen(
+            child.command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, env=env, start_new_session=True, close_fds=True))
+        spare.reader = threading.Thread(
+            target=self._pump, args=(child, spare.proc, self._open_log(child), spare),
+            name=f'graph-output-{child.spec.name}-spare', daemon=True)
+        spare.reader.start()
+        child.spare = spare
+        _LOG.info('warm spare of %s started (pid %d)', child.spec.name, spare.proc.pid)
+
+    def _start_spare(self, child: _Child, spare: _Spare) -> bool:
+        """Hand the node over to its spare; False if the spare has died."""
+        if spare.proc.poll() is not None:
+            return False
+        assert spare.proc.stdin is not None
+        log_file = self._open_log(child)
+        if log_file is not None:   # before the start line: the node's first lines follow it
+            with log_file:
+                log_file.write(f'--- started pid {spare.proc.pid} (warm spare): '
+                               f'{" ".join(child.command)}\n')
+        spare.started = True
+        try:
+            # a spare still importing reads the line when its imports are done
+            spare.proc.stdin.write(_SPARE_START)
+            spare.proc.stdin.close()
+        except OSError:   # it died just now
+            spare.started = False
+            return False
+        child.proc, child.reader = spare.proc, spare.reader
+        return True
+
+    def _discard_spare(self, child: _Child, spare: _Spare, why: str) -> None:
+        code = spare.proc.poll()
+        if code is None:
+            try:
+                os.killpg(spare.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            code = spare.proc.wait(timeout=10.0)
+        if spare.reader is not None:
+            spare.reader.join(timeout=2.0)
+        _LOG.warning('warm spare of %s (pid %d, code %d) discarded: %s', child.spec.name,
+                     spare.proc.pid, code, why)
+
+    def _pump(self, child: _Child, proc: subprocess.Popen, log_file: IO[str] | None,
+              spare: _Spare | None = None) -> None:
         """Copy one child's output lines to the console, its log file and its tail."""
         assert proc.stdout is not None
         try:
             for raw in iter(proc.stdout.readline, b''):
                 line = raw.decode('utf-8', errors='replace').rstrip('\r\n')
+                if spare is not None and not spare.ready.is_set() and line == SPARE_READY:
+                    spare.ready.set()
+                    continue
+                if spare is not None and not spare.started:
+                    line = f'(warm spare) {line}'
                 child.tail.append(line)
                 if log_file is not None:
                     log_file.write(line + '\n')
@@ -459,6 +614,7 @@ class ProcessGraph:
                 if self._stopping:
                     return
                 for name, child in self._children.items():
+                    self._keep_spare(child)
                     if child.returncode is not None or child.proc is None:
                         continue
                     code = child.proc.poll()
@@ -467,9 +623,20 @@ class ProcessGraph:
                     child.returncode = code
                     if child.reader is not None:
                         child.reader.join(timeout=1.0)
-                    _LOG.warning('node %s exited with code %d', name, code)
-                    if (child.spec.required and not child.expected_exit and failed is None
-                            and self._failure is None):
+                    uptime = time.monotonic() - child.started_at
+                    _LOG.warning('node %s exited with code %d after %.1f s', name, code, uptime)
+                    if child.expected_exit:
+                        continue
+                    if child.spec.respawn and uptime >= RESPAWN_MIN_UPTIME:
+                        child.respawns += 1
+                        _LOG.warning('respawning %s (respawn %d)', name, child.respawns)
+                        self._launch(child)
+                        continue
+                    if child.spec.respawn:
+                        _LOG.error('node %s exited %.1f s after its start, sooner than %.1f s: '
+                                   'not respawned (it would fail again)', name, uptime,
+                                   RESPAWN_MIN_UPTIME)
+                    if child.spec.required and failed is None and self._failure is None:
                         failed = GraphDied(name, code, list(child.tail))
                 if failed is not None:
                     self._failure = failed
@@ -477,6 +644,21 @@ class ProcessGraph:
             if failed is not None:
                 self._stop_children(self._stop_timeout)
                 return
+
+    def _keep_spare(self, child: _Child) -> None:
+        """Start a node's warm spare when due; replace one that died."""
+        spare = child.spare
+        if spare is not None:
+            if spare.proc.poll() is not None:
+                child.spare = None
+                self._discard_spare(child, spare, 'it exited while waiting; its last lines: '
+                                    + ' | '.join(list(child.tail)[-3:]))
+                child.spare_due = time.monotonic() + max(self._spare_delay, 10.0)
+            return
+        if (child.spare_due is not None and time.monotonic() >= child.spare_due
+                and child.proc is not None and child.proc.poll() is None):
+            child.spare_due = None
+            self._spawn_spare(child)
 
     def _check_failure(self) -> None:
         if self._failure is not None:
@@ -505,6 +687,24 @@ class ProcessGraph:
         """Return the names of the nodes whose process has exited (in start order)."""
         return [name for name, code in self.poll().items()
                 if code is not None and name in self._children]
+
+    def spare_pid(self, name: str) -> int | None:
+        """Return the pid of a node's warm spare once it waits ready, else None.
+
+        Raises
+        ------
+        ValueError
+            If the name is unknown or the graph is not started.
+        """
+        with self._lock:
+            spare = self._child(name).spare
+            if spare is None or not spare.ready.is_set() or spare.proc.poll() is not None:
+                return None
+            return spare.proc.pid
+
+    def respawns(self, name: str) -> int:
+        """Return how many times the graph has respawned a node after it exited."""
+        return self._child(name).respawns
 
     def pid(self, name: str) -> int:
         """Return the process id of a node's current process.
@@ -629,13 +829,24 @@ class ProcessGraph:
         with self._lock:
             self._stopping = True
             children = [c for c in self._children.values() if c.proc is not None]
+            spares = [c.spare for c in self._children.values() if c.spare is not None]
             for child in children:
                 child.expected_exit = True
-            self._terminate([c.proc for c in children], timeout)
+                child.spare, child.spare_due = None, None
+            for spare in spares:   # a waiting spare exits at the end of its stdin
+                try:
+                    assert spare.proc.stdin is not None
+                    spare.proc.stdin.close()
+                except OSError:
+                    pass
+            self._terminate([c.proc for c in children] + [s.proc for s in spares], timeout)
             for child in children:
                 child.returncode = child.proc.returncode
                 if child.reader is not None:
                     child.reader.join(timeout=2.0)
+            for spare in spares:
+                if spare.reader is not None:
+                    spare.reader.join(timeout=2.0)
 
     @staticmethod
     def _terminate(procs: list[subprocess.Popen], timeout: float) -> None:
@@ -673,13 +884,18 @@ class ProcessGraph:
             except subprocess.TimeoutExpired:
                 _LOG.error('process %d survived SIGKILL', proc.pid)
 
-    def restart(self, name: str) -> None:
+    def restart(self, name: str, use_spare: bool = True) -> None:
         """Kill a node's process group with SIGKILL and start the same spec again.
+
+        The new process is the node's warm spare when it has one (see ``warm_spare`` of
+        :class:`NodeSpec`) and ``use_spare`` is true, else a new process.
 
         Parameters
         ----------
         name : str
             The node; its new pid is :meth:`pid` afterwards.
+        use_spare : bool
+            False: start a new process even when a warm spare waits (the spare stays).
 
         Raises
         ------
@@ -703,7 +919,7 @@ class ProcessGraph:
                 child.reader.join(timeout=2.0)
             _LOG.info('restarting %s (old pid %d, code %d)', name, child.proc.pid,
                       child.proc.returncode)
-            self._launch(child)
+            self._launch(child, use_spare)
 
     def __enter__(self) -> ProcessGraph:
         return self

@@ -171,6 +171,22 @@ def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
         apprentice_graph(GraphOptions('2d', overrides={'nobody': {}}), tmp_path)
 
 
+def test_respawn_asks_every_node_but_the_recorder_to_respawn_from_a_warm_spare(tmp_path,
+                                                                               capsys):
+    from eye_arm_nodes.bringup import main as bringup_main
+    from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+    plain = apprentice_graph(GraphOptions('3d', record=str(tmp_path / 'run.mcap')), tmp_path)
+    assert not any(s.respawn or s.warm_spare for s in plain)
+    specs = apprentice_graph(GraphOptions('3d', record=str(tmp_path / 'run.mcap'),
+                                          respawn=True), tmp_path)
+    flags = {s.name: (s.respawn, s.warm_spare) for s in specs}
+    assert flags.pop('recorder') == (False, False)   # it would start its file anew
+    assert len(flags) == 7 and set(flags.values()) == {(True, True)}
+    with pytest.raises(SystemExit):      # the bringup offers it
+        bringup_main(['--help'])
+    assert '--respawn' in capsys.readouterr().out
+
+
 # ---------------------------------------------------------------------- the brain
 def test_brain_learns_from_rendered_images_and_saves(tmp_path):
     """Pose the simulated person, render, learn; the classic neuron fits the training set."""

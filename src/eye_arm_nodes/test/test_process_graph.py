@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 import pytest
 import yaml
 
+from eye_arm_nodes import process_graph
 from eye_arm_nodes.process_graph import (
     GraphDied,
     NodeSpec,
@@ -65,6 +66,21 @@ PROGRAMS = {
             print(f'grandchild {child.pid}', flush=True)
         print('ready', flush=True)
         while True:
+            time.sleep(0.1)
+    """,
+    # Waits as a warm spare (with EYE_ARM_NODES_WARM_SPARE=1), then says hello with its pid;
+    # with SPARE_FAILS=1 a spare exits before it is ready (a broken spare); with
+    # EXIT_AFTER_HELLO=1 it exits after its hello.
+    'sparer': """
+        import os, signal, sys, time
+        from eye_arm_nodes.process_graph import SPARE_ENV, wait_if_warm_spare
+        if os.environ.get(SPARE_ENV) == '1' and os.environ.get('SPARE_FAILS') == '1':
+            print('spare cannot start', flush=True)
+            sys.exit(5)
+        wait_if_warm_spare()
+        signal.signal(signal.SIGINT, lambda *a: sys.exit(0))
+        print(f'hello {os.getpid()}', flush=True)
+        while os.environ.get('EXIT_AFTER_HELLO') != '1':
             time.sleep(0.1)
     """,
 }
@@ -275,11 +291,117 @@ def test_restart_gives_a_new_pid_without_stopping_the_graph(prefix, tmp_path):
         graph.pid('x')
 
 
+# ---------------------------------------------------------------- respawn, warm spares
+def _hellos(out: Lines, name: str) -> list[int]:
+    return [int(x.split()[-1]) for x in out.lines() if x.startswith(f'[{name}] hello ')]
+
+
+def test_a_killed_node_is_respawned_and_the_graph_goes_on(prefix, monkeypatch):
+    monkeypatch.setattr(process_graph, 'RESPAWN_MIN_UPTIME', 0.5)
+    out = Lines()
+    with ProcessGraph([_spec('s', 'sparer', respawn=True), _spec('other', 'talker')],
+                      stream=out) as graph:
+        graph.start()
+        assert graph.run_until(lambda: len(_hellos(out, 's')) == 1, timeout=20)
+        first = graph.pid('s')
+        time.sleep(0.6)
+        os.killpg(first, signal.SIGKILL)   # from outside, as a crash would
+        assert graph.run_until(lambda: len(_hellos(out, 's')) == 2, timeout=20)
+        second = graph.pid('s')
+        assert second != first and _hellos(out, 's') == [first, second]
+        assert graph.respawns('s') == 1
+        assert graph.poll() == {'s': None, 'other': None}
+        assert graph.spare_pid('s') is None     # no warm spare was asked for
+
+
+def test_a_node_that_dies_at_once_is_not_respawned(prefix):
+    out = Lines()
+    with ProcessGraph([_spec('crasher', 'crasher', respawn=True)], stream=out,
+                      stop_timeout=2.0) as graph:
+        graph.start()
+        with pytest.raises(GraphDied) as info:
+            graph.run_until(lambda: False, timeout=30)
+        assert info.value.name == 'crasher' and info.value.returncode == 3
+        assert graph.respawns('crasher') == 0
+
+
+def test_restart_and_respawn_start_the_warm_spare(prefix, tmp_path, monkeypatch):
+    monkeypatch.setattr(process_graph, 'RESPAWN_MIN_UPTIME', 0.5)
+    out = Lines()
+    spec = _spec('s', 'sparer', respawn=True, warm_spare=True)
+    with ProcessGraph([spec], stream=out, log_dir=tmp_path / 'logs',
+                      spare_delay=0.0) as graph:
+        graph.start()
+        assert graph.run_until(lambda: graph.spare_pid('s') is not None, timeout=30)
+        spare = graph.spare_pid('s')
+        assert _hellos(out, 's') == [graph.pid('s')]   # the spare waits: no hello from it
+        graph.restart('s', use_spare=False)   # a cold start leaves the spare waiting
+        assert graph.pid('s') != spare and graph.spare_pid('s') == spare
+        assert graph.run_until(lambda: len(_hellos(out, 's')) == 2, timeout=20)
+        graph.restart('s')
+        assert graph.pid('s') == spare
+        assert graph.run_until(lambda: _hellos(out, 's')[-1:] == [spare], timeout=20)
+        # a new spare is made for the next time; a crash (respawn) starts it
+        assert graph.run_until(lambda: graph.spare_pid('s') not in (None, spare), timeout=30)
+        second_spare = graph.spare_pid('s')
+        time.sleep(0.6)
+        os.killpg(spare, signal.SIGKILL)
+        assert graph.run_until(lambda: _hellos(out, 's')[-1:] == [second_spare], timeout=20)
+        assert graph.pid('s') == second_spare and graph.respawns('s') == 1
+        assert graph.run_until(lambda: graph.spare_pid('s') not in (None, second_spare),
+                               timeout=30)
+        waiting = graph.spare_pid('s')
+        codes = graph.stop(timeout=5)
+    assert codes == {'s': 0}
+    assert not _alive(waiting)     # a waiting spare ends with the graph
+    log = (tmp_path / 'logs' / 's.log').read_text()
+    assert log.count('(warm spare):') == 2 and log.count('--- started pid') == 4
+    assert process_graph.SPARE_READY not in log
+
+
+def test_a_broken_spare_is_discarded_and_the_restart_is_cold(prefix, caplog):
+    out = Lines()
+    spec = _spec('s', 'sparer', warm_spare=True, env={'SPARE_FAILS': '1'})
+    with ProcessGraph([spec], stream=out, spare_delay=0.0) as graph:
+        graph.start()
+        assert graph.run_until(lambda: '[s] (warm spare) spare cannot start' in out.lines(),
+                               timeout=30)
+        assert graph.run_until(lambda: 'discarded' in caplog.text, timeout=10)
+        assert graph.spare_pid('s') is None
+        old = graph.pid('s')
+        graph.restart('s')
+        assert graph.run_until(lambda: len(_hellos(out, 's')) == 2, timeout=20)
+        assert graph.pid('s') != old and graph.poll() == {'s': None}
+
+
+@pytest.mark.parametrize('stdin, said_hello', [(b'start\n', True), (b'', False),
+                                               (b'stop\n', False)])
+def test_a_warm_spare_starts_only_on_its_start_line(prefix, stdin, said_hello):
+    program = prefix / 'lib' / PKG / 'sparer'
+    env = dict(os.environ, **{process_graph.SPARE_ENV: '1', 'EXIT_AFTER_HELLO': '1'})
+    done = subprocess.run([str(program)], input=stdin, capture_output=True, env=env,
+                          timeout=60)
+    lines = done.stdout.decode().splitlines()
+    assert lines[0] == process_graph.SPARE_READY
+    assert any(x.startswith('hello ') for x in lines) is said_hello
+    if not said_hello:
+        assert done.returncode == 0 and done.stderr == b''
+
+
+def test_without_the_spare_flag_a_node_starts_at_once():
+    env = {k: v for k, v in os.environ.items() if k != process_graph.SPARE_ENV}
+    code = ('from eye_arm_nodes.process_graph import wait_if_warm_spare; '
+            'wait_if_warm_spare(); print("started")')
+    done = subprocess.run([sys.executable, '-c', code], stdin=subprocess.DEVNULL,
+                          capture_output=True, env=env, timeout=60)
+    assert done.stdout.decode().split() == ['started']
+
+
 # ---------------------------------------------------------------- errors
 def test_missing_executable_and_package_errors(prefix):
     with pytest.raises(ValueError, match=(
             r"executable 'nope' of package 'fake_nodes' not found: .*lib/fake_nodes/nope "
-            r'does not exist; the package installs: crasher, stubborn, talker')):
+            r'does not exist; the package installs: crasher, sparer, stubborn, talker')):
         resolve_executable(PKG, 'nope')
     with pytest.raises(ValueError, match='not_executable is not executable'):
         resolve_executable(PKG, 'not_executable')
@@ -305,6 +427,10 @@ def test_spec_and_graph_validation():
         NodeSpec('a', 'talker', parameters={'x': {'nested': 1}})
     with pytest.raises(TypeError, match='NodeSpec.required must be a bool'):
         NodeSpec('a', 'talker', required='yes')
+    with pytest.raises(TypeError, match='NodeSpec.warm_spare must be a bool'):
+        NodeSpec('a', 'talker', warm_spare=1)
+    with pytest.raises(ValueError, match='spare_delay must be a finite number >= 0'):
+        ProcessGraph([NodeSpec('a', 'x')], spare_delay=float('nan'))
     with pytest.raises(TypeError, match='remaps and env must map non-empty str to str'):
         NodeSpec('a', 'talker', env={'X': 1})
     with pytest.raises(ValueError, match=r"node names must be unique, repeated: \['a'\]"):
