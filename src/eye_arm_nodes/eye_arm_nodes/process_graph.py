@@ -504,8 +504,8 @@ class ProcessGraph:
         spare = child.spare if use_spare else None
         if spare is not None:
             child.spare = None
-        how = 'warm spare' if spare is not None and self._start_spare(child, spare) else ''
-        if not how:
+        warm = spare is not None and self._start_spare(child, spare)
+        if not warm:
             if spare is not None:
                 self._discard_spare(child, spare, 'it could not be started')
             child.proc = subprocess.Popen(
@@ -526,7 +526,7 @@ class ProcessGraph:
         child.spare_due = (child.started_at + self._spare_delay
                            if child.spec.warm_spare and child.spare is None else None)
         _LOG.info('started %s (pid %d%s)', child.spec.name, child.proc.pid,
-                  ', its warm spare' if how else '')
+                  ', its warm spare' if warm else '')
 
     def _spawn_spare(self, child: _Child) -> None:
         """Start a warm spare of ``child`` (it imports, then waits for its start line)."""
