@@ -12,35 +12,20 @@
   starts, then every 250 ms, and is forgotten 5 s after its last announcement. On localhost
   that is a few small UDP packets a second per process.
 
-  User data goes over UDP, not Fast DDS's shared-memory transport. Why: a process restarted
-  after SIGKILL takes the dead one's participant id and so its shared-memory port; it replaces
-  the dead port's segment, while every sender keeps writing into the old one until its
-  shared-memory watchdog (a fixed 1 s period, two checks) notices. Measured here: the restarted
-  subscriber's first sample came 1.5 to 4 s after the kill with shared memory, 0.3 to 0.4 s with
-  UDP. A clean exit does not have the problem; a crash does. So the only transport is UDPv4, on
-  every interface (the same file serves LOCALHOST and SUBNET discovery), and the data locators
-  are pinned to it (defaultUnicastLocatorList): under LOCALHOST discovery rmw_fastrtps would
-  otherwise still announce shared-memory locators. Its sockets get 4 MiB receive buffers (the
-  Linux default, 208 KiB, holds one and a half 256x192 images, and a 3D neuron reads three
-  cameras on one socket) and 1 MiB send buffers; Linux caps them at net.core.rmem_max and
-  wmem_max.
+  User data goes over UDP, not Fast DDS's shared-memory transport (defaultUnicastLocatorList:
+  UDPv4 on every interface, so the same file serves LOCALHOST and SUBNET discovery). Why: a
+  process restarted after SIGKILL takes the dead one's participant id and so its shared-memory
+  port; it replaces the dead port's segment, while every sender keeps writing into the old one
+  until its shared-memory watchdog (a fixed 1 s period, two checks) notices. Measured here: the
+  restarted subscriber's first sample came 1.5 to 4 s after the kill with shared memory, 0.3 to
+  0.4 s with UDP. A clean exit does not have the problem; a crash does.
 
-  Discovery range (ROS_AUTOMATIC_DISCOVERY_RANGE, ROS_STATIC_PEERS) and QoS stay as ROS sets
-  them.
+  Transports other than that, discovery range (ROS_AUTOMATIC_DISCOVERY_RANGE, ROS_STATIC_PEERS)
+  and QoS stay as ROS sets them.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <transport_descriptors>
-    <transport_descriptor>
-      <transport_id>apprentice_udp</transport_id>
-      <type>UDPv4</type>
-      <sendBufferSize>1048576</sendBufferSize>
-      <receiveBufferSize>4194304</receiveBufferSize>
-    </transport_descriptor>
-  </transport_descriptors>
   <participant profile_name="apprentice_participant" is_default_profile="true">
     <rtps>
-      <userTransports><transport_id>apprentice_udp</transport_id></userTransports>
-      <useBuiltinTransports>false</useBuiltinTransports>
       <defaultUnicastLocatorList>
         <locator><udpv4><address>0.0.0.0</address></udpv4></locator>
       </defaultUnicastLocatorList>
