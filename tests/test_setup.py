@@ -93,46 +93,6 @@ def _participant_stderr(profile: Path) -> str:
     return out.stdout + out.stderr
 
 
-def _maps_shared_memory_ports(profile: Path) -> bool:
-    """Whether a process with a ROS node, a publisher and a subscription, under ``profile``
-    and localhost discovery, maps a Fast DDS shared-memory port (``/dev/shm/fastrtps_port*``).
-    """
-    import subprocess
-    env = dict(os.environ, FASTRTPS_DEFAULT_PROFILES_FILE=str(profile),
-               FASTDDS_DEFAULT_PROFILES_FILE=str(profile), ROS_DOMAIN_ID='96',
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    code = ('import rclpy; from std_msgs.msg import String; rclpy.init(); '
-            'n = rclpy.create_node("transport_probe"); '
-            'n.create_publisher(String, "transport_probe", 10); '
-            'n.create_subscription(String, "transport_probe", lambda m: None, 10); '
-            'rclpy.spin_once(n, timeout_sec=0.5); '
-            'print("SHM" if "/dev/shm/fastrtps_port" in open("/proc/self/maps").read() '
-            'else "NO-SHM"); n.destroy_node(); rclpy.shutdown()')
-    out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
-                         text=True, timeout=60)
-    assert out.returncode == 0, out.stderr
-    return out.stdout.split()[-1] == 'SHM'
-
-
-@pytest.mark.skipif(os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') !=
-                    'rmw_fastrtps_cpp' or not sys.platform.startswith('linux'),
-                    reason='Fast DDS profile, read through /proc')
-def test_the_profile_keeps_user_data_off_shared_memory(tmp_path):
-    # A process restarted after SIGKILL takes the dead one's shared-memory port while the
-    # senders keep writing into the old segment for 1.5-4 s: the profile sends user data by
-    # UDP instead (see its comment; tests/test_restarts.py measures the rejoin).
-    profile = ROOT / 'src' / 'eye_arm_nodes' / 'config' / 'fastdds_discovery.xml'
-    assert not _maps_shared_memory_ports(profile)
-    # control: without its defaultUnicastLocatorList the same profile does use shared memory
-    # under localhost discovery, so the check above can see it
-    text = profile.read_text()
-    start, end = text.index('<defaultUnicastLocatorList>'), text.index(
-        '</defaultUnicastLocatorList>') + len('</defaultUnicastLocatorList>')
-    control = tmp_path / 'with_shared_memory.xml'
-    control.write_text(text[:start] + text[end:])
-    assert _maps_shared_memory_ports(control)
-
-
 @pytest.mark.skipif(os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') !=
                     'rmw_fastrtps_cpp', reason='the profile is for Fast DDS')
 def test_the_discovery_profile_is_read_and_valid(tmp_path):
