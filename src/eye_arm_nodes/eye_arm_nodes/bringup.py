@@ -13,6 +13,7 @@ Then drive the apprentice with ``ros2 service call /tinman/set_behaviour ...``.
 from __future__ import annotations
 
 import argparse
+import logging
 from pathlib import Path
 import sys
 import tempfile
@@ -55,6 +56,8 @@ def main(argv=None) -> None:
     except ValueError as exc:
         print(f'bringup: {exc}', file=sys.stderr)
         sys.exit(2)
+    # the supervisor says what it does: starts, respawns, ports held, segments removed
+    logging.basicConfig(level=logging.INFO, format='[bringup] %(message)s')
     graph = ProcessGraph(specs, log_dir=run_dir / 'logs')
     install_signal_handlers(graph)
     print(f'[bringup] {args.scenario} graph: ' + ', '.join(s.name for s in specs)

@@ -43,11 +43,15 @@ from typing import IO, Any
 
 from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
+from eye_arm_nodes import dds_ports, fastdds_shm
+
 _LOG = logging.getLogger(__name__)
 
 _NODE_NAME_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 _PARAM_NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_.]*$')
 _SUPERVISE_PERIOD = 0.05
+#: Seconds between reads of a starting node's DDS ports (until two reads agree).
+_PORT_SCAN_PERIOD = 0.25
 #: A node that exits sooner than this after its start is not respawned (seconds).
 RESPAWN_MIN_UPTIME = 3.0
 _TAIL_LINES = 40
@@ -351,6 +355,10 @@ class _Child:
         self.respawns = 0
         self.spare: _Spare | None = None
         self.spare_due: float | None = None
+        # the DDS unicast ports the current process has bound (see dds_ports)
+        self.port_range: range | None = None
+        self.ports: frozenset[int] = frozenset()
+        self.port_scan_due: float | None = None
 
 
 def _live_groups() -> set[int]:
@@ -398,6 +406,10 @@ class ProcessGraph:
     spare_delay : float
         Seconds after a node's start (and after each restart or respawn) before its warm
         spare is started, so that the spare's imports do not slow the node's own start.
+    clean_shm : bool
+        Remove the Fast DDS shared-memory segments that killed processes left in
+        ``/dev/shm`` (see :mod:`eye_arm_nodes.fastdds_shm`): once after the start, and twice
+        after each death of a node (1 s and a few seconds later).
 
     Notes
     -----
@@ -411,12 +423,19 @@ class ProcessGraph:
     A warm spare runs the node's command with ``EYE_ARM_NODES_WARM_SPARE=1`` and stdin on a
     pipe, in its own session; it is stopped with the graph. Its output goes to the node's log
     and console with ``(warm spare)`` before it is started, unchanged after.
+
+    The supervisor also reads which DDS unicast ports each node's process binds (Linux,
+    ``/proc``). When a node's process dies or is restarted, the graph binds those ports for
+    :data:`eye_arm_nodes.dds_ports.HOLD_SECONDS`, so that the process started in its place
+    takes a fresh DDS participant index instead of the dead one's; other processes would
+    keep writing to the dead one's shared-memory port for a second or two (see
+    :mod:`eye_arm_nodes.dds_ports`).
     """
 
     def __init__(self, specs: Iterable[NodeSpec], log_dir: Path | None = None,
                  prefix_output: bool = True, echo: bool = True,
                  stream: IO[str] | None = None, stop_timeout: float = 10.0,
-                 spare_delay: float = 5.0) -> None:
+                 spare_delay: float = 5.0, clean_shm: bool = True) -> None:
         specs = list(specs)
         for spec in specs:
             if not isinstance(spec, NodeSpec):
@@ -447,6 +466,9 @@ class ProcessGraph:
         self._stopping = False
         self._stop_event = threading.Event()
         self._supervisor: threading.Thread | None = None
+        self._port_hold = dds_ports.PortHold()
+        self._clean_shm = bool(clean_shm)
+        self._shm_sweeps: list[float] = []   # monotonic times when to sweep /dev/shm
 
     # ------------------------------------------------------------------ start
     def start(self) -> None:
@@ -468,6 +490,8 @@ class ProcessGraph:
             if self._log_dir is not None:
                 self._log_dir.mkdir(parents=True, exist_ok=True)
             self._started = True
+            if self._clean_shm:
+                self._shm_sweeps.append(time.monotonic())
             try:
                 for name, spec in self._specs.items():
                     child = _Child(spec, commands[name])
@@ -523,6 +547,9 @@ class ProcessGraph:
         child.returncode = None
         child.expected_exit = False
         child.started_at = time.monotonic()
+        domain = dds_ports.domain_of(self._environment(child))
+        child.port_range = None if domain is None else dds_ports.unicast_ports(domain)
+        child.ports, child.port_scan_due = frozenset(), child.started_at
         child.spare_due = (child.started_at + self._spare_delay
                            if child.spec.warm_spare and child.spare is None else None)
         _LOG.info('started %s (pid %d%s)', child.spec.name, child.proc.pid,
@@ -613,14 +640,19 @@ class ProcessGraph:
             with self._lock:
                 if self._stopping:
                     return
+                self._port_hold.release_expired()
+                self._sweep_shm()
                 for name, child in self._children.items():
                     self._keep_spare(child)
                     if child.returncode is not None or child.proc is None:
                         continue
                     code = child.proc.poll()
                     if code is None:
+                        self._scan_ports(child)
                         continue
                     child.returncode = code
+                    self._hold_ports(child)
+                    self._schedule_shm_sweeps()
                     if child.reader is not None:
                         child.reader.join(timeout=1.0)
                     uptime = time.monotonic() - child.started_at
@@ -644,6 +676,47 @@ class ProcessGraph:
             if failed is not None:
                 self._stop_children(self._stop_timeout)
                 return
+
+    def _scan_ports(self, child: _Child, now: bool = False) -> None:
+        """Read the DDS ports of a running node when due (or ``now``), until two reads agree."""
+        due = child.port_scan_due
+        if child.proc is None or child.port_range is None or (
+                not now and (due is None or time.monotonic() < due)):
+            return
+        found = dds_ports.process_udp_ports(child.proc.pid, child.port_range)
+        settled = bool(found) and found == child.ports
+        if found:
+            child.ports = found
+        if not now:
+            child.port_scan_due = None if settled else time.monotonic() + _PORT_SCAN_PERIOD
+
+    def _hold_ports(self, child: _Child) -> None:
+        """Keep the dead process's DDS ports from its replacement (see dds_ports)."""
+        if not child.ports:
+            return
+        held = self._port_hold.hold(child.ports)
+        if held:
+            _LOG.info('holding UDP ports %s of %s (pid %d) for %.0f s: its replacement takes '
+                      'a fresh DDS participant index', ', '.join(map(str, held)),
+                      child.spec.name, child.proc.pid if child.proc else -1,
+                      dds_ports.HOLD_SECONDS)
+        child.ports = frozenset()
+
+    def _schedule_shm_sweeps(self) -> None:
+        if self._clean_shm:
+            now = time.monotonic()
+            self._shm_sweeps += [now + 1.0, now + fastdds_shm.MIN_AGE + 1.0]
+
+    def _sweep_shm(self) -> None:
+        """Remove stale Fast DDS shared-memory segments when a sweep is due."""
+        now = time.monotonic()
+        if not self._shm_sweeps or min(self._shm_sweeps) > now:
+            return
+        self._shm_sweeps = [t for t in self._shm_sweeps if t > now]
+        count, size = fastdds_shm.remove_stale_segments()
+        if count:
+            _LOG.info('removed %d Fast DDS shared-memory segment(s) (%.1f MiB) that killed '
+                      'processes had left in %s', count, size / 2**20, fastdds_shm.SHM_DIR)
 
     def _keep_spare(self, child: _Child) -> None:
         """Start a node's warm spare when due; replace one that died."""
@@ -701,6 +774,21 @@ class ProcessGraph:
             if spare is None or not spare.ready.is_set() or spare.proc.poll() is not None:
                 return None
             return spare.proc.pid
+
+    def ports(self, name: str) -> frozenset[int]:
+        """Return the DDS unicast ports a node's current process has bound, as last read.
+
+        Empty until the supervisor has read them (a few tenths of a second after the node's
+        DDS participant exists), and where ``/proc`` cannot tell (see
+        :mod:`eye_arm_nodes.dds_ports`).
+
+        Raises
+        ------
+        ValueError
+            If the name is unknown or the graph is not started.
+        """
+        with self._lock:
+            return self._child(name).ports
 
     def respawns(self, name: str) -> int:
         """Return how many times the graph has respawned a node after it exited."""
@@ -821,6 +909,7 @@ class ProcessGraph:
         if supervisor is not None and supervisor is not threading.current_thread():
             supervisor.join(timeout=timeout * 2 + 5.0)
         with self._lock:
+            self._port_hold.close()
             return {name: child.proc.returncode
                     for name, child in self._children.items()
                     if child.proc is not None and child.proc.returncode is not None}
@@ -910,6 +999,7 @@ class ProcessGraph:
                 raise RuntimeError(f'cannot restart {name!r}: the graph is stopped')
             assert child.proc is not None
             child.expected_exit = True
+            self._scan_ports(child, now=True)
             try:
                 os.killpg(child.proc.pid, signal.SIGKILL)
             except ProcessLookupError:
@@ -917,6 +1007,8 @@ class ProcessGraph:
             child.proc.wait(timeout=10.0)
             if child.reader is not None:
                 child.reader.join(timeout=2.0)
+            self._hold_ports(child)
+            self._schedule_shm_sweeps()
             _LOG.info('restarting %s (old pid %d, code %d)', name, child.proc.pid,
                       child.proc.returncode)
             self._launch(child, use_spare)

@@ -83,6 +83,25 @@ PROGRAMS = {
         while os.environ.get('EXIT_AFTER_HELLO') != '1':
             time.sleep(0.1)
     """,
+    # Takes the lowest free participant index of its domain as a DDS participant does (the
+    # discovery and user-data unicast ports of the index both free) and prints it.
+    'participant': """
+        import os, signal, socket, sys, time
+        signal.signal(signal.SIGINT, lambda *a: sys.exit(0))
+        base = 7400 + 250 * int(os.environ.get('ROS_DOMAIN_ID', '0')) + 10
+        for index in range(120):
+            socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+            try:
+                for offset, s in enumerate(socks):
+                    s.bind(('0.0.0.0', base + 2 * index + offset))
+                break
+            except OSError:
+                for s in socks:
+                    s.close()
+        print(f'index {index}', flush=True)
+        while True:
+            time.sleep(0.1)
+    """,
 }
 
 
@@ -359,6 +378,49 @@ def test_restart_and_respawn_start_the_warm_spare(prefix, tmp_path, monkeypatch)
     assert process_graph.SPARE_READY not in log
 
 
+def _indices(out: Lines, name: str) -> list[int]:
+    return [int(x.split()[-1]) for x in out.lines() if x.startswith(f'[{name}] index ')]
+
+
+def _udp_taken(port: int) -> bool:
+    import socket
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.bind(('0.0.0.0', port))
+        except OSError:
+            return True
+    return False
+
+
+def test_a_replacement_process_takes_a_fresh_participant_index(prefix, monkeypatch):
+    """The ports of a killed node stay held, so its replacement does not reuse its index."""
+    monkeypatch.setattr(process_graph, 'RESPAWN_MIN_UPTIME', 0.5)
+    domain = 171   # a domain no other test uses
+    base = 7400 + 250 * domain + 10
+    out = Lines()
+    spec = _spec('p', 'participant', respawn=True, env={'ROS_DOMAIN_ID': str(domain)})
+    with ProcessGraph([spec], stream=out) as graph:
+        graph.start()
+        assert graph.run_until(lambda: len(_indices(out, 'p')) == 1, timeout=20)
+        first = _indices(out, 'p')[0]
+        first_ports = {base + 2 * first, base + 2 * first + 1}
+        assert graph.run_until(lambda: graph.ports('p') == first_ports, timeout=20)
+        graph.restart('p', use_spare=False)     # killed by the graph
+        assert graph.run_until(lambda: len(_indices(out, 'p')) == 2, timeout=20)
+        second = _indices(out, 'p')[1]
+        assert second != first
+        assert all(_udp_taken(port) for port in first_ports)   # held by the graph
+        second_ports = {base + 2 * second, base + 2 * second + 1}
+        assert graph.run_until(lambda: graph.ports('p') == second_ports, timeout=20)
+        time.sleep(0.6)
+        os.killpg(graph.pid('p'), signal.SIGKILL)   # from outside: respawned
+        assert graph.run_until(lambda: len(_indices(out, 'p')) == 3, timeout=20)
+        assert _indices(out, 'p')[2] not in (first, second)
+        assert graph.respawns('p') == 1
+    # the graph lets go of every port it held when it stops
+    assert not any(_udp_taken(port) for port in first_ports | second_ports)
+
+
 def test_a_broken_spare_is_discarded_and_the_restart_is_cold(prefix, caplog):
     out = Lines()
     spec = _spec('s', 'sparer', warm_spare=True, env={'SPARE_FAILS': '1'})
@@ -401,7 +463,8 @@ def test_without_the_spare_flag_a_node_starts_at_once():
 def test_missing_executable_and_package_errors(prefix):
     with pytest.raises(ValueError, match=(
             r"executable 'nope' of package 'fake_nodes' not found: .*lib/fake_nodes/nope "
-            r'does not exist; the package installs: crasher, sparer, stubborn, talker')):
+            r'does not exist; the package installs: crasher, participant, sparer, stubborn, '
+            r'talker')):
         resolve_executable(PKG, 'nope')
     with pytest.raises(ValueError, match='not_executable is not executable'):
         resolve_executable(PKG, 'not_executable')
