@@ -18,6 +18,11 @@ The assertion on that time is a functional deadline, not a speed test: a start o
 shared with other jobs varies several-fold with their load, so the deadline is 5 x the 2 s
 goal; the printed figures say whether the goal is met. Finally a restarted TINMAN must wake
 with its memories (its age and examples).
+
+Two things make the restart quick and clean, and are checked here: the restarted process
+takes a fresh DDS participant index (the graph holds the dead one's ports for a while, see
+``eye_arm_nodes.dds_ports``), and the shared-memory segment the killed process left in
+/dev/shm is removed by the graph (``eye_arm_nodes.fastdds_shm``).
 """
 from __future__ import annotations
 
@@ -40,6 +45,23 @@ GOAL = 2.0
 DEADLINE = 5 * GOAL
 RESULTS: dict[str, float] = {}
 UP: dict[str, float | None] = {}
+#: the Fast DDS data segments (/dev/shm) of the processes the tests killed
+KILLED_SEGMENTS: list[Path] = []
+
+
+def own_shm_segments(pid: int) -> list[Path]:
+    """The shared-memory data segments a process owns: those whose lock file it holds open."""
+    fd_dir = Path(f'/proc/{pid}/fd')
+    found = []
+    for fd in fd_dir.iterdir():
+        try:
+            target = os.readlink(fd)
+        except OSError:
+            continue
+        name = Path(target).name
+        if target.startswith('/dev/shm/fast') and name.endswith('_el') and 'port' not in name:
+            found.append(Path(target[:-len('_el')]))
+    return found
 
 
 @pytest.fixture(scope='module')
@@ -101,6 +123,11 @@ def restart_and_time(env, key: str, how: str) -> float:
         c.spin_for(max(0.0, RESPAWN_MIN_UPTIME + 0.5 -
                        (time.monotonic() - env['started'].get(key, 0.0))))
     c.spin_for(0.5)
+    old_pid = graph.pid(key)
+    old_ports = graph.ports(key)
+    segments = own_shm_segments(old_pid)
+    assert segments and all(s.exists() for s in segments)
+    KILLED_SEGMENTS.extend(segments)
     t_kill_wall, t_kill = _wall_now(), time.monotonic()
     if how == 'cold':
         graph.restart(key, use_spare=False)
@@ -133,6 +160,11 @@ def restart_and_time(env, key: str, how: str) -> float:
     env['started'][key] = t_kill
     c.node.destroy_subscription(sub)
     assert graph.pid(key) == pid and graph.dead() == []
+    # a fresh participant index: none of the killed process's DDS ports
+    assert old_ports, f'the graph read no DDS ports of {key} before the kill'
+    harness.wait_until(lambda: bool(graph.ports(key)), 30.0, f'the ports of the new {key}',
+                       client=c, graph=graph)
+    assert not graph.ports(key) & old_ports, (sorted(old_ports), sorted(graph.ports(key)))
     RESULTS[f'{key} {how}'] = elapsed
     UP[f'{key} {how}'] = up_after(env['run_dir'], key, t_kill_wall)
     return elapsed
@@ -180,3 +212,12 @@ def test_a_restarted_tinman_wakes_with_its_memories(following):
                        'the woken TINMAN to follow', client=c, graph=graph)
     print('\n[restarts] summary: ' + ', '.join(f'{k} {v:.2f} s' for k, v in RESULTS.items())
           + f'; tinman woke with age {age}, {n_train}+{n_test} examples')
+
+
+def test_the_killed_processes_left_no_shared_memory(following):
+    assert len(KILLED_SEGMENTS) >= 6
+    harness.wait_until(lambda: not any(s.exists() for s in KILLED_SEGMENTS), 30.0,
+                       'the graph to remove the killed processes\' shared-memory segments',
+                       client=following['client'], graph=following['graph'])
+    print(f'\n[restarts] the {len(KILLED_SEGMENTS)} shared-memory segments of the killed '
+          'processes are gone from /dev/shm')
