@@ -495,6 +495,10 @@ class ProcessGraph:
             try:
                 for name, spec in self._specs.items():
                     child = _Child(spec, commands[name])
+                    # the node's DDS domain, hence where its unicast ports lie (dds_ports)
+                    domain = dds_ports.domain_of(self._environment(child))
+                    if domain is not None:
+                        child.port_range = dds_ports.unicast_ports(domain)
                     self._children[name] = child
                     self._launch(child)
             except BaseException:
@@ -547,8 +551,6 @@ class ProcessGraph:
         child.returncode = None
         child.expected_exit = False
         child.started_at = time.monotonic()
-        domain = dds_ports.domain_of(self._environment(child))
-        child.port_range = None if domain is None else dds_ports.unicast_ports(domain)
         child.ports, child.port_scan_due = frozenset(), child.started_at
         child.spare_due = (child.started_at + self._spare_delay
                            if child.spec.warm_spare and child.spare is None else None)
@@ -694,12 +696,12 @@ class ProcessGraph:
         """Keep the dead process's DDS ports from its replacement (see dds_ports)."""
         if not child.ports:
             return
+        assert child.proc is not None   # ports are read from a started process only
         held = self._port_hold.hold(child.ports)
         if held:
             _LOG.info('holding UDP ports %s of %s (pid %d) for %.0f s: its replacement takes '
                       'a fresh DDS participant index', ', '.join(map(str, held)),
-                      child.spec.name, child.proc.pid if child.proc else -1,
-                      dds_ports.HOLD_SECONDS)
+                      child.spec.name, child.proc.pid, dds_ports.HOLD_SECONDS)
         child.ports = frozenset()
 
     def _schedule_shm_sweeps(self) -> None:
