@@ -13,8 +13,8 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+import secrets
 import shutil
-import tempfile
 from typing import Any
 import zipfile
 
@@ -33,10 +33,48 @@ def fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
+def _fresh_name(directory: Path, name: str, suffix: str = '') -> Path:
+    return Path(directory) / f'.{name}.{secrets.token_hex(6)}{suffix}'
+
+
+def create_temporary(directory: Path, name: str, suffix: str = '') -> tuple[int, Path]:
+    """Create a new hidden file in ``directory`` for writing, with an ordinary file's mode.
+
+    ``tempfile.mkstemp`` makes files only their owner can read (0600), and a file replaced
+    into place keeps that mode. This one is created like ``open(path, 'w')`` would create
+    it: 0666 less the process' umask (0644 under the usual umask 022).
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        Where the file goes (the same directory as the file it will replace).
+    name : str
+        The name of that file; the temporary is ``.<name>.<random><suffix>``.
+    suffix : str, optional
+        Ending of the temporary's name.
+
+    Returns
+    -------
+    (int, pathlib.Path)
+        An open file descriptor (write only) and the path.
+    """
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, 'O_CLOEXEC', 0)
+    for _ in range(100):
+        tmp = _fresh_name(directory, name, suffix)
+        try:
+            return os.open(tmp, flags, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f'no free temporary name for {name} in {directory}')
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file, fsync and ``os.replace``."""
+    """Write ``data`` to ``path`` through a temporary file, fsync and ``os.replace``.
+
+    The file gets the mode a plain ``open`` would give it (the umask applies).
+    """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix='.' + path.name + '.')
+    fd, tmp = create_temporary(path.parent, path.name)
     try:
         with os.fdopen(fd, 'wb') as handle:
             handle.write(data)
@@ -50,9 +88,19 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     fsync_dir(path.parent)
 
 
-def atomic_write_json(path: Path, obj: Any) -> None:
-    """Write ``obj`` as JSON atomically."""
-    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + '\n').encode())
+def atomic_write_json(path: Path, obj: Any, sort_keys: bool = True) -> None:
+    """Write ``obj`` as JSON atomically.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    obj : object
+        Anything :func:`json.dumps` takes.
+    sort_keys : bool, optional
+        Sort the keys of every object (True, the default for the memory files), or keep
+        the order the dicts were filled in (a report's table order).
+    """
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=sort_keys) + '\n').encode())
 
 
 def atomic_write_npz(path: Path, **arrays: np.ndarray) -> None:
@@ -61,11 +109,11 @@ def atomic_write_npz(path: Path, **arrays: np.ndarray) -> None:
     for name, value in arrays.items():
         if np.asarray(value).dtype == object:
             raise ValueError(f'array {name!r} has dtype object; only plain arrays are saved')
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix='.' + path.name + '.', suffix='.npz')
-    os.close(fd)
+    fd, tmp = create_temporary(path.parent, path.name, suffix='.npz')
     try:
-        np.savez(tmp, **arrays)
-        with open(tmp, 'rb') as handle:
+        with os.fdopen(fd, 'wb') as handle:
+            np.savez(handle, **arrays)
+            handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
@@ -346,7 +394,14 @@ class MemoryStore:
     def begin(self) -> Path:
         """Make and return a fresh staging directory for the next generation."""
         self.root.mkdir(parents=True, exist_ok=True)
-        return Path(tempfile.mkdtemp(dir=self.root, prefix='.staging-'))
+        for _ in range(100):   # not mkdtemp: its 0700 would become the generation's mode
+            staging = self.root / f'.staging-{secrets.token_hex(6)}'
+            try:
+                staging.mkdir(mode=0o777)   # less the umask, like any directory
+            except FileExistsError:
+                continue
+            return staging
+        raise FileExistsError(f'no free staging name in {self.root}')
 
     def commit(self, staging: Path) -> Path:
         """Make a staged generation the current one; return its directory."""

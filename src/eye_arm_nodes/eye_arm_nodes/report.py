@@ -62,13 +62,15 @@ class RunRecord:
 def save_record(record: RunRecord) -> Path:
     """Write ``run.json``: what the report needs besides the memory and the recording."""
     path = Path(record.run_dir) / 'run.json'
+    # unsorted: the timings keep the order of the run's steps (a report written again from
+    # run.json lists them as the run did)
     atomic_write_json(path, {
         'format_version': 1, 'scenario': record.scenario,
         'memory_gen': Path(record.memory_gen).name,
         'recording': Path(record.recording).name if record.recording else '',
         'segments': [[s.name, s.start, s.end] for s in record.segments],
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
-        'timings': record.timings, 'follow_by_cv': record.follow_by_cv})
+        'timings': record.timings, 'follow_by_cv': record.follow_by_cv}, sort_keys=False)
     return path
 
 
@@ -369,5 +371,5 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         lines += [f'| {k} | {v:.1f} |' for k, v in record.timings.items()]
         lines.append('')
     atomic_write_bytes(out / 'report.md', '\n'.join(lines).encode())
-    atomic_write_json(out / 'figures.json', figures)
+    atomic_write_json(out / 'figures.json', figures, sort_keys=False)
     return out / 'report.md', figures

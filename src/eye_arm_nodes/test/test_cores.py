@@ -317,3 +317,40 @@ def test_repeat_buffer_from_a_recorded_follow(tmp_path):
         repeat_buffer_from_recording(tmp_path / 'follow.txt', 2)
     with pytest.raises(ValueError, match='during dance'):
         repeat_buffer_from_recording(path, 2, behaviour='dance')
+
+
+# ---------------------------------------------------------------------- the report
+def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_mode(
+        tmp_path):
+    """``--report-only`` reads run.json back: the timings table keeps the run's order; the
+    report's files get the mode of any new file (0666 less the umask), not 0600."""
+    from eye_arm_nodes.brain import EyeArmBrain
+    from eye_arm_nodes.report import RunRecord, load_record, save_record, write_report
+
+    rng = np.random.default_rng(1)
+    brain = EyeArmBrain(('shoulder', 'elbow'))
+    for i in range(8):
+        brain.add_example('train' if i < 6 else 'test', rng.uniform(0, 1, (12, 16)),
+                          [0.1 * i + 0.1, 0.5])
+    brain.train('maxmin_alpha')
+    brain.save(tmp_path / 'memory' / 'gen-000001')
+    order = ['start-up', 'watch', 'train maxmin_alpha', 'follow', 'repeat', 'sleep', 'total']
+    timings = {name: float(k + 1) for k, name in enumerate(order)}
+    record = RunRecord('2d', tmp_path, tmp_path / 'memory' / 'gen-000001', None,
+                       trained={'maxmin_alpha': {'epochs': 1, 'duration': 0.01}},
+                       timings=timings)
+    save_record(record)
+    again = load_record(tmp_path)
+    assert list(again.timings) == order
+    old = os.umask(0o022)
+    try:
+        report, figures = write_report(again)
+    finally:
+        os.umask(old)
+    lines = report.read_text().splitlines()
+    table = [line.split('|')[1].strip() for line in lines[lines.index('## Timings') + 4:]
+             if line.startswith('| ')]
+    assert table == order
+    assert list(figures['timings']) == order
+    for name in ('report.md', 'figures.json', 'run.json'):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o644, name

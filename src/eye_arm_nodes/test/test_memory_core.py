@@ -248,3 +248,44 @@ def test_repeat_buffer_trim_keeps_the_newest_commands(tmp_path):
         buffer.trim(0)
     buffer.save(tmp_path / 'r.npz')
     assert RepeatBuffer.load(tmp_path / 'r.npz').arrays()[1].tolist() == c.tolist()
+
+
+@pytest.mark.parametrize('umask', [0o022, 0o027])
+def test_atomic_files_and_generations_get_the_mode_of_any_new_file(tmp_path, umask):
+    """The atomic writers honour the umask as ``open``/``mkdir`` do (not mkstemp's 0600)."""
+    from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_npz
+    old = os.umask(umask)
+    try:
+        (tmp_path / 'plain.txt').write_text('x')          # the reference: a plain open()
+        (tmp_path / 'plain_dir').mkdir()
+        atomic_write_bytes(tmp_path / 'report.md', b'# report\n')
+        atomic_write_json(tmp_path / 'figures.json', {'b': 1, 'a': 2})
+        atomic_write_npz(tmp_path / 'a.npz', x=np.arange(3))
+        store = MemoryStore(tmp_path / 'memory')
+        stage = store.begin()
+        TinmanMemory(age=1).save(stage / TINMAN_FILE)
+        RepeatBuffer().save(stage / REPEAT_FILE)
+        generation = store.commit(stage)
+    finally:
+        os.umask(old)
+
+    def mode(path):
+        return path.stat().st_mode & 0o777
+
+    assert mode(tmp_path / 'plain.txt') == 0o666 & ~umask
+    assert mode(tmp_path / 'plain_dir') == 0o777 & ~umask
+    for path in (tmp_path / 'report.md', tmp_path / 'figures.json', tmp_path / 'a.npz',
+                 generation / TINMAN_FILE, generation / REPEAT_FILE,
+                 tmp_path / 'memory' / MemoryStore.POINTER):
+        assert mode(path) == mode(tmp_path / 'plain.txt'), path.name
+    assert mode(generation) == mode(tmp_path / 'plain_dir')
+    assert np.load(tmp_path / 'a.npz')['x'].tolist() == [0, 1, 2]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        'a.npz', 'figures.json', 'memory', 'plain.txt', 'plain_dir', 'report.md']  # no temps
+
+
+def test_atomic_json_keeps_the_order_it_is_given_when_asked(tmp_path):
+    atomic_write_json(tmp_path / 'sorted.json', {'watch': 1, 'start-up': 2})
+    atomic_write_json(tmp_path / 'kept.json', {'watch': 1, 'start-up': 2}, sort_keys=False)
+    assert list(json.loads((tmp_path / 'sorted.json').read_text())) == ['start-up', 'watch']
+    assert list(json.loads((tmp_path / 'kept.json').read_text())) == ['watch', 'start-up']
