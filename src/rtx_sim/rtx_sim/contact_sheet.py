@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 import os
 from pathlib import Path
-import tempfile
+import secrets
 
 import cv2
 import numpy as np
@@ -72,7 +72,9 @@ def _variants() -> list[tuple[str, str, SceneOptions, tuple[str, ...]]]:
     ]
     for label, opts in extras:
         out.append(('scene_2d', label, opts, ('apprentice_overhead', 'human_overhead')))
-    out.append(('scene_3d', 'normal', SceneOptions(), ('master_oblique', 'apprentice_oblique')))
+    # every camera of the 3D scene, the side view of the master (beyond the thesis) included
+    out.append(('scene_3d', 'normal', SceneOptions(),
+                ('master_oblique', 'master_side', 'apprentice_oblique')))
     for label, opts in extras:
         out.append(('scene_3d', label, opts, ('master_oblique',)))
     return out
@@ -148,6 +150,9 @@ def compose(tiles: Sequence[Tile], per_row: int = 3) -> np.ndarray:
 def write_png_atomic(path: Path, image: np.ndarray) -> None:
     """Write a PNG atomically: temporary file in the same folder, fsync, rename.
 
+    The file gets the mode a plain ``open`` gives a new file (0666 less the umask), not the
+    0600 of ``tempfile.mkstemp``.
+
     Parameters
     ----------
     path : pathlib.Path
@@ -159,7 +164,16 @@ def write_png_atomic(path: Path, image: np.ndarray) -> None:
     if not ok:
         raise RuntimeError(f'PNG encoding failed for an image of shape {image.shape}')
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f'.{path.name}.', suffix='.tmp', dir=path.parent)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, 'O_CLOEXEC', 0)
+    for _ in range(100):
+        tmp = path.parent / f'.{path.name}.{secrets.token_hex(6)}.tmp'
+        try:
+            fd = os.open(tmp, flags, 0o666)
+            break
+        except FileExistsError:
+            continue
+    else:
+        raise FileExistsError(f'no free temporary name for {path.name} in {path.parent}')
     try:
         with os.fdopen(fd, 'wb') as f:
             f.write(buf.tobytes())

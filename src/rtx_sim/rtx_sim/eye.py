@@ -2,7 +2,8 @@
 
 A 192 x 256 camera image averaged over 16 x 16 pixel blocks gives the 12 x 16 eye (192
 inputs); 8 x 8 blocks give 24 x 32. Grey levels are normalised to [0, 1] with white -> 0 and
-black -> 1 (``invert=True``), so the dark arm reads near 1 and the light background near 0.
+black -> 1 (``invert=True``): a dark arm reads high, and a light background low but not 0 -
+it reads its own grey level, ``1 - grey / 255`` - unless ``soft_light_offset`` removes it.
 """
 
 from __future__ import annotations

@@ -90,6 +90,23 @@ def test_dark_arm_reads_near_one_background_near_zero():
         assert e[0, 0] < 0.25 and e[0, -1] < 0.25
 
 
+@pytest.mark.parametrize('camera', ['human_overhead', 'apprentice_overhead'])
+def test_background_reads_its_grey_level_and_soft_light_clears_it(camera):
+    """The eye maps white to 0, not the background: the light table reads 1 - grey / 255
+    (above 0); a soft-light offset at that level clears it to 0 and keeps the arm."""
+    with World('scene_2d') as w:
+        image = w.render(camera)
+    grey = float(np.median(image))                 # the table fills most of the view
+    assert 150 < grey < 255
+    level = 1.0 - grey / 255.0
+    e = Eye()(image)
+    background = np.isclose(e, level, atol=0.5 / 255)
+    assert background.mean() > 0.5 and e.min() == pytest.approx(level, abs=0.5 / 255)
+    cleared = Eye(soft_light_offset=level + 1.0 / 255)(image)
+    assert np.all(cleared[background] == 0.0)
+    assert cleared.max() > 0.0 and np.argmax(cleared) == np.argmax(e)
+
+
 def test_options_change_the_image():
     with World('scene_2d') as w:
         base = w.render('apprentice_overhead').astype(int)
