@@ -36,7 +36,13 @@ import numpy as np
 from fuzzy_core.classic import ClassicConfig, ClassicLayer
 from fuzzy_core.compositions import alpha, alpha_0, alpha_m, alpha_T, maxmin, maxt
 from fuzzy_core.fre import coat
-from fuzzy_core.mbms import MBMS, MBMSConfig
+from fuzzy_core.mbms import (
+    CHANGED_EVERY_EXAMPLE_RULES,
+    MBMS,
+    READOUTS,
+    MBMSConfig,
+    winner_readout,
+)
 from fuzzy_core.norms import frank_t, frank_t_grad
 
 __all__ = [
@@ -151,6 +157,15 @@ class FuzzyOptions:
         ``maxt_frank`` only: gradient-descent epochs refining the greatest solution.
     refine_lr : float
         Learning rate of the refinement.
+    mbms_readout : str
+        ``mbms`` only: 'maxmin' (MAX-MIN composition of the MBMS weights, the default: the
+        MATLAB ``mbms`` gives "an approximate solution for MAX-MIN FRE") or 'winner' (the
+        weight of the synapse with the largest ``min(x_i, w_i)``, as the C listing
+        ``outmbms`` outputs); see :mod:`fuzzy_core.mbms`.
+    mbms_changed_every_example : str
+        MBMS reset rule for pixels that changed in every example (``mbms`` and
+        ``maxmin_mbms``): 'n_examples' (Fig. 6.18, the default) or 'max_counter' (the
+        listing's ``s(i) == max(s)``).
     """
 
     coat_margin: float = 0.05
@@ -159,6 +174,8 @@ class FuzzyOptions:
     s: float = 10.0
     refine_epochs: int = 0
     refine_lr: float = 0.05
+    mbms_readout: str = 'maxmin'
+    mbms_changed_every_example: str = 'n_examples'
 
     def __post_init__(self) -> None:
         """Validate the fields."""
@@ -169,7 +186,10 @@ class FuzzyOptions:
             if len(band) != 2 or not 0.0 <= band[0] < band[1] <= 1.0:
                 raise ValueError(f'band must be (lo, hi) with 0 <= lo < hi <= 1, got {self.band}')
             self.band = (band[0], band[1])
-        MBMSConfig(threshold=self.threshold)
+        self.mbms_config()
+        if self.mbms_readout not in READOUTS:
+            raise ValueError(f'mbms_readout must be one of {list(READOUTS)}, got '
+                             f'{self.mbms_readout!r}')
         if not np.isfinite(self.s) or self.s <= 0 or self.s == 1.0:
             raise ValueError(f's must be a finite number > 0 and != 1, got {self.s}')
         if isinstance(self.refine_epochs, bool) or not isinstance(self.refine_epochs,
@@ -180,6 +200,26 @@ class FuzzyOptions:
             raise ValueError(f'refine_epochs must be >= 0, got {self.refine_epochs}')
         if not np.isfinite(self.refine_lr) or self.refine_lr <= 0:
             raise ValueError(f'refine_lr must be a finite number > 0, got {self.refine_lr}')
+
+    def mbms_config(self) -> MBMSConfig:
+        """The (validated) :class:`~fuzzy_core.mbms.MBMSConfig` of these options.
+
+        Returns
+        -------
+        MBMSConfig
+            Threshold and reset rule.
+
+        Examples
+        --------
+        >>> FuzzyOptions(mbms_changed_every_example='max_counter').mbms_config().threshold
+        0.04
+        """
+        if self.mbms_changed_every_example not in CHANGED_EVERY_EXAMPLE_RULES:
+            raise ValueError(f'mbms_changed_every_example must be one of '
+                             f'{list(CHANGED_EVERY_EXAMPLE_RULES)}, got '
+                             f'{self.mbms_changed_every_example!r}')
+        return MBMSConfig(threshold=self.threshold,
+                          changed_every_example=self.mbms_changed_every_example)
 
 
 @dataclass
@@ -698,8 +738,7 @@ class _FuzzyModel(EyeArmModel):
         self._lo, self._hi = self._band_for(self._X, self._Y)
         Yc = self.compress(self._Y)
         self._W_great = self._solution(self._X, Yc)
-        self._mbms = MBMS(self._X.shape[1], self._Y.shape[1],
-                          MBMSConfig(threshold=self.options.threshold))
+        self._mbms = MBMS(self._X.shape[1], self._Y.shape[1], self.options.mbms_config())
         for x, yc in zip(self._X, Yc, strict=True):
             self._mbms.partial_fit(x, yc)
         self._after_update()
@@ -775,7 +814,9 @@ class MaxMinModel(_FuzzyModel):
     * ``maxmin_mbms``: the alpha solution times the MBMS filter (secs. 6.3.3-6.3.4);
     * ``mbms``: the MBMS weights (Fig. 6.18).
 
-    The output is ``Y = decompress(X o W)`` with the MAX-MIN composition (eq. 2.6).
+    The output is ``Y = decompress(X o W)`` with the MAX-MIN composition (eq. 2.6); for
+    ``mbms`` with ``mbms_readout='winner'`` it is the weight of the winning synapse
+    instead (the listing's ``outmbms``, :func:`fuzzy_core.mbms.winner_readout`).
     """
 
     def __init__(self, **options: Any) -> None:
@@ -807,6 +848,8 @@ class MaxMinModel(_FuzzyModel):
 
     def _predict(self, X: np.ndarray) -> np.ndarray:
         assert self._W is not None
+        if self.kind == 'mbms' and self.options.mbms_readout == 'winner':
+            return self.decompress(winner_readout(X, self._W))
         return self.decompress(maxmin(X, self._W))
 
     def _weights(self) -> np.ndarray:
@@ -956,7 +999,8 @@ def make_model(kind: str, **options: Any) -> EyeArmModel:
     **options
         ``classic``: epochs, lr, momentum, compressed_output, seed, weight_decay
         (:class:`ClassicOptions`).  Fuzzy kinds: coat_margin, band, threshold, s,
-        refine_epochs, refine_lr (:class:`FuzzyOptions`).  ``rbf``: width, ridge
+        refine_epochs, refine_lr, mbms_readout, mbms_changed_every_example
+        (:class:`FuzzyOptions`).  ``rbf``: width, ridge
         (:class:`RBFOptions`).
 
     Returns

@@ -5,6 +5,20 @@ reference, counter, filter) MAX-MIN eye-arm neurons are learned one example at a
 the counter marks pixels that never changed informatively, and the resulting filter is a
 maximal envelope of the arm which, applied to the alpha-composition solution, makes the
 model insensitive to objects outside that envelope (sec. 6.3.4).
+
+The thesis gives two versions that differ in two places, offered here as named options:
+
+* which pixels "changed in every example" are reset: Fig. 6.18 says those whose counter
+  *equals the number of examples* (``changed_every_example='n_examples'``, the default);
+  the MATLAB listing ``mbms`` resets those whose counter equals the *largest counter*,
+  ``s(i) == max(s)`` (``'max_counter'``), which also removes the most-changed pixels when
+  no pixel changed in every example;
+* the read-out: the MATLAB ``mbms`` returns "an MBMS approximate solution for MAX-MIN FRE",
+  read out by MAX-MIN composition (``readout='maxmin'``, the default), while the C listing
+  ``outmbms`` outputs the *weight of the winning synapse*, the one with the largest
+  ``T(x_i, w_i)`` (``readout='winner'``, :func:`winner_readout`).
+
+The defaults follow the text (Fig. 6.18 and "approximate solution for MAX-MIN FRE").
 """
 
 from __future__ import annotations
@@ -14,9 +28,71 @@ import logging
 
 import numpy as np
 
-__all__ = ['MBMS', 'MBMSConfig']
+from fuzzy_core._validation import as_unit_array
+from fuzzy_core.compositions import maxmin
+from fuzzy_core.norms import frank_t
+
+__all__ = ['CHANGED_EVERY_EXAMPLE_RULES', 'MBMS', 'MBMSConfig', 'READOUTS', 'winner_readout']
 
 _LOG = logging.getLogger(__name__)
+
+#: Rules for the pixels "changed in every example": Fig. 6.18 (counter equals the number
+#: of examples) or the MATLAB listing (counter equals the largest counter).
+CHANGED_EVERY_EXAMPLE_RULES: tuple[str, ...] = ('n_examples', 'max_counter')
+
+#: Read-outs of MBMS weights: MAX-MIN composition, or the listing's ``outmbms`` (the
+#: weight of the winning synapse).
+READOUTS: tuple[str, ...] = ('maxmin', 'winner')
+
+
+def winner_readout(X: object, W: object, s: float = 0.0) -> np.ndarray:
+    """Read-out of the listing's ``outmbms``: the weight of the winning synapse.
+
+    Parameters
+    ----------
+    X : array_like, shape (p, m) or (m,)
+        Inputs in [0, 1].
+    W : array_like, shape (m, n)
+        Weights in [0, 1].
+    s : float
+        Frank parameter of the t-norm that picks the winner (0: MIN, the synapse that
+        wins the MAX-MIN composition; the listing calls ``unorm(st, x, w)`` with
+        ``st = 1.001``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (p, n) or (n,)
+        ``y_j = w_{i*j}`` with ``i* = argmax_i T_s(x_i, w_ij)``, the first index on ties
+        (the listing replaces its best only on a strictly larger value); 0 where every
+        ``T_s(x_i, w_ij)`` is 0 (the listing then leaves its output unchanged).
+
+    Raises
+    ------
+    ValueError
+        For inputs outside [0, 1], mismatched shapes or ``s`` outside ``[0, inf]``.
+
+    Notes
+    -----
+    MAX-MIN outputs ``max_i min(x_i, w_ij)``; the winner read-out outputs the weight alone,
+    so it differs from MAX-MIN exactly where the winning input is below its weight.
+
+    Examples
+    --------
+    >>> winner_readout([0.5, 0.3], [[0.9], [0.2]]).tolist()
+    [0.9]
+    """
+    Xa = as_unit_array(X, 'X')
+    single = Xa.ndim == 1
+    X2 = Xa[None, :] if single else Xa
+    Wa = as_unit_array(W, 'W')
+    if X2.ndim != 2 or Wa.ndim != 2 or X2.shape[1] != Wa.shape[0]:
+        raise ValueError(f'X must be (p, m) or (m,) and W (m, n) with the same m, got shapes '
+                         f'{Xa.shape} and {Wa.shape}')
+    T = np.asarray(frank_t(X2[:, :, None], Wa[None, :, :], s))      # (p, m, n)
+    win = np.argmax(T, axis=1)                                       # first maximum
+    y = Wa[win, np.arange(Wa.shape[1])[None, :]]
+    y = np.where(T.max(axis=1) > 0.0, y, 0.0)
+    return y[0] if single else y
 
 
 @dataclass
@@ -30,10 +106,15 @@ class MBMSConfig:
         and the *same* when it is within this level (0.04 in the thesis, sec. 6.3.3).
     min_changes : int
         Pixels whose change counter is below this value are reset (2 in Fig. 6.18).
+    changed_every_example : str
+        Which pixels count as "changed in every example" and are reset: 'n_examples'
+        (Fig. 6.18: counter equals the number of examples, the default) or 'max_counter'
+        (the MATLAB listing: counter equals the largest counter, ``s(i) == max(s)``).
     """
 
     threshold: float = 0.04
     min_changes: int = 2
+    changed_every_example: str = 'n_examples'
 
     def __post_init__(self) -> None:
         """Validate the fields."""
@@ -45,6 +126,10 @@ class MBMSConfig:
             raise TypeError(f'min_changes must be an int, got {type(self.min_changes).__name__}')
         if self.min_changes < 0:
             raise ValueError(f'min_changes must be >= 0, got {self.min_changes}')
+        if self.changed_every_example not in CHANGED_EVERY_EXAMPLE_RULES:
+            raise ValueError(f'changed_every_example must be one of '
+                             f'{list(CHANGED_EVERY_EXAMPLE_RULES)}, got '
+                             f'{self.changed_every_example!r}')
 
 
 class MBMS:
@@ -80,7 +165,8 @@ class MBMS:
     * else (lighter): the counter is incremented.
 
     :meth:`finalize` then resets weight and filter to 0 where the counter is below
-    ``min_changes`` or equals the number of examples.  The raw arrays are kept, so learning
+    ``min_changes`` or where the pixel "changed in every example" (by the rule of
+    ``config.changed_every_example``).  The raw arrays are kept, so learning
     can continue after ``finalize`` (call it again to refresh the filter).
 
     Examples
@@ -184,13 +270,18 @@ class MBMS:
             Raw weights with the non-informative pixels reset to 0.
         filter : numpy.ndarray, shape (m,)
             1.0 for kept pixels, 0.0 for pixels whose counter is below ``min_changes`` or
-            equals the number of examples.
+            that changed in every example: counter equal to the number of examples
+            (Fig. 6.18) or to the largest counter (listing), see :class:`MBMSConfig`.
 
         Notes
         -----
         Non-destructive: the raw arrays are untouched, so more examples may follow.
         """
-        drop = (self.counter < self.config.min_changes) | (self.counter == self.n_examples)
+        if self.config.changed_every_example == 'max_counter':
+            top = int(self.counter.max()) if self.counter.size else 0
+        else:
+            top = self.n_examples
+        drop = (self.counter < self.config.min_changes) | (self.counter == top)
         self._filter = np.where(drop, 0.0, 1.0)
         self._weights = np.where(drop[:, None], 0.0, self.raw_weights)
         _LOG.debug('MBMS finalize: %d of %d pixels kept after %d examples',
@@ -213,6 +304,45 @@ class MBMS:
         assert self._filter is not None
         return self._filter.copy()
 
+    def predict(self, X: object, readout: str = 'maxmin', s: float = 0.0) -> np.ndarray:
+        """Outputs of the final weights for inputs X.
+
+        Parameters
+        ----------
+        X : array_like, shape (p, m) or (m,)
+            Inputs in [0, 1].
+        readout : str
+            'maxmin' (``max_i min(x_i, w_ij)``, the default) or 'winner' (the weight of the
+            winning synapse, the listing's ``outmbms``, :func:`winner_readout`).
+        s : float
+            'winner' only: Frank parameter of the t-norm that picks the winner (0: MIN).
+
+        Returns
+        -------
+        numpy.ndarray, shape (p, n) or (n,)
+            Outputs.
+
+        Raises
+        ------
+        ValueError
+            For an unknown read-out or bad X.
+
+        Examples
+        --------
+        >>> learner = MBMS(2, 1)
+        >>> learner.partial_fit(np.array([0.5, 0.0]), np.array([0.3]))
+        >>> learner.partial_fit(np.array([0.0, 0.0]), np.array([0.4]))
+        >>> learner.partial_fit(np.array([0.5, 0.0]), np.array([0.2]))
+        >>> learner.predict([0.1, 0.0]).tolist(), learner.predict([0.1, 0.0], 'winner').tolist()
+        ([0.1], [0.2])
+        """
+        if readout not in READOUTS:
+            raise ValueError(f'readout must be one of {list(READOUTS)}, got {readout!r}')
+        W = self.weights
+        if readout == 'winner':
+            return winner_readout(X, W, s)
+        return maxmin(X, W)
+
     def to_arrays(self) -> dict[str, np.ndarray]:
         """Raw state as plain arrays (for persistence).
 
@@ -220,7 +350,7 @@ class MBMS:
         -------
         dict of str to numpy.ndarray
             ``raw_weights``, ``reference``, ``counter``, ``n_examples``, ``threshold``,
-            ``min_changes``.
+            ``min_changes``, ``changed_every_example``.
         """
         return {
             'raw_weights': self.raw_weights.copy(),
@@ -229,6 +359,7 @@ class MBMS:
             'n_examples': np.array(self.n_examples, dtype=np.int64),
             'threshold': np.array(float(self.config.threshold)),
             'min_changes': np.array(int(self.config.min_changes), dtype=np.int64),
+            'changed_every_example': np.array(self.config.changed_every_example),
         }
 
     @classmethod
@@ -253,7 +384,9 @@ class MBMS:
         if raw.ndim != 2:
             raise ValueError(f'raw_weights must be 2-D, got shape {raw.shape}')
         m, n = raw.shape
-        cfg = MBMSConfig(threshold=float(d['threshold']), min_changes=int(d['min_changes']))
+        rule = str(np.asarray(d.get('changed_every_example', 'n_examples')))
+        cfg = MBMSConfig(threshold=float(d['threshold']), min_changes=int(d['min_changes']),
+                         changed_every_example=rule)
         out = cls(m, n, cfg)
         ref = np.asarray(d['reference'], dtype=float)
         cnt = np.asarray(d['counter'], dtype=np.int64)

@@ -417,3 +417,33 @@ def test_rbf_partial_fit_equals_fit_and_weights_are_mean_gradients():
 def test_rbf_refuses_bad_options(options, message):
     with pytest.raises(ValueError, match=message):
         make_model('rbf', **options)
+
+
+def test_mbms_model_options_winner_readout_and_listing_rule():
+    # two pixels, band (0, 1) so compress/decompress are the identity
+    X = np.array([[0.9, 0.0], [0.0, 0.9], [0.9, 0.0], [0.0, 0.9]])
+    Y = np.array([[0.6], [0.3], [0.6], [0.3]])
+    fig = make_model('mbms', band=(0.0, 1.0))
+    win = make_model('mbms', band=(0.0, 1.0), mbms_readout='winner')
+    for model in (fig, win):
+        model.fit(X, Y)
+    # pixel 0: darker (counter 1, w 0.6), lighter (2), same (min 0.6), lighter (3);
+    # pixel 1: same as the reference 0 (w min(0, 0.6) = 0), darker (1, w 0.3), lighter (2),
+    # same (min 0.3)
+    np.testing.assert_allclose(fig.weights[:, 0], [0.6, 0.3])
+    probe = np.array([[0.4, 0.1]])
+    # MAX-MIN: max(min(0.4, 0.6), min(0.1, 0.3)) = 0.4; winner: pixel 0 wins, weight 0.6
+    np.testing.assert_allclose(fig.predict(probe), [[0.4]])
+    np.testing.assert_allclose(win.predict(probe), [[0.6]])
+    # counters (3, 2) of 4 examples: Fig. 6.18 keeps both pixels (neither counter is 4),
+    # the listing's s == max(s) resets pixel 0
+    lst = make_model('mbms', band=(0.0, 1.0), mbms_changed_every_example='max_counter')
+    lst.fit(X, Y)
+    np.testing.assert_allclose(lst.weights[:, 0], [0.0, 0.3])
+    clone = EyeArmModel.from_arrays(win.to_arrays())
+    assert clone.options.mbms_readout == 'winner'
+    np.testing.assert_allclose(clone.predict(probe), [[0.6]])
+    with pytest.raises(ValueError, match="mbms_readout must be one of \\['maxmin', 'winner'\\]"):
+        make_model('mbms', mbms_readout='first')
+    with pytest.raises(ValueError, match='mbms_changed_every_example must be one of'):
+        make_model('maxmin_mbms', mbms_changed_every_example='always')

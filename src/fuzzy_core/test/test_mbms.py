@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from fuzzy_core.mbms import MBMS, MBMSConfig
+from fuzzy_core.compositions import maxmin
+from fuzzy_core.mbms import MBMS, MBMSConfig, winner_readout
 
 
 def _hand_example():
@@ -115,3 +116,81 @@ def test_bad_inputs():
         MBMS(0, 1)
     with pytest.raises(TypeError, match='n_outputs must be an int, got float'):
         MBMS(2, 1.0)
+
+
+def test_listing_rule_resets_the_most_changed_pixels():
+    # 4 pixels, 4 examples: no pixel changes in every example (largest counter 3 < 4).
+    # pixel 0: 0.5, 0.0, 0.5, 0.0 -> darker, lighter, same, lighter: counter 3
+    # pixel 1: 0.5, 0.5, 0.5, 0.0 -> darker, same, same, lighter: counter 2
+    # pixel 2: 0.0 always: counter 0
+    # pixel 3: 0.2, 0.6, 0.0, 0.6 -> darker, darker, lighter, same: counter 3
+    X = np.array([[0.5, 0.5, 0.0, 0.2],
+                  [0.0, 0.5, 0.0, 0.6],
+                  [0.5, 0.5, 0.0, 0.0],
+                  [0.0, 0.0, 0.0, 0.6]])
+    Y = np.array([[0.3], [0.5], [0.2], [0.4]])
+    fig = MBMS(4, 1)
+    fig.fit(X, Y)
+    np.testing.assert_array_equal(fig.counter, [3, 2, 0, 3])
+    # weights by hand: pixel 0 = 0.3 then min(0.3, 0.2) = 0.2; pixel 1 = 0.3, min with 0.5
+    # and 0.2 -> 0.2; pixel 3 = 0.3, then 0.5 (darker), then min(0.5, 0.4) = 0.4
+    np.testing.assert_allclose(fig.raw_weights[:, 0], [0.2, 0.2, 0.0, 0.4])
+    # Fig. 6.18: counter < 2 (pixel 2) or == 4 examples (none)
+    np.testing.assert_array_equal(fig.filter, [1.0, 1.0, 0.0, 1.0])
+    lst = MBMS(4, 1, MBMSConfig(changed_every_example='max_counter'))
+    lst.fit(X, Y)
+    # listing: counter <= 1 (pixel 2) or == max(counter) = 3 (pixels 0 and 3)
+    np.testing.assert_array_equal(lst.filter, [0.0, 1.0, 0.0, 0.0])
+    np.testing.assert_allclose(lst.weights[:, 0], [0.0, 0.2, 0.0, 0.0])
+
+
+def test_both_rules_agree_when_a_pixel_changed_in_every_example():
+    X, Y = _hand_example()                    # counters [1, 3, 0, 4], 4 examples
+    a = MBMS(4, 1)
+    b = MBMS(4, 1, MBMSConfig(changed_every_example='max_counter'))
+    a.fit(X, Y)
+    b.fit(X, Y)
+    np.testing.assert_array_equal(a.filter, b.filter)
+
+
+def test_winner_readout_outputs_the_weight_of_the_winning_synapse():
+    # min(x, w) = (0.5, 0.2): synapse 0 wins; MAX-MIN gives 0.5, outmbms its weight 0.9
+    x = np.array([0.5, 0.3])
+    W = np.array([[0.9, 0.1], [0.2, 0.3]])
+    # column 1: min = (0.1, 0.3): synapse 1 wins with weight 0.3 (= MAX-MIN, x >= w)
+    np.testing.assert_allclose(winner_readout(x, W), [0.9, 0.3])
+    np.testing.assert_allclose(maxmin(x, W), [0.5, 0.3])
+    # a tie goes to the first synapse (the listing replaces only on a strictly larger value)
+    assert winner_readout([0.5, 0.5], [[0.7], [0.6]]).tolist() == [0.7]
+    # nothing wins (all contributions 0): 0
+    assert winner_readout([0.0, 0.0], [[0.7], [0.6]]).tolist() == [0.0]
+    # with the product t-norm (s = 1) the winner is argmax x*w: 0.5*0.9 > 0.3*0.2
+    assert winner_readout(x, W[:, :1], s=1.0).tolist() == [0.9]
+    # (p, m) input gives (p, n)
+    assert winner_readout(np.stack([x, x]), W).shape == (2, 2)
+
+
+def test_mbms_predict_both_readouts():
+    X, Y = _hand_example()
+    learner = MBMS(4, 1)
+    learner.fit(X, Y)                           # final weights (0, 0.45, 0, 0)
+    x = np.array([0.0, 0.3, 0.0, 0.0])
+    assert learner.predict(x).tolist() == pytest.approx([0.3])            # min(0.3, 0.45)
+    assert learner.predict(x, readout='winner').tolist() == pytest.approx([0.45])
+    with pytest.raises(ValueError, match="readout must be one of \\['maxmin', 'winner'\\], "
+                                         "got 'sum'"):
+        learner.predict(x, readout='sum')
+
+
+def test_rule_survives_round_trip_and_bad_rule_is_refused():
+    learner = MBMS(2, 1, MBMSConfig(changed_every_example='max_counter'))
+    learner.partial_fit(np.array([0.5, 0.0]), np.array([0.3]))
+    clone = MBMS.from_arrays(learner.to_arrays())
+    assert clone.config.changed_every_example == 'max_counter'
+    old = {k: v for k, v in learner.to_arrays().items() if k != 'changed_every_example'}
+    assert MBMS.from_arrays(old).config.changed_every_example == 'n_examples'
+    with pytest.raises(ValueError, match="changed_every_example must be one of "
+                                         "\\['n_examples', 'max_counter'\\], got 'all'"):
+        MBMSConfig(changed_every_example='all')
+    with pytest.raises(ValueError, match='W must'):
+        winner_readout([0.5], [[1.5]])
