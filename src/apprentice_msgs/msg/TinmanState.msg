@@ -2,7 +2,7 @@
 
 std_msgs/Header header
 
-# Current behaviour: idle, learn, watch, follow, repeat, test or sleep.
+# Current behaviour: idle, learn, watch, follow, repeat, test, sleep or wake.
 string behaviour
 
 # Scenario: 2d (human master, shoulder and elbow neurons) or 3d (second RTX as master,
@@ -12,14 +12,16 @@ string scenario
 # Follow mode while following: open_loop (master camera only) or closed_loop (both cameras).
 string follow_mode
 
-# Kind of the active eye-arm model (classic, maxmin_alpha, maxmin_alpha_m, maxmin_alpha_0,
-# maxmin_mbms, mbms, maxt_frank), empty before any training.
+# Kind of the eye-arm neuron's active model (its active_model parameter: classic,
+# maxmin_alpha, maxmin_alpha_m, maxmin_alpha_0, maxmin_mbms, mbms, maxt_frank, rbf), empty
+# before any training.
 string model_kind
 
 # Number of sleep-wake cycles lived (incremented by each sleep).
 uint32 age
 
-# Training epochs run on the active model, summed over its training sessions.
+# Training epochs of the trainings TINMAN asked for (after learn or watch), summed over its
+# life; trainings called on the neuron directly are not counted.
 uint32 epoch
 
 # Examples held in memory.

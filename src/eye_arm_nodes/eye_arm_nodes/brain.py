@@ -50,6 +50,58 @@ class EvalResult:
     targets: np.ndarray
 
 
+def counted(n: int, noun: str) -> str:
+    """``n`` and a noun, singular or plural: ``1 epoch``, ``3000 epochs``.
+
+    Examples
+    --------
+    >>> counted(1, 'epoch'), counted(0, 'example'), counted(88, 'example')
+    ('1 epoch', '0 examples', '88 examples')
+    """
+    return f'{n} {noun}' if n == 1 else f'{n} {noun}s'
+
+
+def si_text(joints, values_si) -> str:
+    """Errors in SI units as text: degrees for shoulder and elbow, millimetres for z.
+
+    Examples
+    --------
+    >>> si_text(('shoulder', 'elbow', 'z'), [math.pi / 180, 0.5 * math.pi / 180, 0.0125])
+    'shoulder 1.00 deg, elbow 0.50 deg, z 12.50 mm'
+    """
+    return ', '.join(f'{j} {v * 1000:.2f} mm' if j == 'z' else f'{j} {math.degrees(v):.2f} deg'
+                     for j, v in zip(joints, values_si, strict=True))
+
+
+def describe_known(kind: str, trained) -> str:
+    """Why ``kind`` cannot be the active model (unknown, or known but not trained); '' if it can.
+
+    Parameters
+    ----------
+    kind : str
+        The model kind asked for.
+    trained : collection of str
+        The kinds trained so far.
+
+    Examples
+    --------
+    >>> describe_known('klassic', ['maxmin_mbms'])[:42]
+    "unknown model kind 'klassic'; known kinds:"
+    >>> describe_known('classic', ['maxmin_mbms'])[:60]
+    "model 'classic' is not trained; trained: maxmin_mbms. Train "
+    >>> describe_known('maxmin_mbms', ['maxmin_mbms'])
+    ''
+    """
+    if kind not in MODEL_KINDS:
+        return f'unknown model kind {kind!r}; known kinds: ' + ', '.join(MODEL_KINDS)
+    if kind not in trained:
+        return (f'model {kind!r} is not trained; trained: '
+                f'{", ".join(sorted(trained)) or "none yet"}. Train it first: ros2 service '
+                'call /eye_arm/train apprentice_msgs/srv/TrainModel "{model_kind: '
+                f'{kind}}}" (it becomes the active model)')
+    return ''
+
+
 def parse_options(names, values) -> dict:
     """Pair option names with values; integral values become int (epochs, seeds)."""
     names, values = list(names), list(values)
@@ -159,16 +211,16 @@ class EyeArmBrain:
         epochs = int(getattr(summary, 'epochs', 1))
         self.epochs_total += epochs
         rmse = np.asarray(getattr(summary, 'train_rmse', self.evaluate('train').rmse))
-        _LOG.info('trained %s on %d examples in %.2f s (%d epochs)', kind, len(X), duration,
-                  epochs)
+        _LOG.info('trained %s on %s in %.2f s (%s)', kind, counted(len(X), 'example'),
+                  duration, counted(epochs, 'epoch'))
         return TrainResult(kind, epochs, duration, rmse,
                            list(getattr(summary, 'history', [])), cv_rmse)
 
     def select(self, kind: str) -> None:
-        """Make an already trained model the active one."""
-        if kind not in self.models:
-            trained = ', '.join(self.models) or 'none yet'
-            raise ValueError(f'model {kind!r} is not trained; trained: {trained}')
+        """Make an already trained model the active one; ``ValueError`` saying why not."""
+        problem = describe_known(kind, self.models)
+        if problem:
+            raise ValueError(problem)
         self.active = kind
 
     def evaluate(self, which: str = 'test', kind: str | None = None) -> EvalResult:

@@ -5,7 +5,8 @@ turns each image into the low-resolution eye, publishes it (``master_eye``, ``ow
 apprentice_msgs/EyeImage) and, once a model is trained, the command the neurons give for it
 (``master_command``, ``own_command``, apprentice_msgs/ArmCommand, stamped with the image's
 time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, ``save``,
-``load``. The parameter ``active_model`` selects among the trained models. With
+``load``. The parameter ``active_model`` selects among the trained models (``train`` trains
+a kind and makes it active; the parameter then says so, and every change is logged). With
 ``master_second_image_topic`` set, the master is seen by a second camera too (beyond the
 thesis, e.g. ``master_side`` in 3D): the eye of its newest frame, taken within
 ``view_sync_tolerance`` of the first camera's, is stacked under the first camera's eye, and
@@ -39,7 +40,7 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from sensor_msgs.msg import Image
 
-from eye_arm_nodes.brain import EyeArmBrain, parse_options
+from eye_arm_nodes.brain import EyeArmBrain, counted, describe_known, parse_options
 from eye_arm_nodes.conversions import (
     array_to_command,
     array_to_eye,
@@ -118,7 +119,8 @@ class EyeArmNeuron(Node):
         self.view_sync = declare(self, 'view_sync_tolerance', 0.1,
                                  'Largest stamp difference of the two master views paired '
                                  'into one eye (s).', (0.001, 5.0), read_only=True)
-        declare(self, 'active_model', '', 'Trained model used for predictions.',
+        declare(self, 'active_model', '', 'Trained model used for predictions (train a kind '
+                'with the train service first; empty only before any training).',
                 choices=('', *MODEL_KINDS))
         self.max_epochs = declare(self, 'max_epochs', 100000,
                                   'Largest epochs / refine_epochs a train request may ask.',
@@ -134,6 +136,7 @@ class EyeArmNeuron(Node):
         self._second: tuple[float, np.ndarray, object] | None = None   # stamp s, eye, stamp
         self._size_warned: set[str] = set()
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._on_parameters_set)
 
         self.pubs = {
             'master': (self.create_publisher(EyeImage, 'master_eye', 10),
@@ -186,19 +189,40 @@ class EyeArmNeuron(Node):
             self.get_logger().info(
                 f'woke with memory {path.name}: {self.brain.memory.count("train")} + '
                 f'{self.brain.memory.count("test")} examples, models '
-                f'{sorted(self.brain.models)}, active {self.brain.active or "none"}')
+                f'{", ".join(sorted(self.brain.models)) or "none"}, active '
+                f'{self.brain.active or "none"}')
+            self._show_active()
             return
         if candidates:
             self.get_logger().warning('no memory generation loads completely; starting empty')
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
+        """Refuse an active model that is unknown or not trained (saying which it is)."""
         for p in parameters:
-            if p.name == 'active_model' and p.value:
-                try:
-                    self.brain.select(p.value)
-                except ValueError as exc:
-                    return SetParametersResult(successful=False, reason=str(exc))
+            if p.name != 'active_model':
+                continue
+            if not p.value:
+                if self.brain.models:
+                    return SetParametersResult(
+                        successful=False, reason='active_model cannot be emptied once a '
+                        'model is trained; trained: ' + ', '.join(sorted(self.brain.models)))
+                continue
+            problem = describe_known(p.value, self.brain.models)
+            if problem:
+                return SetParametersResult(successful=False, reason=problem)
         return SetParametersResult(successful=True)
+
+    def _on_parameters_set(self, parameters) -> None:
+        """Apply and log accepted changes (a ``ros2 param set``, a training, a load)."""
+        for p in parameters:
+            if p.name == 'active_model' and p.value and p.value != self.brain.active:
+                self.brain.select(p.value)
+            self.get_logger().info(f'parameter {p.name} is now {p.value!r}')
+
+    def _show_active(self) -> None:
+        """Make the ``active_model`` parameter say the brain's active model (after a load)."""
+        if self.get_parameter('active_model').value != self.brain.active:
+            self.set_parameters([Parameter('active_model', value=self.brain.active)])
 
     def on_image(self, which: str, msg: Image) -> None:
         """Image -> eye -> (published) -> neurons -> (published) command."""
@@ -292,8 +316,13 @@ class EyeArmNeuron(Node):
                 if name in options and options[name] > self.max_epochs:
                     raise ValueError(f'{name} must be <= max_epochs ({self.max_epochs}), got '
                                      f'{options[name]}')
-            self.get_logger().info(f'training {request.model_kind} on '
-                                   f'{self.brain.memory.count("train")} examples {options}')
+            described = ', '.join(f'{k} {v}' for k, v in options.items())
+            self.get_logger().info(
+                f'training {request.model_kind} on '
+                f'{counted(self.brain.memory.count("train"), "training example")}'
+                + (f' ({described})' if described else '')
+                + (f', after a {request.cv_folds}-fold cross-validation'
+                   if request.cv_folds else ''))
             self._training = self._train_in_worker(request.model_kind, options,
                                                    int(request.cv_folds))
             try:
@@ -305,7 +334,7 @@ class EyeArmNeuron(Node):
             return response
         self.set_parameters([Parameter('active_model', value=result.kind)])
         response.success = True
-        response.message = (f'trained {result.kind}: {result.epochs} epochs in '
+        response.message = (f'trained {result.kind}: {counted(result.epochs, "epoch")} in '
                             f'{result.duration:.2f} s')
         response.epochs, response.duration = result.epochs, result.duration
         response.joints = list(self.brain.joints)
@@ -353,8 +382,10 @@ class EyeArmNeuron(Node):
         """Load examples and models from a directory; the old ones stay on failure."""
         try:
             self.brain.load(request.path)
+            self._show_active()
             response.success, response.path = True, request.path
-            response.message = f'loaded models {sorted(self.brain.models)}'
+            response.message = (f'loaded models {", ".join(sorted(self.brain.models)) or "none"}'
+                                f', active {self.brain.active or "none"}')
         except (OSError, ValueError) as exc:
             response.success, response.message = False, f'load refused: {exc}'
         response.n_train = self.brain.memory.count('train')

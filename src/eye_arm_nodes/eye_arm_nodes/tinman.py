@@ -11,12 +11,21 @@ Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehavi
   alone) or ``closed_loop`` (moving by the difference between the model's command for the
   master's image and for its own arm's image);
 * ``repeat`` - replays what it followed (or, with ``mode`` naming an MCAP file, the follow
-  recorded there); ``test`` - evaluates on the held-out examples;
+  recorded there);
+* ``test`` - ``offline`` (the default): the neuron scores the active model on the stored
+  held-out examples; ``live`` (the listing's human test, Appendix I): the master takes the
+  test poses one by one (the teaching plan's held-out poses, or ``live_test_poses`` poses of
+  a test plan) while the apprentice stays still, and each posture, once the master is at
+  rest, is read from the master camera by the active model; the error between the reading
+  and the master's actual posture is logged per pose and summed up per joint (RMSE, max)
+  in the status of ``state``;
 * ``sleep`` - moves home and saves its memories (age, epochs, models, examples, repeat
   buffer) as a new generation, age + 1; ``wake`` - loads them; ``idle``.
 
-Publishes ``/apprentice/command`` and ``state`` (apprentice_msgs/TinmanState). All work is
-asynchronous: service calls to the neuron and the driver are polled from a timer.
+Publishes ``/apprentice/command`` and ``state`` (apprentice_msgs/TinmanState, at 5 Hz and at
+once when the behaviour changes); ``state.model_kind`` is the neuron's active model, followed
+on ``/parameter_events``. All work is asynchronous: service calls to the neuron, the driver
+and the master are polled from a timer.
 """
 from __future__ import annotations
 
@@ -33,10 +42,13 @@ from apprentice_msgs.srv import (
     TrainModel,
 )
 import numpy as np
+from rcl_interfaces.msg import ParameterEvent
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_parameter_events
 from sensor_msgs.msg import JointState
 
+from eye_arm_nodes.brain import counted, si_text
 from eye_arm_nodes.conversions import (
     array_to_command,
     command_to_array,
@@ -51,15 +63,24 @@ from eye_arm_nodes.tinman_core import (
     BEHAVIOURS,
     FOLLOW_MODES,
     REPEAT_FILE,
+    TEST_MODES,
     TINMAN_FILE,
     RepeatBuffer,
     TinmanMemory,
     arm_settled,
     closed_loop_command,
+    live_test_poses,
+    reading_errors,
     split_poses,
 )
 from fuzzy_core.eye_arm import MODEL_KINDS
 from rtx_sim import commands, poses
+
+#: The eye-arm neuron, whose ``active_model`` parameter TINMAN reports as ``model_kind``.
+NEURON_NODE = '/eye_arm/eye_arm_neuron'
+#: Master modes a live test may hand back to after its teleoperation (a demonstration, which
+#: would start again from its beginning, is not given back: the master holds instead).
+RESTORABLE_MASTER_MODES = ('imitate', 'teleop', 'hold')
 
 
 class Tinman(Node):
@@ -67,6 +88,17 @@ class Tinman(Node):
 
     #: Seconds after an unanswered wake before TINMAN tries it again (see ``_retry_wake``).
     RETRY_WAKE_AFTER = 5.0
+
+    @property
+    def behaviour(self) -> str:
+        """The current behaviour; a change is published on ``state`` at the next tick."""
+        return self._behaviour
+
+    @behaviour.setter
+    def behaviour(self, value: str) -> None:
+        if value != getattr(self, '_behaviour', None):
+            self._state_changed = True
+        self._behaviour = value
 
     def __init__(self, **kwargs) -> None:
         super().__init__('tinman', **kwargs)
@@ -113,6 +145,10 @@ class Tinman(Node):
             (1e-4, 0.2))
         self.phase_timeout = declare(self, 'phase_timeout', 15.0,
                                      'Give up a pose step after this long (s).', (0.5, 600.0))
+        self.live_n = declare(self, 'live_test_poses', 0,
+                              'Live test: poses the master takes; 0 = the held-out poses of '
+                              'the teaching plan, N = N poses of a test plan (seed '
+                              'pose_seed + 1).', (0, 10000))
         self.repeat_max = declare(self, 'repeat_max', 12000,
                                   'Most commands the repeat buffer keeps (the newest; 10 min '
                                   'at 20 Hz).', (1, 10**7))
@@ -132,11 +168,11 @@ class Tinman(Node):
             'settle_tolerance': 'pos_tol', 'settle_speed': 'vel_tol',
             'settle_time': 'settle_time', 'imitation_match_tolerance': 'match_tol',
             'phase_timeout': 'phase_timeout', 'repeat_max': 'repeat_max',
-            'service_wait': 'service_wait'})
+            'service_wait': 'service_wait', 'live_test_poses': 'live_n'})
 
         self.envelope = commands.command_range(self.scenario.name)
         self.apprentice_names = None
-        self.behaviour = 'idle'
+        self._behaviour = 'idle'
         self.memory = TinmanMemory(scenario=self.scenario.name, follow_mode=self.follow_mode)
         self.repeat = RepeatBuffer()
         self.store = MemoryStore(self.memory_dir) if self.memory_dir else None
@@ -163,8 +199,18 @@ class Tinman(Node):
         self._follow_since = 0.0
         self._pending = None
         self._task = None
+        self._state_changed = True
+        #: the master's newest posture: (positions, speeds) of shoulder, elbow[, zed]
+        self._master_q: tuple[np.ndarray, np.ndarray] | None = None
+        self._master_sent: tuple[float, np.ndarray] | None = None
+        self.master_names = tuple(f'{self.scenario.master_arm}_{j}'
+                                  for j in ('shoulder', 'elbow', 'zed')[
+                                      :self.scenario.n_commands])
+        #: errors of the last live test (:func:`~eye_arm_nodes.tinman_core.reading_errors`)
+        self.last_live: dict | None = None
 
         self.cmd_pub = self.create_publisher(ArmCommand, '/apprentice/command', 10)
+        self.master_cmd_pub = self.create_publisher(ArmCommand, '/master/command', 10)
         self.state_pub = self.create_publisher(TinmanState, 'state', 10)
         self.create_subscription(JointState, '/apprentice/joint_states', self.on_joints,
                                  1)   # the newest posture: settle tests need no backlog
@@ -177,6 +223,9 @@ class Tinman(Node):
         self.create_subscription(ArmCommand, '/eye_arm/master_command', self.on_master_command,
                                  10)
         self.create_subscription(ArmCommand, '/eye_arm/own_command', self.on_own_command, 10)
+        self.create_subscription(JointState, '/master/joint_states', self.on_master_joints, 1)
+        self.create_subscription(ParameterEvent, '/parameter_events', self.on_parameter_event,
+                                 qos_profile_parameter_events)
         self.srv_clients = {
             'add': self.create_client(AddExample, '/eye_arm/add_example'),
             'train': self.create_client(TrainModel, '/eye_arm/train'),
@@ -184,6 +233,7 @@ class Tinman(Node):
             'save': self.create_client(SaveMemory, '/eye_arm/save'),
             'load': self.create_client(LoadMemory, '/eye_arm/load'),
             'home': self.create_client(MoveHome, '/apprentice/move_home'),
+            'master_mode': self.create_client(SetBehaviour, '/master/set_mode'),
         }
         self.create_service(SetBehaviour, 'set_behaviour', self.on_set_behaviour)
         self.create_service(SaveMemory, 'save_memory', self.on_save_memory)
@@ -268,15 +318,49 @@ class Tinman(Node):
         except ValueError:
             self._own_pred = None
 
+    def on_master_joints(self, msg: JointState) -> None:
+        """Keep the master's newest posture (a live test compares the readings with it)."""
+        try:
+            q = joint_state_positions(msg, self.master_names)
+        except ValueError as exc:
+            self.get_logger().warning(f'dropped master joint state: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        index = {name: k for k, name in enumerate(msg.name)}
+        speed = np.array([msg.velocity[index[n]] for n in self.master_names], dtype=float) \
+            if len(msg.velocity) == len(msg.name) else np.zeros(0)
+        self._master_q = (q, speed)
+
+    def on_parameter_event(self, msg: ParameterEvent) -> None:
+        """The neuron's ``active_model`` changed (a training, a ``ros2 param set``, a load)."""
+        if msg.node != NEURON_NODE:
+            return
+        for parameter in (*msg.new_parameters, *msg.changed_parameters):
+            if parameter.name == 'active_model':
+                kind = parameter.value.string_value
+                if kind != self.memory.model_kind:
+                    self.memory.model_kind = kind
+                    self._state_changed = True
+                    self.get_logger().info(f'the neuron\'s active model is now '
+                                           f'{kind or "none"}')
+
     def on_master_command(self, msg: ArmCommand) -> None:
-        """Follow: one step per master image, at the camera rate."""
-        if self.behaviour != 'follow':
+        """Follow: one step per master image, at the camera rate. Test: keep the reading."""
+        if self.behaviour not in ('follow', 'test'):
             return
         try:
             master = command_to_array(msg, use_z=self.scenario.n_commands == 3)
         except ValueError as exc:
             self.get_logger().warning(f'dropped master command: {exc}',
                                       throttle_duration_sec=5.0)
+            return
+        if self.behaviour == 'test':
+            # a live test takes the first reading of an image taken once the master was at
+            # rest in its pose: checked as each arrives (the newest may be a late, older one)
+            task, stamp = self._task or {}, stamp_to_seconds(msg.header.stamp)
+            if task.get('phase') == 'read' and 'reading' not in task and \
+                    stamp >= task['look_from']:
+                task['reading'] = (stamp, master)
             return
         env = self.envelope
         mode = self.follow_mode
@@ -319,9 +403,16 @@ class Tinman(Node):
             response.message = f'unknown behaviour {behaviour!r}; accepted: ' + ', '.join(
                 BEHAVIOURS)
             return response
-        recording = ''
+        recording = test_mode = ''
         if behaviour == 'repeat' and mode:
             recording, mode = mode, ''  # repeat a recorded follow: mode names the MCAP file
+        elif behaviour == 'test':
+            test_mode, mode = mode or 'offline', ''
+            if test_mode not in TEST_MODES:
+                response.success = False
+                response.message = f'unknown test mode {test_mode!r}; accepted: ' + \
+                    ', '.join(TEST_MODES)
+                return response
         if mode and mode not in FOLLOW_MODES:
             response.success = False
             response.message = f'unknown follow mode {mode!r}; accepted: ' + ', '.join(
@@ -336,10 +427,11 @@ class Tinman(Node):
                                                            self.scenario.n_commands)
                 self.get_logger().info(f'loaded {len(self.repeat)} commands of the follow '
                                        f'recorded in {recording}')
-            self._start(behaviour)
+            self._start(behaviour, test_mode=test_mode)
         except (RuntimeError, ValueError) as exc:
             response.success, response.message = False, str(exc)
             return response
+        self.publish_state()   # at once: a recording sees the change before its commands
         response.success, response.message = True, self.status
         return response
 
@@ -367,7 +459,7 @@ class Tinman(Node):
         return response
 
     # ------------------------------------------------------------------ behaviours
-    def _start(self, behaviour: str, move_home: bool = True) -> None:
+    def _start(self, behaviour: str, move_home: bool = True, test_mode: str = 'offline') -> None:
         if behaviour in ('sleep', 'wake') and self.store is None:
             raise ValueError(f'{behaviour} needs the memory_dir parameter to name a directory')
         if behaviour == 'sleep' and self._unloaded is not None and not self._taught_since:
@@ -375,8 +467,14 @@ class Tinman(Node):
                              'never loaded (the neuron did not answer the wake); saving now '
                              'would put these newborn memories over them. Wake first '
                              '(behaviour wake); the memories on disk are kept')
+        live = None
+        if behaviour == 'test' and test_mode == 'live':
+            live = self._live_test_plan()   # refuses before anything changes
         if behaviour in ('learn', 'watch'):
             self._taught_since = True
+        if self.behaviour == 'follow' and behaviour != 'follow':
+            self._log(f'follow ended: {counted(len(self.repeat), "command")} to repeat')
+        self._give_master_back()
         self._task = None
         self._pending = None
         self.progress = 0.0
@@ -399,10 +497,16 @@ class Tinman(Node):
             self._task = {'t0': self._now()}
             self.behaviour = 'repeat'
             self._log(f'repeating {len(self.repeat)} commands')
+        elif behaviour == 'test' and live is not None:
+            self._task = {'live': True, 'plan': live, 'i': 0, 'phase': 'master_mode',
+                          'readings': [], 'actual': [], 'skipped': 0}
+            self.behaviour = 'test'
+            self._log(f'live test: the master takes {counted(len(live), "pose")}, the '
+                      f'apprentice reads each with {self.memory.model_kind}')
         elif behaviour == 'test':
             self._task = {'phase': 'evaluate'}
             self.behaviour = 'test'
-            self._log('testing on the held-out examples')
+            self._log('testing on the held-out examples (offline)')
         elif behaviour == 'sleep':
             self._task = {'phase': 'home' if move_home else 'save'}
             self.behaviour = 'sleep'
@@ -422,6 +526,8 @@ class Tinman(Node):
                 self._tick_teach()
             elif self.behaviour == 'repeat':
                 self._tick_repeat()
+            elif self.behaviour == 'test' and self._task.get('live'):
+                self._tick_live_test()
             elif self.behaviour == 'test':
                 self._tick_test()
             elif self.behaviour == 'sleep':
@@ -442,6 +548,8 @@ class Tinman(Node):
         if held and self.current_cmd is not None and \
                 self._now() - self._last_sent >= self.heartbeat:
             self._send(self.current_cmd)
+        if self._state_changed:
+            self.publish_state()
 
     def _tick_teach(self) -> None:
         task = self._task
@@ -536,8 +644,8 @@ class Tinman(Node):
             if result is not None and result.success:
                 task['added'] += 1
                 self.counts = (result.n_train, result.n_test)
-                self.status = (f'{self.behaviour}: pose {i + 1}/{len(task["plan"])} stored '
-                               f'({which})')
+                self.status = (f'{self.behaviour}: pose {i + 1}/{len(task["plan"])} stored, '
+                               f'{result.n_train}+{result.n_test} examples')
             else:
                 self._log(f'pose {i + 1}: example refused: '
                           f'{getattr(result, "message", "no answer")}', warn=True)
@@ -562,8 +670,8 @@ class Tinman(Node):
             if result is not None and result.success:
                 self.memory.epoch += int(result.epochs)
                 self.memory.model_kind = self.model_kind
-                self._log(f'{result.message}; train RMSE {np.round(result.rmse_si, 4)} '
-                          '(rad or m)')
+                self._log(f'{result.message}; train RMSE '
+                          f'{si_text(result.joints, result.rmse_si)}')
             else:
                 self._log(f'training failed: {getattr(result, "message", "no answer")}',
                           warn=True)
@@ -589,9 +697,8 @@ class Tinman(Node):
             result = task['future'].result()
             if result is not None and result.success:
                 self.last_eval = result
-                errors = {j: round(float(v), 4)
-                          for j, v in zip(result.joints, result.rmse_si, strict=False)}
-                self._log(f'test: {result.message}; RMSE per joint {errors} (rad or m)')
+                self._log(f'test (offline): {result.message}; RMSE '
+                          f'{si_text(result.joints, result.rmse_si)}')
             else:
                 self._log(f'test failed: {getattr(result, "message", "no answer")}', warn=True)
             self.behaviour, self._task = 'idle', None
@@ -728,8 +835,135 @@ class Tinman(Node):
                           f'{getattr(result, "message", "no answer")}', warn=True)
                 task['phase'] = 'load'  # next tick tries the previous generation
 
+    # ------------------------------------------------------------------ live test
+    def _live_test_plan(self) -> np.ndarray:
+        """The poses of a live test; ``ValueError`` when one cannot be run now."""
+        if not self.memory.model_kind:
+            raise ValueError('a live test needs a trained model: watch or learn first, or '
+                             'train one with the /eye_arm/train service')
+        if not self.srv_clients['master_mode'].service_is_ready():
+            raise ValueError('a live test needs the master: its set_mode service '
+                             '(/master/set_mode) is not available')
+        teaching = poses.teaching_poses(self.scenario.name, self.n_poses, seed=self.pose_seed)
+        fresh = poses.teaching_poses(self.scenario.name, self.live_n,
+                                     seed=self.pose_seed + 1) if self.live_n else None
+        return live_test_poses(teaching, min(self.n_test, self.n_poses - 2), self.live_n,
+                               fresh)
+
+    def _give_master_back(self) -> None:
+        """A live test that ends early gives the master back its mode (not waiting)."""
+        task = self._task
+        if task and task.get('live') and task.get('master_previous') and \
+                self.srv_clients['master_mode'].service_is_ready():
+            self.srv_clients['master_mode'].call_async(
+                SetBehaviour.Request(behaviour=task['master_previous']))
+
+    def _tick_live_test(self) -> None:
+        """The master takes each test pose; the apprentice reads it live (Appendix I, 'h')."""
+        task = self._task
+        now = self._now()
+        phase = task['phase']
+        if phase == 'master_mode':
+            task['future'] = self._call('master_mode', SetBehaviour.Request(behaviour='teleop'))
+            task['phase'], task['since'] = 'master_moding', now
+        elif phase == 'master_moding':
+            if not task['future'].done():
+                self._waited_too_long(task, 'the master\'s set_mode')
+                return
+            result = task['future'].result()
+            if result is None or not result.success:
+                self._log(f'live test refused by the master: '
+                          f'{getattr(result, "message", "no answer")}', warn=True)
+                self.behaviour, self._task = 'idle', None
+                return
+            previous = result.previous
+            task['master_previous'] = previous if previous in RESTORABLE_MASTER_MODES \
+                else 'hold'
+            task['phase'], task['t'] = 'pose', now
+        elif phase in ('pose', 'read'):
+            self._tick_live_pose(task, now)
+        elif phase == 'restore':
+            task['future'] = self._call('master_mode', SetBehaviour.Request(
+                behaviour=task['master_previous']))
+            task['phase'], task['since'] = 'restoring', now
+        elif phase == 'restoring':
+            if not task['future'].done():
+                self._waited_too_long(task, 'the master\'s set_mode')
+                return
+            self._end_live_test(task)
+
+    def _tick_live_pose(self, task, now: float) -> None:
+        plan, i = task['plan'], task['i']
+        if i >= len(plan):
+            task['phase'] = 'restore'
+            return
+        pose = plan[i]
+        self.progress = i / len(plan)
+        if now - task['t'] > self.phase_timeout:
+            waiting = 'rest in it' if task['phase'] == 'pose' else 'reading'
+            self._log(f'live test pose {i + 1}: no {waiting} in {self.phase_timeout:.0f} s, '
+                      'skipped', warn=True)
+            task['skipped'] += 1
+            self._next_live_pose(task, now)
+            return
+        if task['phase'] == 'pose':
+            sent = self._master_sent
+            if sent is None or not np.array_equal(sent[1], pose) or \
+                    now - sent[0] >= self.heartbeat:
+                self.master_cmd_pub.publish(array_to_command(
+                    ArmCommand, pose, self.get_clock().now().to_msg()))
+                self._master_sent = (now, np.array(pose))
+            if self._master_q is None:
+                return
+            q, speed = self._master_q
+            target = commands.to_joint(self.scenario.master_kind, pose)
+            if arm_settled(q, target, speed, self.pos_tol, self.vel_tol):
+                task['still_since'] = task.get('still_since') or now
+                if now - task['still_since'] >= self.settle_time:
+                    task['look_from'], task['phase'] = task['still_since'], 'read'
+            else:
+                task['still_since'] = None
+        else:
+            reading = task.get('reading')
+            if reading is None:
+                return   # a reading of an image of the master at rest in the pose is needed
+            actual = commands.to_normalized(self.scenario.master_kind, self._master_q[0])
+            task['readings'].append(reading[1])
+            task['actual'].append(actual)
+            error = reading_errors(self.scenario.joints, [reading[1]], [actual])['mean']
+            self.status = (f'live test: pose {i + 1}/{len(plan)} read, error '
+                           f'{si_text(self.scenario.joints, error)}')
+            self.get_logger().info(
+                f'live test pose {i + 1}/{len(plan)}: the master holds '
+                f'{np.round(actual, 3).tolist()}, the apprentice reads '
+                f'{np.round(reading[1], 3).tolist()} (error '
+                f'{si_text(self.scenario.joints, error)})')
+            self._next_live_pose(task, now)
+
+    def _next_live_pose(self, task, now: float) -> None:
+        task['i'] += 1
+        task['phase'], task['t'] = 'pose', now
+        for key in ('still_since', 'look_from', 'reading'):
+            task.pop(key, None)
+
+    def _end_live_test(self, task) -> None:
+        """Sum the readings up per joint; log them and say them in the status."""
+        self.progress = 1.0
+        skipped = f', {task["skipped"]} skipped' if task['skipped'] else ''
+        if not task['readings']:
+            self._log(f'live test: no pose read{skipped}', warn=True)
+        else:
+            errors = reading_errors(self.scenario.joints, task['readings'], task['actual'])
+            self.last_live = errors
+            self._log(f'live test ({self.memory.model_kind}, '
+                      f'{counted(errors["n"], "pose")} read{skipped}): RMSE '
+                      f'{si_text(self.scenario.joints, errors["rmse"])}; max '
+                      f'{si_text(self.scenario.joints, errors["max"])}')
+        self.behaviour, self._task = 'idle', None
+
     def publish_state(self) -> None:
         """Publish TINMAN's state."""
+        self._state_changed = False
         msg = TinmanState(behaviour=self.behaviour, scenario=self.scenario.name,
                           follow_mode=self.follow_mode, model_kind=self.memory.model_kind,
                           age=self.memory.age, epoch=self.memory.epoch,

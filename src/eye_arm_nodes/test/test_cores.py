@@ -354,3 +354,47 @@ def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_
     assert list(figures['timings']) == order
     for name in ('report.md', 'figures.json', 'run.json'):
         assert (tmp_path / name).stat().st_mode & 0o777 == 0o644, name
+
+
+# ---------------------------------------------------------------------- live test, messages
+def test_live_test_poses_are_the_held_out_teaching_poses_or_a_test_plan():
+    from eye_arm_nodes.tinman_core import live_test_poses
+    teaching = np.arange(24.0).reshape(12, 2)
+    # split_poses holds out round(linspace(12/6, 12 - 12/6, 3)) = poses 2, 6 and 10
+    assert live_test_poses(teaching, 3, 0).tolist() == teaching[[2, 6, 10]].tolist()
+    fresh = -np.arange(10.0).reshape(5, 2)
+    assert live_test_poses(teaching, 3, 2, fresh).tolist() == fresh[:2].tolist()
+    with pytest.raises(ValueError, match='no teaching pose is held out'):
+        live_test_poses(teaching, 0, 0)
+    with pytest.raises(ValueError, match='at least 6 poses is needed, got 5'):
+        live_test_poses(teaching, 3, 6, fresh)
+    with pytest.raises(ValueError, match='must be >= 0'):
+        live_test_poses(teaching, 3, -1)
+
+
+def test_reading_errors_per_joint_in_si_units():
+    from eye_arm_nodes.tinman_core import reading_errors
+    readings = [[0.5, 0.5, 0.5], [0.6, 0.5, 0.25]]
+    actual = [[0.5, 0.4, 0.5], [0.5, 0.5, 0.5]]
+    e = reading_errors(['shoulder', 'elbow', 'z'], readings, actual)
+    # hand-worked: shoulder errors 0 and 0.1 (x pi rad), elbow 0.1 and 0, z 0 and -0.25 x 0.6 m
+    assert e['n'] == 2
+    assert e['rmse'] == pytest.approx([0.1 * np.pi / np.sqrt(2), 0.1 * np.pi / np.sqrt(2),
+                                       0.15 / np.sqrt(2)])
+    assert e['max'] == pytest.approx([0.1 * np.pi, 0.1 * np.pi, 0.15])
+    assert e['mean'] == pytest.approx([0.05 * np.pi, 0.05 * np.pi, -0.075])
+    with pytest.raises(ValueError, match='must both be'):
+        reading_errors(['shoulder', 'elbow'], readings, actual)
+    with pytest.raises(ValueError, match="unknown joints \\['wrist'\\]"):
+        reading_errors(['shoulder', 'wrist'], [[0.5, 0.5]], [[0.5, 0.5]])
+
+
+def test_messages_count_and_convert_units():
+    from eye_arm_nodes.brain import counted, describe_known, si_text
+    assert [counted(n, 'epoch') for n in (0, 1, 2)] == ['0 epochs', '1 epoch', '2 epochs']
+    assert si_text(['shoulder', 'z'], [np.pi / 4, 0.01]) == 'shoulder 45.00 deg, z 10.00 mm'
+    assert describe_known('klassic', []).startswith("unknown model kind 'klassic'; known kinds:")
+    assert describe_known('classic', ['rbf']).startswith(
+        "model 'classic' is not trained; trained: rbf. Train it first: ros2 service call "
+        '/eye_arm/train')
+    assert describe_known('rbf', ['rbf']) == ''

@@ -581,3 +581,140 @@ def test_neuron_sees_while_it_trains_and_answers_services_after_the_training(gra
     assert training.result().success and training.result().epochs == 40000
     assert evaluation.result().success and 'classic on 3 test examples' in \
         evaluation.result().message
+
+
+def _active_model_event(kind: str):
+    """A parameter event of the neuron saying its active model is ``kind``."""
+    from rcl_interfaces.msg import Parameter as ParameterMsg
+    from rcl_interfaces.msg import ParameterEvent, ParameterType, ParameterValue
+    return ParameterEvent(node='/eye_arm/eye_arm_neuron', changed_parameters=[ParameterMsg(
+        name='active_model', value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                                  string_value=kind))])
+
+
+def test_tinman_live_test_has_the_master_take_the_held_out_poses_and_scores_the_readings(
+        graph):
+    """The live test (the listing's human test): the master, switched to teleop, is sent the
+    held-out poses of the teaching plan one by one; once it is at rest in each, the first
+    reading of an image taken then is compared with the posture it actually holds (not the
+    pose it was sent), per joint; the master gets its mode back at the end."""
+    from apprentice_msgs.msg import TinmanState
+    from builtin_interfaces.msg import Time as TimeMsg
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import Parameter
+    from rclpy.qos import qos_profile_parameter_events
+
+    from eye_arm_nodes.conversions import array_to_command, command_to_array, seconds_to_stamp
+    from eye_arm_nodes.tinman import Tinman
+    from rtx_sim import commands, poses
+
+    tinman = graph.add(Tinman, '/tinman', parameter_overrides=[
+        Parameter('n_poses', value=12), Parameter('n_test', value=3),
+        Parameter('settle_time', value=0.0), Parameter('phase_timeout', value=20.0)])
+    probe = graph.probe
+    modes, sent, states = ['imitate'], [], []
+
+    def on_set_mode(request, response):
+        response.previous, response.success = modes[-1], True
+        modes.append(request.behaviour)
+        return response
+
+    probe.create_service(SetBehaviour, '/master/set_mode', on_set_mode)
+    probe.create_subscription(ArmCommand, '/master/command',
+                              lambda m: sent.append(command_to_array(m, use_z=False)), 10)
+    probe.create_subscription(TinmanState, '/tinman/state', states.append, 10)
+    master = probe.create_publisher(JointState, '/master/joint_states', 10)
+    readings = probe.create_publisher(ArmCommand, '/eye_arm/master_command', 10)
+    events = probe.create_publisher(ParameterEvent, '/parameter_events',
+                                    qos_profile_parameter_events)
+    hold_error = np.array([0.005, -0.004])    # rad: the master holds the pose a little off
+    read_error = np.array([0.02, -0.01])      # normalised: what the apprentice misreads
+    now = lambda: probe.get_clock().now().nanoseconds * 1e-9  # noqa: E731
+
+    def tick():
+        if not sent:
+            return
+        q = commands.to_joint('human', sent[-1]) + hold_error
+        master.publish(JointState(name=['human_shoulder', 'human_elbow'], position=list(q),
+                                  velocity=[0.0, 0.0]))
+        held = commands.to_normalized('human', q)
+        readings.publish(array_to_command(ArmCommand, held + read_error,
+                                          seconds_to_stamp(TimeMsg, now())))
+        # a late reading of an image taken long before: never the one that counts
+        readings.publish(array_to_command(ArmCommand, held + 0.3,
+                                          seconds_to_stamp(TimeMsg, now() - 60.0)))
+
+    probe.create_timer(0.02, tick)
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='test', mode='sideways'))
+    assert not response.success and 'accepted: offline, live' in response.message
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='test', mode='live'))
+    assert not response.success and 'needs a trained model' in response.message
+
+    # the neuron says (on /parameter_events) that classic is its active model
+    assert graph.spin_until(lambda: (events.publish(_active_model_event('classic')),
+                                     tinman.memory.model_kind == 'classic')[1])
+    assert graph.spin_until(lambda: bool(states) and states[-1].model_kind == 'classic')
+    response = graph.call(SetBehaviour, '/tinman/set_behaviour',
+                          SetBehaviour.Request(behaviour='test', mode='live'))
+    assert response.success, response.message
+    assert graph.spin_until(lambda: tinman.behaviour == 'idle', timeout=60.0)
+
+    teaching = poses.teaching_poses('2d', 12, seed=0)
+    held_out = teaching[[2, 6, 10]]   # linspace(12/6, 12 - 12/6, 3) = 2, 6, 10
+    taken = [pose for k, pose in enumerate(sent) if k == 0 or not np.array_equal(pose,
+                                                                                  sent[k - 1])]
+    assert np.allclose(taken, held_out)
+    assert modes == ['imitate', 'teleop', 'imitate']
+    live = tinman.last_live
+    assert live['n'] == 3
+    assert live['rmse'] == pytest.approx(np.abs(read_error) * np.pi, abs=1e-9)
+    assert live['max'] == pytest.approx(np.abs(read_error) * np.pi, abs=1e-9)
+    assert live['mean'] == pytest.approx(read_error * np.pi, abs=1e-9)
+    assert 'live test (classic, 3 poses read): RMSE shoulder 3.60 deg, elbow 1.80 deg' in \
+        tinman.status
+    assert graph.spin_until(lambda: states[-1].behaviour == 'idle' and
+                            states[-1].status == tinman.status)
+
+
+def test_neuron_active_model_says_unknown_or_untrained_and_follows_trainings(graph):
+    """``active_model``: an unknown kind is refused as unknown (with the known kinds), a known
+    but untrained one as untrained (with how to train it); a training makes its kind the
+    active model and the parameter says so; every change is logged."""
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm')
+    events = []
+    graph.probe.create_subscription(ParameterEvent, '/parameter_events', events.append, 10)
+
+    def set_active(kind):
+        return neuron.set_parameters([Parameter('active_model', value=kind)])[0]
+
+    refused = set_active('klassic')
+    assert not refused.successful
+    assert refused.reason.startswith("unknown model kind 'klassic'; known kinds: ")
+    assert 'classic' in refused.reason and 'maxmin_mbms' in refused.reason
+    refused = set_active('classic')
+    assert not refused.successful
+    assert refused.reason.startswith("model 'classic' is not trained; trained: none yet")
+    assert '/eye_arm/train' in refused.reason
+    rng = np.random.default_rng(0)
+    for i in range(6):
+        neuron.brain.add_example('train', rng.uniform(0, 1, (12, 16)), [0.1 + 0.1 * i, 0.5])
+    from apprentice_msgs.srv import TrainModel
+    trained = graph.call(TrainModel, '/eye_arm/train', TrainModel.Request(
+        model_kind='maxmin_alpha'))
+    assert trained.success and trained.message.startswith('trained maxmin_alpha: 1 epoch in ')
+    assert neuron.get_parameter('active_model').value == 'maxmin_alpha' == neuron.brain.active
+    assert graph.spin_until(lambda: any(
+        e.node == '/eye_arm/eye_arm_neuron' and any(
+            p.name == 'active_model' and p.value.string_value == 'maxmin_alpha'
+            for p in e.changed_parameters) for e in events))
+    refused = set_active('classic')
+    assert not refused.successful and 'trained: maxmin_alpha.' in refused.reason
+    refused = set_active('')
+    assert not refused.successful and 'cannot be emptied' in refused.reason
+    assert neuron.brain.active == 'maxmin_alpha'
