@@ -4,10 +4,13 @@
                                    [--respawn] [--set NODE.PARAM=VALUE ...]
 
 Every node runs in its own process with the scenario's parameters (``config/``); the
-bringup prints a line each time TINMAN's behaviour, progress or status changes, and stops
-every process cleanly on Ctrl-C or when one dies. With ``--respawn`` a node whose process
-dies is started again at once from a warm spare (a process that has done its imports), and
-the graph goes on; one that dies within 3 s of its start still stops the graph.
+bringup prints a line when TINMAN's state changes - its behaviour, model, age or follow mode,
+the kind of its status (not the numbers in it), its progress by a tenth, or, outside
+learn and watch, its example count by ten - and stops every process cleanly on Ctrl-C or
+when one dies. Unknown options are refused (``--ros-args ...`` sections are left to ROS).
+With ``--respawn`` a node whose process dies is started again at once from a warm spare (a
+process that has done its imports), and the graph goes on; one that dies within 3 s of its
+start still stops the graph.
 Then drive the apprentice with ``ros2 service call /tinman/set_behaviour ...``.
 """
 from __future__ import annotations
@@ -15,13 +18,89 @@ from __future__ import annotations
 import argparse
 import logging
 from pathlib import Path
+import re
 import sys
 import tempfile
 
 import yaml
 
-from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+from eye_arm_nodes.graph import GraphOptions, apprentice_graph, split_ros_args
 from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
+
+#: Behaviours whose progress (poses done, time replayed) means something.
+PROGRESSING = ('learn', 'watch', 'repeat', 'test')
+_NUMBER = re.compile(r'-?\d+(?:\.\d+)?')
+_COUNTED_PLURAL = re.compile(r'# (\w+?)s\b')
+
+
+def status_kind(status: str) -> str:
+    """A status without its numbers (and the plural they take): what kind of status it is.
+
+    Examples
+    --------
+    >>> status_kind('following (open_loop), 1 command') == status_kind(
+    ...     'following (open_loop), 2 commands')
+    True
+    >>> status_kind('watch: pose 3/97 stored, 2+1 examples')
+    'watch: pose #/# stored, #+# example'
+    """
+    return _COUNTED_PLURAL.sub(r'# \1', _NUMBER.sub('#', status))
+
+
+class StateLines:
+    """Which TINMAN states are worth a line: changes, not ticks.
+
+    Parameters
+    ----------
+    progress_step : float
+        A progressing behaviour (learn, watch, repeat, test) gets a line each time its
+        progress enters a new step of this size.
+    count_step : int
+        Outside learn and watch, a line each time the example count enters a new step of
+        this size (examples added from outside, e.g. by the main job).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as S
+    >>> lines = StateLines()
+    >>> state = S(behaviour='follow', progress=0.0, age=0, n_train=88, n_test=9,
+    ...           model_kind='rbf', follow_mode='open_loop', status='following, 5 commands')
+    >>> lines.line(state)
+    'TINMAN follow | age 0, 88+9 examples, model rbf | following, 5 commands'
+    >>> state.status = 'following, 6 commands'
+    >>> lines.line(state) is None
+    True
+    """
+
+    def __init__(self, progress_step: float = 0.1, count_step: int = 10) -> None:
+        if not 0.0 < progress_step <= 1.0 or count_step < 1:
+            raise ValueError(f'progress_step must be in (0, 1] and count_step >= 1, got '
+                             f'{progress_step} and {count_step}')
+        self.progress_step = progress_step
+        self.count_step = count_step
+        self._shown: tuple | None = None
+
+    def key(self, state) -> tuple:
+        """What must change for a new line."""
+        progressing = state.behaviour in PROGRESSING
+        teaching = state.behaviour in ('learn', 'watch')
+        return (state.behaviour, state.model_kind, state.age, state.follow_mode,
+                status_kind(state.status),
+                int(min(state.progress, 1.0) / self.progress_step + 1e-9) if progressing
+                else None,
+                None if teaching else (state.n_train + state.n_test) // self.count_step)
+
+    def line(self, state) -> str | None:
+        """The line to print for ``state`` (a TinmanState), or None when nothing changed."""
+        key = self.key(state)
+        if key == self._shown:
+            return None
+        self._shown = key
+        progress = f' {100 * min(state.progress, 1.0):3.0f}%' \
+            if state.behaviour in PROGRESSING else ''
+        return (f'TINMAN {state.behaviour}{progress} | age {state.age}, '
+                f'{state.n_train}+{state.n_test} examples, model {state.model_kind or "-"} | '
+                f'{state.status}')
 
 
 def parse_overrides(items: list[str]) -> dict:
@@ -47,7 +126,8 @@ def main(argv=None) -> None:
                         help='start a node that dies again, from a warm spare')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
                         help='override a node parameter, e.g. tinman.n_poses=20')
-    args, _ros_args = parser.parse_known_args(sys.argv[1:] if argv is None else argv)
+    own, _ros_args = split_ros_args(list(sys.argv[1:] if argv is None else argv))
+    args = parser.parse_args(own)   # a mistyped option is refused, with the usage
     try:
         overrides = parse_overrides(args.set)
         run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix='apprentice-'))
@@ -68,18 +148,14 @@ def main(argv=None) -> None:
         graph.start()
         from eye_arm_nodes.graph_client import GraphClient
         client = GraphClient('bringup_progress')
-        shown = ['']
+        lines = StateLines()
 
         def show_progress() -> bool:
             client.spin_for(0.2)
-            state = client.state
-            if state is not None:
-                line = (f'[bringup] TINMAN {state.behaviour} {100 * state.progress:3.0f}% | '
-                        f'age {state.age}, {state.n_train}+{state.n_test} examples, '
-                        f'model {state.model_kind or "-"} | {state.status}')
-                if line != shown[0]:
-                    print(line, flush=True)
-                    shown[0] = line
+            if client.state is not None:
+                line = lines.line(client.state)
+                if line is not None:
+                    print(f'[bringup] {line}', flush=True)
             return False
 
         graph.run_until(show_progress, timeout=float('inf'))

@@ -12,6 +12,32 @@ RECORDED_TOPICS = ('/apprentice/joint_states', '/master/joint_states', '/apprent
                    '/eye_arm/master_command', '/eye_arm/own_command', '/tinman/state')
 
 
+def split_ros_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """Split a command line into the program's own options and the ROS arguments.
+
+    ``ros2 run`` and launch files append ``--ros-args ... [--]`` sections; the program parses
+    the rest strictly, so that a mistyped option is refused rather than ignored.
+
+    Examples
+    --------
+    >>> split_ros_args(['--scenario', '3d', '--ros-args', '-r', '__ns:=/x', '--', '--respawn'])
+    (['--scenario', '3d', '--respawn'], ['--ros-args', '-r', '__ns:=/x', '--'])
+    """
+    own: list[str] = []
+    ros: list[str] = []
+    inside = False
+    for arg in argv:
+        if arg == '--ros-args':
+            inside = True
+            ros.append(arg)
+        elif inside:
+            ros.append(arg)
+            inside = arg != '--'
+        else:
+            own.append(arg)
+    return own, ros
+
+
 def config_file(scenario: str) -> Path:
     """The installed YAML parameter file of a scenario (``share/eye_arm_nodes/config``)."""
     from ament_index_python.packages import get_package_share_directory

@@ -380,7 +380,7 @@ class Tinman(Node):
         self._send(cmd)
         self.repeat.append(self._now(), cmd)
         self.repeat.trim(self.repeat_max)   # a long follow keeps its last repeat_max commands
-        self.status = f'following ({mode}), {len(self.repeat)} commands'
+        self.status = f'following ({mode}), {counted(len(self.repeat), "command")}'
 
     # ------------------------------------------------------------------ services
     def _set_follow_mode(self, mode: str) -> None:
@@ -496,7 +496,7 @@ class Tinman(Node):
                 raise ValueError('nothing to repeat: follow something first')
             self._task = {'t0': self._now()}
             self.behaviour = 'repeat'
-            self._log(f'repeating {len(self.repeat)} commands')
+            self._log(f'repeating {counted(len(self.repeat), "command")}')
         elif behaviour == 'test' and live is not None:
             self._task = {'live': True, 'plan': live, 'i': 0, 'phase': 'master_mode',
                           'readings': [], 'actual': [], 'skipped': 0}
@@ -680,7 +680,7 @@ class Tinman(Node):
     def _tick_repeat(self) -> None:
         cmd = self.repeat.command_at(self._now() - self._task['t0'])
         if cmd is None:
-            self._log(f'repeat done ({len(self.repeat)} commands)')
+            self._log(f'repeat done ({counted(len(self.repeat), "command")})')
             self.behaviour, self._task = 'idle', None
             return
         self.progress = (self._now() - self._task['t0']) / max(self.repeat.arrays()[0][-1],

@@ -398,3 +398,83 @@ def test_messages_count_and_convert_units():
         "model 'classic' is not trained; trained: rbf. Train it first: ros2 service call "
         '/eye_arm/train')
     assert describe_known('rbf', ['rbf']) == ''
+
+
+# ---------------------------------------------------------------------- bringup
+def test_bringup_prints_state_changes_not_ticks():
+    """A watch of 97 poses (each state seen three times, as at 5 Hz), a training and a
+    follow of 300 frames: a line per tenth of the watch and per change of kind, no more."""
+    from types import SimpleNamespace
+
+    from eye_arm_nodes.brain import counted
+    from eye_arm_nodes.bringup import StateLines
+    lines = StateLines()
+    printed = []
+
+    def see(**fields):
+        state = SimpleNamespace(**{'behaviour': 'idle', 'progress': 0.0, 'age': 0,
+                                   'n_train': 0, 'n_test': 0, 'model_kind': '',
+                                   'follow_mode': 'open_loop', 'status': 'idle', **fields})
+        for _ in range(3):
+            line = lines.line(state)
+            if line is not None:
+                printed.append(line)
+
+    see()
+    see(behaviour='watch', status='watch: 97 poses, 9 held out')
+    n_test = 0
+    for i in range(97):
+        n_test += i in (5, 16, 27, 38, 48, 59, 70, 81, 91)
+        see(behaviour='watch', progress=i / 97, n_train=i + 1 - n_test, n_test=n_test,
+            status=f'watch: pose {i + 1}/97 stored, {i + 1 - n_test}+{n_test} examples')
+    see(behaviour='watch', progress=1.0, n_train=88, n_test=9, status='training maxmin_mbms')
+    see(progress=1.0, n_train=88, n_test=9, model_kind='maxmin_mbms',
+        status='trained maxmin_mbms: 1 epoch in 0.01 s; train RMSE shoulder 8.75 deg')
+    for k in range(300):
+        see(behaviour='follow', n_train=88, n_test=9, model_kind='maxmin_mbms',
+            status=f'following (open_loop), {counted(k + 1, "command")}')
+    see(n_train=88, n_test=9, model_kind='classic', status='follow ended: 300 commands')
+    # idle; the watch's start, a line per tenth of its poses, its end (1.0, training); the
+    # trained model; the follow's start; the model change
+    watch = [line for line in printed if line.startswith('TINMAN watch')]
+    tenths = sorted({int(i / 97 * 10) for i in range(97)})
+    assert len(tenths) == 10
+    assert len(watch) == 1 + len(tenths) + 1        # start, a line per tenth, the training
+    assert [line for line in printed if 'following' in line] == [
+        'TINMAN follow | age 0, 88+9 examples, model maxmin_mbms | '
+        'following (open_loop), 1 command']
+    assert printed[-1].endswith('model classic | follow ended: 300 commands')
+    assert len(printed) == 1 + len(watch) + 1 + 1 + 1
+    # examples added while idle (the main job's own calls) show by tens
+    counted_lines = StateLines()
+    shown = [counted_lines.line(SimpleNamespace(
+        behaviour='idle', progress=0.0, age=0, n_train=n, n_test=0, model_kind='',
+        follow_mode='open_loop', status='idle')) for n in range(25)]
+    assert sum(line is not None for line in shown) == 3   # 0-9, 10-19, 20-24
+
+
+def test_bringup_refuses_unknown_options_but_leaves_ros_args_to_ros(capsys):
+    from eye_arm_nodes import bringup
+    from eye_arm_nodes.graph import split_ros_args
+    with pytest.raises(SystemExit) as exit_info:
+        bringup.main(['--bogus'])
+    assert exit_info.value.code == 2
+    assert 'unrecognized arguments: --bogus' in capsys.readouterr().err
+    # what ros2 run appends is accepted (the bad --set then stops it before any start)
+    with pytest.raises(SystemExit) as exit_info:
+        bringup.main(['--set', 'nonsense', '--ros-args', '-r', '__node:=x', '--bogus'])
+    assert exit_info.value.code == 2
+    assert '--set takes NODE.PARAM=VALUE' in capsys.readouterr().err
+    assert split_ros_args(['--ros-args', '-p', 'a:=1', '--', '--scenario', '3d']) == (
+        ['--scenario', '3d'], ['--ros-args', '-p', 'a:=1', '--'])
+    assert split_ros_args(['--respawn']) == (['--respawn'], [])
+
+
+@pytest.mark.parametrize('name', ['eye_arm_nodes.brain', 'eye_arm_nodes.bringup',
+                                  'eye_arm_nodes.graph', 'eye_arm_nodes.memory',
+                                  'eye_arm_nodes.tinman_core'])
+def test_docstring_examples_run(name):
+    import doctest
+    import importlib
+    result = doctest.testmod(importlib.import_module(name))
+    assert result.failed == 0 and result.attempted > 0
