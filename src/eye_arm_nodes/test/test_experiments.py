@@ -5,6 +5,7 @@ thesis' but the machinery, the report and the laws below must hold at any size.
 """
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 import re
@@ -15,6 +16,8 @@ import pytest
 from eye_arm_nodes.experiments import cli
 from eye_arm_nodes.experiments.common import (
     EARLIER_MASTER_VIEW,
+    NO_FIGURE,
+    VERDICTS,
     CameraView,
     DataSet,
     ExperimentConfig,
@@ -31,6 +34,7 @@ from eye_arm_nodes.experiments.common import (
     split_mask,
     two_views,
 )
+from eye_arm_nodes.experiments.progress import Heartbeat, status
 from eye_arm_nodes.experiments.three_d import SIDE, eye_sensitivity
 from eye_arm_nodes.tinman_core import split_poses
 
@@ -331,8 +335,221 @@ def test_length_normalisation_measures_the_second_arm_from_its_images():
 
 
 def test_result_rejects_unknown_verdict():
-    with pytest.raises(ValueError, match="agree must be 'yes', 'no' or 'partly', got 'maybe'"):
+    with pytest.raises(ValueError, match="agree must be one of .*'no figure to compare'.*, "
+                                         "got 'maybe'"):
         Result('x', 'X').claim('c', 'm', 'maybe')
+    res = Result('x', 'X')
+    res.claim('c', 'm', NO_FIGURE)
+    assert res.claims[0]['agree'] == 'no figure to compare'
+
+
+# ---------------------------------------------------------------- progress
+class _Clock:
+    def __init__(self):
+        self.t = 100.0
+
+    def __call__(self):
+        return self.t
+
+
+def test_heartbeat_writes_a_line_per_interval_to_a_log():
+    out, clock = io.StringIO(), _Clock()
+    beat = Heartbeat(out, interval=10.0, clock=clock, tty=False)
+    beat.begin('2/7 coat')
+    status('fitting classic on 88 pairs')
+    clock.t += 9.9
+    assert not beat.tick() and out.getvalue() == ''
+    clock.t += 0.2
+    assert beat.tick()
+    assert out.getvalue() == '[experiments] 2/7 coat, 10 s: fitting classic on 88 pairs\n'
+    clock.t += 5.0
+    assert not beat.tick()                     # the next line comes 10 s after the last
+    status('5-fold CV of classic on 88 pairs')
+    clock.t += 5.0
+    assert beat.tick()
+    assert out.getvalue().splitlines()[-1] == ('[experiments] 2/7 coat, 20 s: 5-fold CV of '
+                                               'classic on 88 pairs')
+    beat.say('[experiments] coat done')
+    clock.t += 9.0
+    assert not beat.tick()                     # a permanent line also counts as life
+    assert len(out.getvalue().splitlines()) == 3
+
+
+def test_heartbeat_rewrites_one_line_on_a_terminal():
+    out, clock = io.StringIO(), _Clock()
+    beat = Heartbeat(out, clock=clock, tty=True)
+    assert beat.interval == 1.0
+    beat.begin('1/1 three_d')
+    status('rendering 190 3D poses')
+    clock.t += 1.0
+    beat.tick()
+    clock.t += 1.0
+    beat.tick()
+    assert out.getvalue().count('\n') == 0 and out.getvalue().count('\r') == 2
+    beat.say('done')
+    assert out.getvalue().endswith('\r\x1b[Kdone\n')     # status line cleared first
+    with pytest.raises(ValueError, match='interval must be > 0 s, got 0.0'):
+        Heartbeat(out, interval=0.0)
+
+
+# ---------------------------------------------------------------- verdicts
+def test_footnote_4_is_judged_against_the_thesis_figures():
+    from eye_arm_nodes.experiments.classic_vs_fuzzy import THESIS_GAIN, gain_verdict
+    assert THESIS_GAIN == {'train': 6.0, 'test': 3.5}
+    assert gain_verdict({'train': 6.0, 'test': 3.5}) == ('yes', ['train', 'test'])
+    # the gains the old rule accepted ("yes" at 3x and 2x) are far from 6 and 3.5
+    assert gain_verdict({'train': 3.0, 'test': 2.0}) == ('no', [])
+    assert gain_verdict({'train': 6.5, 'test': 2.0}) == ('partly', ['train'])
+    # the 25 % band: 4.5 ... 7.5 and 2.625 ... 4.375
+    assert gain_verdict({'train': 4.49, 'test': 4.38})[0] == 'no'
+    assert gain_verdict({'train': 7.5, 'test': 2.625})[0] == 'yes'
+    with pytest.raises(ValueError, match="gains must have the keys"):
+        gain_verdict({'train': 6.0})
+
+
+def test_satisfactory_is_a_fraction_of_the_constant_model():
+    from eye_arm_nodes.experiments.classic_vs_fuzzy import fraction_of_constant
+    assert fraction_of_constant([3.0, 12.0], [12.0, 16.0]) == [0.25, 0.75]
+    assert fraction_of_constant([1.0], [0.0]) == [float('inf')]
+    with pytest.raises(ValueError, match='the same length, got 2 and 1'):
+        fraction_of_constant([1.0, 2.0], [1.0])
+
+
+# ---------------------------------------------------------------- arm2, factor by factor
+@needs_gl
+def test_arm2_decomposition_renders_between_skin_and_arm2():
+    from eye_arm_nodes.experiments.appearance import decomposition_looks, extra_appearances
+    from rtx_sim import SceneOptions
+    from rtx_sim import world as rtx_world
+    cfg = ExperimentConfig(quick=True, n_poses_2d=8, n_test_2d=2)
+    looks = decomposition_looks()
+    before = (rtx_world.APPEARANCES, dict(rtx_world._APPEARANCE))
+    with extra_appearances(looks) as names:
+        parts = {p: collect_2d(cfg, options=SceneOptions(appearance=n))
+                 for p, n in zip(looks, names, strict=True)}
+    assert (rtx_world.APPEARANCES, rtx_world._APPEARANCE) == before   # restored
+    with pytest.raises(ValueError, match='appearance must be one of'):
+        SceneOptions(appearance=names[0])
+    skin = collect_2d(cfg, options=SceneOptions(appearance='skin'))
+    arm2 = collect_2d(cfg, options=SceneOptions(appearance='arm2'))
+    np.testing.assert_array_equal(parts['all'].images, arm2.images)
+    origin = shoulder_pixel_2d()
+    ref = arm_reach(skin.images, origin)
+    # the length alone makes the arm reach as far as arm2; the girth and colour alone do not
+    assert arm_reach(parts['length'].images, origin) / ref == pytest.approx(
+        looks['length']['length'], abs=0.04)
+    assert arm_reach(parts['girth'].images, origin) == pytest.approx(ref, rel=0.03)
+    assert arm_reach(parts['colour'].images, origin) == pytest.approx(ref, rel=0.03)
+    # the colour alone changes the pixels of the arm, not where it is
+    moved = np.abs(parts['colour'].images.astype(int) - skin.images) > 30
+    assert moved.any() and not np.array_equal(parts['colour'].images, arm2.images)
+    with pytest.raises(ValueError, match="lack 'girth'"):
+        with extra_appearances({'bad': {'skin': (1, 1, 1), 'sleeve': None,
+                                        'sleeve_geoms': (), 'length': 1.0}}):
+            pass
+
+
+# ---------------------------------------------------------------- camera search
+def test_look_at_and_framing_hand_worked():
+    from eye_arm_nodes.experiments.camera_search import cv_score, frame
+    from eye_arm_nodes.experiments.common import look_at_matrix
+    R = look_at_matrix(np.array([2.0, 0.0, 0.0]), np.zeros(3))   # looking along -x
+    np.testing.assert_allclose(R, [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-12)
+    # a 2 m wide, 1 m tall box 4 m away: the width decides, with aspect 2
+    pts = np.array([[0.0, y, z] for y in (-1.0, 1.0) for z in (-0.5, 0.5)])
+    view = frame(np.array([4.0, 0.0, 0.0]), pts, margin=0.0, aspect=2.0)
+    assert view.fovy == pytest.approx(2 * np.degrees(np.arctan(0.125)), abs=0.01)
+    assert frame(np.array([4.0, 0.0, 0.0]), pts, margin=0.0, aspect=1.0).fovy == \
+        pytest.approx(2 * np.degrees(np.arctan(0.25)), abs=0.01)
+    assert cv_score([9.0, 18.0, 30.0]) == pytest.approx(0.05 + 0.1 + 0.05)
+    with pytest.raises(ValueError, match='straight up or down'):
+        look_at_matrix(np.array([0.0, 0.0, 2.0]), np.zeros(3))
+    with pytest.raises(ValueError, match='behind the camera'):
+        frame(np.array([4.0, 0.0, 0.0]), pts, target=np.array([8.0, 0.0, 0.0]))
+
+
+@needs_gl
+def test_framed_placements_keep_the_sweep_in_the_image():
+    from eye_arm_nodes.experiments.camera_search import (
+        oblique_candidates,
+        side_candidates,
+        swept_points,
+    )
+    from rtx_sim import poses
+    pts = swept_points(poses.teaching_poses('3d', 12, seed=0))
+    cands = oblique_candidates(pts, azimuths=(30.0,), distances=(1.2,)) + side_candidates(pts)
+    for cand, camera in zip(cands, ('master_oblique', SIDE, SIDE, SIDE), strict=True):
+        with World('scene_3d') as world:
+            cand.view.apply(world, camera)
+            world.set_joint_positions('master', world.keyframe_positions('master'))
+            uv = np.array([world.project(camera, p) for p in pts[::7]])
+        # every corner inside the 256 x 192 image, and the margin leaves a border
+        assert uv[:, 0].min() > 0 and uv[:, 0].max() < 256, cand.name
+        assert uv[:, 1].min() > 0 and uv[:, 1].max() < 192, cand.name
+        assert min(uv[:, 1].min(), 192 - uv[:, 1].max(), uv[:, 0].min() * 0.75,
+                   (256 - uv[:, 0].max()) * 0.75) < 20, cand.name   # tight in one direction
+    # placing the fixed side camera where the scene has it changes nothing
+    from eye_arm_nodes.experiments.common import CameraView
+    with World('scene_3d') as world:
+        cid = world.model.camera(SIDE).id
+        before = world.render(SIDE)
+        pos = world.data.cam_xpos[cid].copy()
+        ahead = pos - world.data.cam_xmat[cid].reshape(3, 3)[:, 2]
+        CameraView(tuple(pos), tuple(ahead), float(world.model.cam_fovy[cid])).apply(world, SIDE)
+        world.set_joint_positions('master', world.keyframe_positions('master'))
+        np.testing.assert_array_equal(world.render(SIDE), before)
+
+
+# ---------------------------------------------------------------- low to high resolution
+def test_upsampled_weights_give_the_coarse_output_at_the_fine_eye():
+    from eye_arm_nodes.experiments.resolution import upsample_weights
+    from rtx_sim import Eye
+    rng = np.random.default_rng(3)
+    images = rng.integers(0, 256, (5, 192, 256)).astype(np.uint8)
+    lo = np.stack([Eye(rows=12, cols=16)(img).ravel() for img in images])
+    hi = np.stack([Eye(rows=24, cols=32)(img).ravel() for img in images])
+    W = rng.normal(size=(192, 2))
+    Wh = upsample_weights(W, (12, 16), (24, 32))
+    assert Wh.shape == (768, 2)
+    np.testing.assert_allclose(hi @ Wh, lo @ W, atol=1e-9)
+    # fine pixel (r, c) carries a quarter of coarse pixel (r // 2, c // 2)
+    assert Wh[5 * 32 + 7, 1] == pytest.approx(W[2 * 16 + 3, 1] / 4)
+    with pytest.raises(ValueError, match=r'W must have shape \(192, n\)'):
+        upsample_weights(np.zeros((10, 2)), (12, 16), (24, 32))
+    with pytest.raises(ValueError, match='must be a multiple of'):
+        upsample_weights(W, (12, 16), (20, 32))
+
+
+def test_refinement_starts_from_the_coarse_solution():
+    from eye_arm_nodes.experiments.resolution import refine_from_low
+    from fuzzy_core.eye_arm import make_model
+    from rtx_sim import Eye
+    rng = np.random.default_rng(4)
+    images = np.full((30, 192, 256), 200, np.uint8)
+    Y = rng.uniform(0.1, 0.9, (30, 2))
+    for img, (a, b) in zip(images, Y, strict=True):        # a dark bar whose place is Y
+        img[int(150 * a):int(150 * a) + 30, int(200 * b):int(200 * b) + 40] = 30
+    train = split_mask(30, 5)
+
+    def data(shape):
+        X = np.stack([Eye(rows=shape[0], cols=shape[1])(img).ravel() for img in images])
+        return DataSet(X, Y, Y, train, shape, images)
+
+    lo, hi = data((12, 16)), data((24, 32))
+    cfg = ExperimentConfig(classic_epochs=50)
+    coarse = make_model('classic', epochs=50, seed=0)
+    coarse.fit(lo.X[train], lo.Y[train])
+    scores, history = refine_from_low(coarse, hi, cfg)
+    assert scores['start_train'] == errors_si(coarse.predict(lo.X[train]), Y[train],
+                                              lo.joints)
+    assert scores['start_test'] == errors_si(coarse.predict(lo.X[~train]), Y[~train],
+                                             lo.joints)
+    assert history[0] == pytest.approx(np.sqrt(np.mean((coarse.predict(lo.X[train])
+                                                        - Y[train]) ** 2)), rel=1e-9)
+    assert scores['epochs'] == 50 and len(history) == 51
+    assert history[-1] <= history[0]           # the rule only accepts non-increasing steps
+    with pytest.raises(ValueError, match='the coarse model is not fitted'):
+        refine_from_low(make_model('classic'), hi, cfg)
 
 
 def test_cli_rejects_unknown_experiment(capsys):
@@ -364,7 +581,8 @@ def _shown_in(token: str, leaves: list[float]) -> bool:
     decimals = len(token.split('.')[1]) if '.' in token else 0
     value = float(token)
     tol = 0.5 * 10 ** -decimals + 1e-9
-    return any(abs(v - value) <= tol or abs(100 * v - value) <= tol for v in leaves)
+    # the text's sign is not part of the token: compare magnitudes
+    return any(abs(abs(v) - value) <= tol or abs(100 * abs(v) - value) <= tol for v in leaves)
 
 
 @pytest.fixture(scope='module')
@@ -389,7 +607,7 @@ def test_report_and_json_shape(quick_report):
         assert exp['claims'], name
         for c in exp['claims']:
             assert set(c) == {'claim', 'measured', 'agree', 'why'}
-            assert c['agree'] in ('yes', 'no', 'partly')
+            assert c['agree'] in VERDICTS
             assert c['measured'] in text
         for img in exp['images']:
             assert (out / img).is_file() and (out / img).stat().st_size > 1000, img
@@ -397,16 +615,36 @@ def test_report_and_json_shape(quick_report):
 
 
 @needs_gl
-def test_every_measured_number_is_in_the_json(quick_report):
+def test_every_number_of_the_measured_and_why_texts_is_in_the_json(quick_report):
     _, data = quick_report
     for name, exp in data['experiments'].items():
         leaves: list[float] = []
         _numbers(exp['figures'], leaves)
         _numbers(data['config'], leaves)
         for c in exp['claims']:
-            text = _REFS.sub('', c['measured'])
-            for token in re.findall(r'\d+(?:\.\d+)?', text):
-                assert _shown_in(token, leaves), f'{name}: {token} of {c["measured"]!r}'
+            for part in ('measured', 'why'):
+                text = _REFS.sub('', c[part])
+                for token in re.findall(r'\d+(?:\.\d+)?', text):
+                    assert _shown_in(token, leaves), f'{name} {part}: {token} of {c[part]!r}'
+
+
+@needs_gl
+def test_summary_has_one_row_per_claim_with_its_verdict(quick_report, tmp_path, capsys):
+    from eye_arm_nodes.experiments import summary
+    out, data = quick_report
+    text = summary.render(data)
+    rows = [ln for ln in text.splitlines() if ln.startswith('| ') and ln != '| experiment | '
+            'thesis | verdict |']
+    claims = [(e['title'], c) for e in data['experiments'].values() for c in e['claims']]
+    assert len(rows) == len(claims)
+    for row, (title, c) in zip(rows, claims, strict=True):
+        assert row.startswith(f'| {title} | ') and row.endswith(f' | {c["agree"]} |')
+    assert summary.main([str(out / 'figures.json')]) == 0
+    assert capsys.readouterr().out == text + '\n'
+    bad = tmp_path / 'other.json'
+    bad.write_text('{"x": 1}')
+    assert summary.main([str(bad)]) == 2
+    assert "no 'command'" in capsys.readouterr().err
 
 
 @needs_gl
@@ -532,3 +770,13 @@ def test_eye_default_is_unchanged_and_gain_validated():
     with pytest.raises(ValueError, match=r'background_level must be None or in \[0, 1\), '
                                          r'got 1.5'):
         Eye(background_level=1.5)
+
+
+@pytest.mark.parametrize('name', ['progress', 'summary', 'camera_search', 'resolution',
+                                  'classic_vs_fuzzy', 'appearance', 'live_follow', 'common'])
+def test_docstring_examples_run(name):
+    import doctest
+    import importlib
+    module = importlib.import_module(f'eye_arm_nodes.experiments.{name}')
+    result = doctest.testmod(module)
+    assert result.failed == 0 and result.attempted > 0

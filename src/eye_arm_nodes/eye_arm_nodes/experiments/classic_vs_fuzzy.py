@@ -39,8 +39,79 @@ FUZZY = tuple(k for k in KINDS if k != 'classic')
 #: (not in the thesis) and the compressed targets of footnote 4 of sec. 6.2.
 CLASSIC_GRID = tuple({'weight_decay': wd, 'compressed_output': co}
                      for wd in (0.0, 0.001, 0.003) for co in (False, True))
+#: Footnote 4 of sec. 6.2: accuracy gain of the compressed targets after 8000 steps.
+THESIS_GAIN = {'train': 6.0, 'test': 3.5}
+#: Relative tolerance on the thesis' "about 6 times" and "about 3.5 times".
+GAIN_TOLERANCE = 0.25
+#: "Satisfactory" (no thesis figure): test RMSE at most this fraction of the RMSE of the
+#: constant model that predicts the training mean, on every joint (R^2 >= 0.75).
+SATISFACTORY_FRACTION = 0.5
 #: Widths of the RBF network (beyond the thesis, ``rbf_cv``) tried by cross-validation.
 RBF_WIDTHS = (0.5, 1.0, 2.0)
+
+
+def gain_verdict(gains: dict[str, float], thesis: dict[str, float] = THESIS_GAIN,
+                 tolerance: float = GAIN_TOLERANCE) -> tuple[str, list[str]]:
+    """Judge accuracy gains against the thesis' figures (footnote 4 of sec. 6.2).
+
+    Parameters
+    ----------
+    gains : dict
+        Measured ``{'train': g, 'test': g}`` (mean RMSE plain / compressed).
+    thesis : dict
+        The thesis' figures, same keys.
+    tolerance : float
+        Relative tolerance: a gain agrees when within ``thesis * (1 -+ tolerance)``.
+
+    Returns
+    -------
+    verdict : str
+        ``'yes'`` when every gain agrees, ``'partly'`` when some do, else ``'no'``.
+    within : list of str
+        The keys that agree.
+
+    Examples
+    --------
+    >>> gain_verdict({'train': 5.2, 'test': 3.9})
+    ('yes', ['train', 'test'])
+    >>> gain_verdict({'train': 3.0, 'test': 2.0})
+    ('no', [])
+    """
+    if set(gains) != set(thesis):
+        raise ValueError(f'gains must have the keys {sorted(thesis)}, got {sorted(gains)}')
+    within = [k for k in thesis
+              if thesis[k] * (1.0 - tolerance) <= gains[k] <= thesis[k] * (1.0 + tolerance)]
+    verdict = 'yes' if len(within) == len(thesis) else ('partly' if within else 'no')
+    return verdict, within
+
+
+def fraction_of_constant(test: list[float], constant: list[float]) -> list[float]:
+    """Test RMSE per joint as a fraction of the constant model's (for "satisfactory").
+
+    Parameters
+    ----------
+    test : list of float
+        A model's test RMSE per joint.
+    constant : list of float
+        Test RMSE per joint of the constant model that predicts the training mean.
+
+    Returns
+    -------
+    list of float
+        ``test / constant`` per joint, rounded to 3 decimals (``inf`` where the constant
+        model is exact); satisfactory when every entry is at most
+        :data:`SATISFACTORY_FRACTION`.
+
+    Examples
+    --------
+    >>> fraction_of_constant([5.0, 30.0], [20.0, 40.0])
+    [0.25, 0.75]
+    """
+    if len(test) != len(constant):
+        raise ValueError(f'test and constant must have the same length, got {len(test)} and '
+                         f'{len(constant)}')
+    return [round(a / b, 3) if b > 0 else float('inf')
+            for a, b in zip(test, constant, strict=True)]
 
 
 def _runs(data: DataSet, cfg: ExperimentConfig) -> tuple[dict, dict, dict]:
@@ -191,31 +262,55 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     # claims ------------------------------------------------------------------------
     cb, cd = s1['classic']['test'], s2['classic']['test']
     res.claim('Classic model: "performance considered good" on train (Fig. 6.6) and test '
-              '(Fig. 6.7); doubling the examples increases the accuracy (Fig. 6.8).',
+              '(Fig. 6.7); doubling the examples increases the accuracy (Fig. 6.8). The '
+              'thesis gives no figure for "good"; judged here by the doubling: agreeing when '
+              'the doubled set lowers the summed test RMSE.',
               f'classic train {fmt(s1["classic"]["train"])}; test {fmt(cb)} with {n_tr} '
               f'pairs, test {fmt(cd)} with {n_tr2}.',
               'yes' if sum(cd) < sum(cb) else 'no',
               '' if sum(cd) < sum(cb) else 'doubling did not lower the test error here.')
     mm = s1['maxmin_alpha']
+    # "satisfactory" has no thesis figure: judged here against the constant model that
+    # predicts the training mean, whose RMSE is the spread of the test targets about it
+    mean_rmse = errors_si(np.tile(base.Y[tr].mean(axis=0), (int(te.sum()), 1)), base.Y[te],
+                          base.joints)
+    fig['mean_predictor_test'] = mean_rmse
+    fig['satisfactory_max_fraction_of_mean_predictor'] = SATISFACTORY_FRACTION
+    fraction = fraction_of_constant(mm['test'], mean_rmse)
+    fig['maxmin_alpha_test_over_mean_predictor'] = fraction
+    satisfactory = all(f <= SATISFACTORY_FRACTION for f in fraction)
+    classic_better = sum(cb) < sum(mm['test'])
     res.claim('MAX-MIN by alpha-composition: one pass gives a "satisfactory" result '
-              '(Figs. 6.12, 6.13), classic more accurate in general (sec. 6.6).',
+              '(Figs. 6.12, 6.13), classic more accurate in general (sec. 6.6). The thesis '
+              'gives no figure for "satisfactory"; counted as satisfactory here when the '
+              f'test RMSE of each joint is at most {SATISFACTORY_FRACTION:g} of that of a '
+              'constant model predicting the training mean (R^2 >= '
+              f'{1 - SATISFACTORY_FRACTION ** 2:g}).',
               f'alpha train {fmt(mm["train"])}, test {fmt(mm["test"])} (1 pass, '
-              f'{mm["fit_seconds"]:.3f} s) against classic test {fmt(cb)} '
-              f'({s1["classic"]["epochs"]} epochs, {s1["classic"]["fit_seconds"]:.1f} s).',
-              'yes' if sum(mm['test']) > sum(cb) else 'no',
+              f'{mm["fit_seconds"]:.3f} s), which is '
+              + ', '.join(f'{f:.2f}' for f in fraction)
+              + f' of the constant model\'s {fmt(mean_rmse)}; classic test {fmt(cb)} '
+              f'({s1["classic"]["epochs"]} epochs, {s1["classic"]["fit_seconds"]:.1f} s). '
+              f'Satisfactory: {"yes" if satisfactory else "no"}; classic more accurate: '
+              f'{"yes" if classic_better else "no"}.',
+              'yes' if satisfactory and classic_better else
+              ('partly' if satisfactory or classic_better else 'no'),
               'The MAX-MIN output cannot interpolate: it takes only the compressed target '
               'values moulded in the weights, and the greatest solution under-estimates '
               'every training output it cannot reproduce; both limits are stated in '
               'sec. 6.3.6.')
-    alike = all(v['max_abs_diff_deg'] < 1e-6 for v in same.values())
+    alike = [k for k, v in same.items() if v['max_abs_diff_deg'] < 1e-6]
     res.claim('alpha, alpha_m, alpha_0 and alpha filtered by MBMS "lead to the same output" '
-              '(secs. 6.3.2, 6.3.3).',
+              '(secs. 6.3.2, 6.3.3); counted as the same output when no output differs from '
+              'alpha\'s on any of the training and test images.',
               '; '.join(f'{k}: max |difference| {v["max_abs_diff_deg"]:.4f} deg, identical '
                         f'on {100 * v["fraction_identical"]:.1f} % of outputs'
-                        for k, v in same.items()),
-              'yes' if alike else 'partly',
-              '' if alike else 'alpha_m reproduces alpha exactly (a law: it changes only '
-              '"don\'t care" weights). alpha_0 is not a general solver (sec. 6.3.2): a 1 of '
+                        for k, v in same.items())
+              + '; the same output: ' + (', '.join(alike) if alike else 'none') + '.',
+              'yes' if len(alike) == len(same) else ('partly' if alike else 'no'),
+              '' if len(alike) == len(same) else
+              'alpha_m reproduces alpha exactly (a law: it changes only "don\'t care" '
+              'weights). alpha_0 is not a general solver (sec. 6.3.2): a 1 of '
               'alpha sits where every training image was at most as dark as its target, and '
               'such a pixel can be the winner min(x, 1) = x of its image; set to 0 it drops '
               'out and the output falls. The MBMS filter zeroes pixels that changed fewer than '
@@ -270,18 +365,19 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               f'{cfg.error_std_deg:g} deg error per joint (the graph\'s default, not tuned '
               'here). The image shows the person\'s posture, and the error is independent '
               'of it, so even a perfect reader of the posture scores the floor against the '
-              'commands: in expectation about the imitation error, above the 3 deg shoulder '
-              'goal and at the 4 deg elbow one. Against the labels no model can meet the '
-              'shoulder goal in expectation, and the elbow goal leaves the model about 1 deg '
-              'of its own error (errors add in squares). On these test poses the floor is '
-              'above the goal for: '
+              'commands: in expectation about the imitation error, '
+              f'{cfg.error_std_deg:g} deg, against the goals of {lim[0]:g} deg (shoulder) and '
+              f'{lim[1]:g} deg (elbow). A goal below that cannot be met against the labels in '
+              'expectation, and one near it leaves the model little of its own error (errors '
+              'add in squares). On these test poses the floor is above the goal for: '
               + '; '.join(f'{k} {", ".join(v) or "no joint"}'
                           for k, v in fig['goal_below_floor'].items())
-              + '. (2) The model\'s own error: with 88 pairs for 192 '
-              'inputs the classic neuron is under-determined and over-fits (train error far '
-              'below test error); doubling the pairs halves its elbow error; weight decay and '
-              'the compressed targets of footnote 4, chosen by cross-validation, help a '
-              'little. With an exact imitator the remaining error is the model\'s own, '
+              + f'. (2) The model\'s own error: with {n_tr} pairs for {base.X.shape[1]} '
+              'inputs the classic neuron is under-determined (train and test errors in the '
+              'first row); doubling the pairs takes its elbow test error from '
+              f'{cb[1]:.2f} to {cd[1]:.2f} deg; weight decay and the compressed targets of '
+              'footnote 4 are options cross-validation chooses among (classic_grid). With an '
+              'exact imitator the remaining error is the model\'s own, '
               'largest at the elbow, whose angle is not a monotone function of a weighted sum '
               'of pixels. MAX-MIN cannot interpolate between the target values moulded in '
               'its weights (sec. 6.3.6); MAX-T Frank interpolates but its one-pass solution '
@@ -319,18 +415,28 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     fig['classic_compressed_output'] = sc
     r_tr = float(np.mean(s1['classic']['train'])) / float(np.mean(sc['train']))
     r_te = float(np.mean(s1['classic']['test'])) / float(np.mean(sc['test']))
-    fig['compressed_output_accuracy_gain'] = {'train': round(r_tr, 3), 'test': round(r_te, 3)}
+    gains = {'train': round(r_tr, 3), 'test': round(r_te, 3)}
+    fig['compressed_output_accuracy_gain'] = gains
+    bounds = {k: [round(v * (1.0 - GAIN_TOLERANCE), 3), round(v * (1.0 + GAIN_TOLERANCE), 3)]
+              for k, v in THESIS_GAIN.items()}
+    fig['compressed_output_thesis_gain'] = {'thesis': THESIS_GAIN, 'tolerance': GAIN_TOLERANCE,
+                                            'accepted': bounds}
+    verdict, within = gain_verdict(gains)
     res.claim('Footnote 4 (sec. 6.2): with the classic targets compressed to [0.25, 0.75] the '
               'error falls faster; after 8000 steps the accuracy is "about 6 times" higher on '
-              'the training set and "about 3.5 times" on the test set.',
+              'the training set and "about 3.5 times" on the test set. Counted as agreeing '
+              f'when each gain is within {100 * GAIN_TOLERANCE:g} % of the thesis\' figure '
+              f'(train {bounds["train"][0]:g} to {bounds["train"][1]:g}, test '
+              f'{bounds["test"][0]:g} to {bounds["test"][1]:g}).',
               f'compressed: train {fmt(sc["train"])}, test {fmt(sc["test"])}; accuracy '
               f'gain (mean RMSE plain / compressed) train {r_tr:.2f}, test {r_te:.2f} after '
-              f'{sc["epochs"]} epochs.',
-              'yes' if r_tr >= 3.0 and r_te >= 2.0 else ('partly' if r_tr > 1.0 else 'no'),
-              '' if r_tr >= 3.0 and r_te >= 2.0 else
+              f'{sc["epochs"]} epochs; within the tolerance: '
+              + (', '.join(within) if within else 'neither') + '.',
+              verdict,
+              '' if verdict == 'yes' else
               'Our batch GD adapts its learning rate and uses momentum (like trainbpx), so '
-              'the plain model also reaches a low training error in 8000 epochs; the gain of '
-              'keeping away from the flat ends of logsig is then small, and the test error is '
-              'dominated by over-fitting, which compression does not cure.')
+              'the plain model also reaches a low training error in the same epochs; the gain '
+              'of keeping away from the flat ends of logsig is then small, and the test error '
+              'is dominated by over-fitting, which compression does not cure.')
     res.seconds = round(time.monotonic() - t0, 2)
     return res

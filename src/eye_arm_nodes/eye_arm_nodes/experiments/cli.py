@@ -4,8 +4,9 @@
 
 Each experiment is seeded and reproducible; the report (``report.md``, PNGs and
 ``figures.json`` with every number of the report) goes to ``--out`` (default
-``reports/experiments-<UTC time>`` under ``$APPRENTICE_ROOT`` or the current folder). The
-total wall time is printed at the end.
+``reports/experiments-<UTC time>`` under ``$APPRENTICE_ROOT`` or the current folder). While
+it runs, a status line shows what is being done (rewritten every second on a terminal, a
+new line every 10 s otherwise); the total wall time is printed at the end.
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ import sys
 import time
 
 from eye_arm_nodes.experiments.common import ExperimentConfig
+from eye_arm_nodes.experiments.progress import Heartbeat
 
 #: Experiment names in report order, with their modules.
 EXPERIMENTS = {
@@ -94,13 +96,19 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     results = []
-    for name in args.only:
-        print(f'[experiments] {name} ...', flush=True)
-        module = importlib.import_module(EXPERIMENTS[name])
-        result = module.run(cfg, out)
-        results.append(result)
-        verdicts = ', '.join(c['agree'] for c in result.claims)
-        print(f'[experiments] {name} done in {result.seconds:.1f} s: {verdicts}', flush=True)
+    beat = Heartbeat(sys.stdout)
+    beat.run_in_thread()
+    try:
+        for i, name in enumerate(args.only, 1):
+            beat.say(f'[experiments] {i}/{len(args.only)} {name} ...')
+            beat.begin(f'{i}/{len(args.only)} {name}')
+            module = importlib.import_module(EXPERIMENTS[name])
+            result = module.run(cfg, out)
+            results.append(result)
+            verdicts = ', '.join(c['agree'] for c in result.claims)
+            beat.say(f'[experiments] {name} done in {result.seconds:.1f} s: {verdicts}')
+    finally:
+        beat.stop()
     total = time.monotonic() - t0
     command = 'experiments ' + shlex.join(argv)
     report, figures = write_report(results, cfg, out, command.strip(), total)

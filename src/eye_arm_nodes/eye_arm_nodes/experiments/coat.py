@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from eye_arm_nodes.experiments.common import (
+    NO_FIGURE,
     ExperimentConfig,
     Result,
     collect_2d,
@@ -116,7 +117,8 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'yes' if not before['solvable'] else 'no')
     res.claim('COAT (outputs compressed into the band of eq. 6.3) is necessary for '
               'solvability but "does not guarantee that the system of equations has a '
-              'solution".',
+              'solution". Agreeing when the compressed targets meet eq. 6.3 in every column '
+              'and the greatest solution meets more equations than with the raw targets.',
               f'band [{fig["band"][0]:.3f}, {fig["band"][1]:.3f}], targets mapped to '
               f'[{tr.lo:.3f}, {tr.hi:.3f}]: eq. 6.3 failures '
               f'{after["columns_failing_6_3"]}, solvable {after["solvable"]}, '
@@ -125,12 +127,15 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               f'{before["greatest_solution_rmse"]:.4f} raw, '
               f'{after["greatest_solution_rmse"]:.4f} compressed (compressed scale).',
               'yes' if (after['equations_met'] > before['equations_met']
-                        and sum(after['columns_failing_6_3'].values()) == 0) else 'partly',
-              'Compression meets every per-equation condition but not the system: many '
-              'examples share their dark pixels with examples of lower targets, so the '
-              'minimum over examples in the alpha solution caps their outputs, as the thesis '
-              'says ("approximate solution", Fig. 6.11).'
-              if not after['solvable'] else '')
+                        and sum(after['columns_failing_6_3'].values()) == 0) else 'no',
+              ('Compression meets every per-equation condition but not the system: many '
+               'examples share their dark pixels with examples of lower targets, so the '
+               'minimum over examples in the alpha solution caps their outputs, as the '
+               'thesis says ("approximate solution", Fig. 6.11).'
+               if not after['solvable'] else '')
+              if sum(after['columns_failing_6_3'].values()) == 0 else
+              'Some compressed targets still violate eq. 6.3 (columns_failing_6_3): the '
+              'band between the noise and the information level is empty or crossed.')
     bests = {k: min(v, key=lambda f: sum(v[f]['test'])) for k, v in sweep.items()}
     fig['band_fraction_best'] = bests
     res.claim('(Design check, no thesis claim.) Where inside the band of eq. 6.3 the targets '
@@ -139,10 +144,11 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               + ' | '.join(f'{key}: ' + '; '.join(f'{f}: {fmt(v["test"])}'
                                                   for f, v in sw.items())
                            for key, sw in sweep.items()) + '.',
-              'yes' if all(b == '1' for b in bests.values()) else 'partly',
-              '' if all(b == '1' for b in bests.values()) else
-              'No band fraction is best on both data sets (band_fraction_best), so the whole '
-              'band stays the default: a narrower band lets partly covered blocks pass the '
-              'high thresholds but packs the targets closer together.')
+              NO_FIGURE,
+              'The whole band is best on both data sets (band_fraction_best).'
+              if all(b == '1' for b in bests.values()) else
+              'The whole band is not best on both data sets (band_fraction_best); it stays '
+              'the default: a narrower band lets partly covered blocks pass the high '
+              'thresholds but packs the targets closer together.')
     res.seconds = round(time.monotonic() - t0, 2)
     return res

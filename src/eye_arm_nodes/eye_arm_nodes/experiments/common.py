@@ -20,14 +20,18 @@ import matplotlib
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
+import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from eye_arm_nodes.experiments.progress import status  # noqa: E402
 from fuzzy_core.eye_arm import EyeArmModel, make_model  # noqa: E402
 from fuzzy_core.eye_arm import cross_validate as fuzzy_cross_validate  # noqa: E402
 from rtx_sim import Eye, HumanImitator, SceneOptions, World, commands, poses  # noqa: E402
 
 __all__ = [
     'EARLIER_MASTER_VIEW',
+    'NO_FIGURE',
+    'VERDICTS',
     'CameraView',
     'DataSet',
     'ExperimentConfig',
@@ -40,6 +44,7 @@ __all__ = [
     'fit_and_score',
     'learning_curve',
     'length_normalised',
+    'look_at_matrix',
     'render_3d',
     'scale_about',
     'shoulder_pixel_2d',
@@ -48,6 +53,11 @@ __all__ = [
 ]
 
 _LOG = logging.getLogger(__name__)
+
+#: The verdict of a row whose thesis statement gives no figure or no claim to judge by.
+NO_FIGURE = 'no figure to compare'
+#: Verdicts of a claim row, in the report's order.
+VERDICTS = ('yes', 'partly', 'no', NO_FIGURE)
 
 #: Normalised command -> thesis degrees (shoulder, elbow).
 DEG = 180.0
@@ -164,7 +174,9 @@ class Result:
         Section title.
     claims : list of dict
         Each ``{'claim', 'measured', 'agree', 'why'}``: the thesis' claim, our measurement
-        (text generated from ``figures``), ``'yes'``, ``'no'`` or ``'partly'``, and why.
+        (text generated from ``figures``), one of :data:`VERDICTS` (``'yes'``,
+        ``'partly'``, ``'no'``, or :data:`NO_FIGURE` where the thesis gives nothing to judge
+        the measurement by), and why.
     figures : dict
         Every number of the section (goes to ``figures.json``).
     images : list of str
@@ -182,8 +194,8 @@ class Result:
 
     def claim(self, claim: str, measured: str, agree: str, why: str = '') -> None:
         """Add a claim / measurement / verdict row."""
-        if agree not in ('yes', 'no', 'partly'):
-            raise ValueError(f"agree must be 'yes', 'no' or 'partly', got {agree!r}")
+        if agree not in VERDICTS:
+            raise ValueError(f'agree must be one of {VERDICTS}, got {agree!r}')
         self.claims.append({'claim': claim, 'measured': measured, 'agree': agree, 'why': why})
 
 
@@ -319,6 +331,8 @@ def collect_2d(cfg: ExperimentConfig, n_poses: int | None = None, n_test: int | 
     """
     n = cfg.n_poses_2d if n_poses is None else n_poses
     t = cfg.n_test_2d if n_test is None else n_test
+    look = 'the robot arm' if own_arm else (options or SceneOptions()).appearance
+    status(f'rendering {n} 2D poses ({look}, eye {eye_shape[0]} x {eye_shape[1]})')
     P = poses.teaching_poses('2d', n, seed=cfg.seed + seed_offset)
     if own_arm:
         Q, H = commands.to_joint('rtx', P), P.copy()
@@ -327,6 +341,39 @@ def collect_2d(cfg: ExperimentConfig, n_poses: int | None = None, n_test: int | 
         Q, H = imitated_postures_2d(P, cfg.error_std_deg, cfg.seed + seed_offset)
         images, X = render_2d(Q, 'human', options, eye_shape)
     return DataSet(X, P, H, split_mask(n, t), eye_shape, images)
+
+
+def look_at_matrix(pos: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Camera axes (columns x right, y up, z backwards) of a camera looking at ``target``.
+
+    Parameters
+    ----------
+    pos, target : numpy.ndarray, shape (3,)
+        Camera position and the point it looks at (world frame, m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3)
+        Rotation whose columns are the camera's axes in the world frame, with x horizontal
+        (MuJoCo's convention for ``targetbody`` cameras: the camera looks along -z).
+
+    Examples
+    --------
+    >>> look_at_matrix(np.array([0.0, -2.0, 1.0]), np.array([0.0, 0.0, 1.0])).round(6)
+    array([[ 1.,  0.,  0.],
+           [ 0.,  0., -1.],
+           [ 0.,  1.,  0.]])
+    """
+    back = np.asarray(pos, dtype=float) - np.asarray(target, dtype=float)
+    norm = np.linalg.norm(back)
+    if norm == 0:
+        raise ValueError('pos and target must differ')
+    z = back / norm
+    x = np.cross([0.0, 0.0, 1.0], z)
+    if np.linalg.norm(x) < 1e-9:
+        raise ValueError('a camera looking straight up or down has no horizontal x axis')
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z]) + 0.0     # no -0.0 entries
 
 
 @dataclass(frozen=True)
@@ -348,14 +395,16 @@ class CameraView:
     fovy: float
 
     def apply(self, world: World, camera: str) -> None:
-        """Move ``camera`` of ``world`` and its look-at body to this placement.
+        """Move ``camera`` of ``world`` to this placement.
 
         Parameters
         ----------
         world : rtx_sim.World
             An open world of ``scene_3d``.
         camera : str
-            A camera in ``targetbody`` mode.
+            A camera in ``targetbody`` mode (its look-at body is moved to ``target``) or a
+            fixed one (its orientation is set to look at ``target`` with a horizontal x
+            axis, :func:`look_at_matrix`).
 
         Examples
         --------
@@ -366,11 +415,17 @@ class CameraView:
             raise ValueError(f'fovy must be in [1, 180) deg, got {self.fovy}')
         cid = world.model.camera(camera).id
         body = int(world.model.cam_targetbodyid[cid])
-        if body < 0:
-            raise ValueError(f'camera {camera!r} has no target body; only targetbody '
-                             'cameras can be re-placed')
+        mode = int(world.model.cam_mode[cid])
+        if body < 0 and mode != int(mujoco.mjtCamLight.mjCAMLIGHT_FIXED):
+            raise ValueError(f'camera {camera!r} is neither fixed nor a targetbody camera')
         world.model.cam_pos[cid] = np.asarray(self.pos, dtype=float)
-        world.model.body_pos[body] = np.asarray(self.target, dtype=float)
+        if body >= 0:
+            world.model.body_pos[body] = np.asarray(self.target, dtype=float)
+        else:
+            quat = np.zeros(4)
+            R = look_at_matrix(np.asarray(self.pos, float), np.asarray(self.target, float))
+            mujoco.mju_mat2Quat(quat, R.ravel())
+            world.model.cam_quat[cid] = quat
         world.model.cam_fovy[cid] = float(self.fovy)
 
 
@@ -420,6 +475,7 @@ def collect_3d(cfg: ExperimentConfig, eye_shape: tuple[int, int] = (12, 16),
     n = cfg.n_poses_3d if n_poses is None else int(n_poses)
     if not cfg.n_test_3d + 2 <= n:
         raise ValueError(f'n_poses must be >= n_test_3d + 2 = {cfg.n_test_3d + 2}, got {n}')
+    status(f'rendering {n} 3D poses ({camera}{", another placement" if view else ""})')
     P = poses.teaching_poses('3d', n, seed=cfg.seed)
     H = P.copy()
     if cfg.copy_error_std_deg > 0:
@@ -735,6 +791,7 @@ def fit_and_score(kind: str, data: DataSet, cfg: ExperimentConfig,
         options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
     model = make_model(kind, **options)
     tr, te = data.train, ~data.train
+    status(f'fitting {_described(kind, options)} on {int(tr.sum())} pairs')
     t0 = time.perf_counter()
     summary = model.fit(data.X[tr], data.Y[tr])
     seconds = time.perf_counter() - t0
@@ -792,9 +849,16 @@ def cross_validate(kind: str, data: DataSet, cfg: ExperimentConfig, k: int = 5,
         raise ValueError(f'k must be in [2, {len(Xt)}] for {len(Xt)} training pairs, got {k}')
     if kind == 'classic':
         options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
+    status(f'{k}-fold CV of {_described(kind, options)} on {len(Xt)} pairs')
     rmse = fuzzy_cross_validate(kind, Xt, Yt, k=k, **options)
     scale = np.array([Z_MM if j == 'z' else DEG for j in data.joints])
     return [round(float(v), 4) for v in rmse * scale]
+
+
+def _described(kind: str, options: dict) -> str:
+    """``kind`` with its options other than epochs and seed, for a status line."""
+    extra = ', '.join(f'{k}={v}' for k, v in options.items() if k not in ('epochs', 'seed'))
+    return f'{kind} ({extra})' if extra else kind
 
 
 def fmt(values: list[float], joints: tuple[str, ...] = ('shoulder', 'elbow')) -> str:

@@ -19,7 +19,8 @@ import time
 
 import numpy as np
 
-from eye_arm_nodes.experiments.common import ExperimentConfig, Result, fmt
+from eye_arm_nodes.experiments import progress
+from eye_arm_nodes.experiments.common import NO_FIGURE, ExperimentConfig, Result, fmt
 
 NAME = 'live_follow'
 #: Child process running the scenario's ``main``.
@@ -47,6 +48,67 @@ def command_latencies(recording: Path, topic: str = '/eye_arm/master_command') -
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         out.append((log_ns - stamp) * 1e-9)
     return np.asarray(out, dtype=float)
+
+
+def last_line(path: Path, tail: int = 4096) -> str:
+    """The last non-empty line of a text file that another process is writing.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (missing or empty: ``''``).
+    tail : int
+        Bytes read from the end.
+
+    Returns
+    -------
+    str
+        The line, stripped (undecodable bytes replaced).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / 'console.log'
+    >>> _ = path.write_text(chr(10).join(['[scenario] watch', '[scenario] train 3/88', '']))
+    >>> last_line(path)
+    '[scenario] train 3/88'
+    """
+    try:
+        with open(path, 'rb') as handle:
+            handle.seek(0, os.SEEK_END)
+            size = handle.tell()
+            handle.seek(max(0, size - tail))
+            text = handle.read().decode(errors='replace')
+    except OSError:
+        return ''
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    return lines[-1] if lines else ''
+
+
+def _run_child(argv: list[str], env: dict, log: Path, timeout: float) -> int:
+    """Run the scenario, its console to ``log``; exit status, ``-1`` on timeout.
+
+    While it runs, the last line of its console is the experiment's progress status.
+    """
+    t0 = time.monotonic()
+    with open(log, 'wb') as handle:
+        proc = subprocess.Popen(argv, env=env, stdout=handle, stderr=subprocess.STDOUT)
+        try:
+            while True:
+                try:
+                    return proc.wait(timeout=1.0)
+                except subprocess.TimeoutExpired:
+                    pass
+                if time.monotonic() - t0 > timeout:
+                    proc.kill()
+                    proc.wait()
+                    return -1
+                line = last_line(log)
+                progress.status('node graph: ' + line[:100] if line else 'node graph starting')
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
 
 
 def _scenario_args(cfg: ExperimentConfig, run_dir: Path) -> list[str]:
@@ -93,14 +155,7 @@ def run(cfg: ExperimentConfig, out: Path, timeout: float = 1200.0) -> Result:
     fig['scenario_args'] = args
     fig['ros_domain_id'] = int(env['ROS_DOMAIN_ID'])
     log = run_dir / 'scenario_console.log'
-    with open(log, 'wb') as handle:
-        try:
-            proc = subprocess.run([sys.executable, '-c', _LAUNCH, *args], env=env,
-                                  stdout=handle, stderr=subprocess.STDOUT, timeout=timeout,
-                                  check=False)
-            status = proc.returncode
-        except subprocess.TimeoutExpired:
-            status = -1
+    status = _run_child([sys.executable, '-c', _LAUNCH, *args], env, log, timeout)
     fig['exit_status'] = status
     figures_path = run_dir / 'figures.json'
     if status != 0 or not figures_path.is_file():
@@ -130,26 +185,30 @@ def run(cfg: ExperimentConfig, out: Path, timeout: float = 1200.0) -> Result:
     rmse = follow.get('rmse')
     if rmse:
         aligned = follow['rmse_aligned']
+        tests = fig['models_test_rmse'].get(fig['follow_model']) or []
         res.claim('Following the master with the learned model, "the postures looked very '
-                  'similar" (sec. 6.4, qualitative; counted as agreeing here when the '
-                  'lag-aligned RMSE is at most 10 deg per joint).',
+                  'similar" (sec. 6.4; a qualitative statement: the thesis gives no figure '
+                  'to compare the follow error with).',
                   f'follow of the "wave" demonstration with {fig["follow_model"]}: RMSE '
                   f'{fmt(rmse)}; after removing the response lag of {follow["lag"]:.2f} s: '
-                  f'{fmt(aligned)}.',
-                  'yes' if max(aligned) <= 10.0 else 'partly',
-                  '' if max(aligned) <= 10.0 else 'The follow error is close to the held-out '
-                  'error of the model (models_test_rmse): the live loop adds little beyond '
-                  'the lag, the model\'s own error dominates.')
+                  f'{fmt(aligned)}'
+                  + (f'; the same model on the held-out poses: {fmt(tests)}.' if tests
+                     else '.'),
+                  NO_FIGURE,
+                  'The thesis judged the follow by eye. Beside the follow error, the model\'s '
+                  'held-out error (models_test_rmse) tells how much of it is the model\'s own '
+                  'and how much the live loop adds.')
     else:
         res.claim('Following the master live (sec. 6.4).',
                   'no tracking errors in the run\'s figures.json.', 'no',
                   'The recording had too few samples in the follow segment.')
     if lat.size:
         la = fig['latency_ms']
-        res.claim('Latency image -> command (no thesis figure; issue 7 asks for it).',
+        res.claim('Latency image -> command (the thesis gives no figure; issue 7 asks for '
+                  'it).',
                   f'{la["count"]} commands: median {la["median"]:.1f} ms, 95th percentile '
                   f'{la["p95"]:.1f} ms, max {la["max"]:.1f} ms (recorder receive time minus '
-                  f'the image stamp).', 'yes',
+                  f'the image stamp).', NO_FIGURE,
                   'The camera stamps each image with the time of the scene it shows (the '
                   'joint state of the watched arm it renders, camera.py), so the figure counts '
                   'the camera\'s wait for its next frame, the render, the eye, the inference '

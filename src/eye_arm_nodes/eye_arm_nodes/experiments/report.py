@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 import platform
 
-from eye_arm_nodes.experiments.common import ExperimentConfig, Result
+from eye_arm_nodes.experiments.common import NO_FIGURE, ExperimentConfig, Result
 from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_json
 
 __all__ = ['write_report']
@@ -60,13 +60,13 @@ def write_report(results: list[Result], cfg: ExperimentConfig, out: Path, comman
     if cfg.quick:
         lines += ['**Quick mode**: few poses and epochs; the verdicts below are not '
                   'meaningful, only the machinery is exercised.', '']
-    lines += ['| experiment | claims | agree | partly | no | time (s) |',
-              '|---|---|---|---|---|---|']
+    lines += ['| experiment | claims | agree | partly | no | no figure to compare | time (s) |',
+              '|---|---|---|---|---|---|---|']
     for r in results:
         verdicts = [c['agree'] for c in r.claims]
         lines.append(f'| {r.title} | {len(verdicts)} | {verdicts.count("yes")} | '
                      f'{verdicts.count("partly")} | {verdicts.count("no")} | '
-                     f'{r.seconds:.1f} |')
+                     f'{verdicts.count(NO_FIGURE)} | {r.seconds:.1f} |')
     lines.append('')
     for r in results:
         lines += [f'## {r.title}', '', f'Wall time {r.seconds:.1f} s. Numbers: '

@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from eye_arm_nodes.experiments.common import (
+    NO_FIGURE,
     ExperimentConfig,
     Result,
     collect_2d,
@@ -28,6 +29,8 @@ from rtx_sim import Eye, SceneOptions
 
 NAME = 'structured_noise'
 KINDS = ('classic', 'maxmin_alpha', 'maxmin_mbms', 'maxt_frank')
+#: "Independent of lighting" (no thesis figure): lowest weight correlation accepted.
+INDEPENDENT_CORRELATION = 0.8
 CONDITIONS = {
     'outside': SceneOptions(distractors='outside'),
     'inside': SceneOptions(distractors='inside'),
@@ -146,15 +149,27 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               '(see pixels_changed): the corner objects are outside the arm\'s reach but not '
               'outside every block the arm ever darkened.')
     ins = {kd: max(shift[kd]['inside']) for kd in KINDS}
+    # grey levels behind the condition "the arm is darker than the object"
+    moved_in = np.abs(perturbed['inside'].X - clean.X) > 0.02
+    levels = {'arm_darkest_pixel_median': round(float(np.median(clean.X.max(axis=1))), 3),
+              'object_pixels_max': round(float(perturbed['inside'].X[moved_in].max()), 3)
+              if moved_in.any() else 0.0}
+    fig['inside_levels'] = levels
+    arm_lighter = levels['object_pixels_max'] > levels['arm_darkest_pixel_median']
     res.claim('"An object in the image has no influence on the output if the arm is darker '
               'than it" (sec. 6.3.4); fuzzy models more robust to structured noise than '
               'classic ones (sec. 6.6).',
               'objects inside the envelope, output shift (worst joint): '
               + ', '.join(f'{kd} {v:.2f} deg' for kd, v in ins.items()) + '.',
               'yes' if ins['maxmin_mbms'] < ins['classic'] else 'no',
-              'The objects (grey 0.35-0.6) are darker than the bare skin arm (eye level about '
-              '0.5 at most), so the condition "arm darker than the object" fails in part; '
-              'where an object is darker than the weights\' thresholds it can win the MAX.')
+              'Eye pixels changed by the objects reach '
+              f'{levels["object_pixels_max"]:.3f}, the darkest pixel of the bare skin arm '
+              f'{levels["arm_darkest_pixel_median"]:.3f} (median over the images), so the '
+              'condition "arm darker than the object" '
+              + ('fails in part; where an object is darker than the weights\' thresholds it '
+                 'can win the MAX.' if arm_lighter else
+                 'holds; the shifts come from objects in blocks the arm does not cover in '
+                 'that posture.'))
     ib = {kd: max(v) for kd, v in fig['inside_black_arm_shift_deg'].items()}
     res.claim('The same, with an arm darker than the objects (black sleeve).',
               'objects inside, black arm, output shift (worst joint): '
@@ -166,8 +181,12 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     org = fig['learned_under_lighting']
     c_mm = min(min(org[c]['maxmin_mbms']['weight_correlation_with_normal']) for c in org)
     c_cl = min(min(org[c]['classic']['weight_correlation_with_normal']) for c in org)
+    fig['independent_min_correlation'] = INDEPENDENT_CORRELATION
     res.claim('The weight organisation of MAX-MIN neurons is "independent of ... lighting" '
-              '(sec. 6.6).',
+              '(sec. 6.6). The thesis gives no figure; counted as independent when the '
+              'MAX-MIN weights learned under dim and under bright light correlate with the '
+              f'normal-light ones above {INDEPENDENT_CORRELATION:g} and better than the '
+              'classic weights do (partly: only better than classic).',
               'learned under dim / bright light, weight correlation with the normal-light '
               'weights (shoulder, elbow): '
               + '; '.join(f'{c}: MAX-MIN+MBMS '
@@ -177,14 +196,18 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
                           + ', '.join(f'{v:.2f}' for v in
                                       org[c]['classic']['weight_correlation_with_normal'])
                           for c in org) + '.',
-              'yes' if c_mm > 0.8 and c_mm > c_cl else ('partly' if c_mm > c_cl else 'no'),
-              '' if c_mm > 0.8 and c_mm > c_cl else 'See learned_under_lighting in the JSON.')
+              'yes' if c_mm > INDEPENDENT_CORRELATION and c_mm > c_cl else
+              ('partly' if c_mm > c_cl else 'no'),
+              '' if c_mm > INDEPENDENT_CORRELATION and c_mm > c_cl else
+              'See learned_under_lighting in the JSON.')
     light = {kd: max(max(shift[kd]['dim']), max(shift[kd]['bright'])) for kd in KINDS}
     res.claim('(Not a thesis claim.) A model learned under normal light, used under dim or '
               'bright light.',
               'output shift (worst joint and condition): '
-              + ', '.join(f'{kd} {v:.2f} deg' for kd, v in light.items()) + '.',
-              'yes' if light['maxmin_mbms'] < light['classic'] else 'no',
+              + ', '.join(f'{kd} {v:.2f} deg' for kd, v in light.items()) + '; MAX-MIN+MBMS '
+              + ('moves less' if light['maxmin_mbms'] < light['classic'] else 'does not move '
+                 'less') + ' than classic.',
+              NO_FIGURE,
               'The outputs follow the grey levels: dim light darkens the floor above the '
               'lower end of the COAT band (pixels_changed: every pixel moves), so background '
               'pixels exceed the low thresholds and win the MAX; bright light lowers the arm '
@@ -201,8 +224,10 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               + '; under bright light: '
               + ', '.join(f'{kd} {max(g[kd]["bright"]):.2f} deg' for kd in KINDS)
               + f'; clean test MAX-MIN+MBMS {fmt(g["maxmin_mbms"]["test"])}, classic '
-              f'{fmt(g["classic"]["test"])}.',
-              'yes' if g_light['maxmin_mbms'] < light['maxmin_mbms'] else 'no',
+              f'{fmt(g["classic"]["test"])}; the gain '
+              + ('lowers' if g_light['maxmin_mbms'] < light['maxmin_mbms'] else 'does not lower')
+              + ' the worst MAX-MIN+MBMS shift.',
+              NO_FIGURE,
               'A uniform change of illumination scales every grey level by about one '
               'factor; the gain undoes it except where bright light saturates the floor to '
               'white (nothing to scale back) and where the dim scene\'s tone curve is not '

@@ -24,6 +24,16 @@ import time
 
 import numpy as np
 
+from eye_arm_nodes.experiments.camera_search import (
+    OBLIQUE_RULE,
+    SIDE_RULE,
+    Candidate,
+    oblique_candidates,
+    pick,
+    search,
+    side_candidates,
+    swept_points,
+)
 from eye_arm_nodes.experiments.common import (
     EARLIER_MASTER_VIEW,
     Z_MM,
@@ -238,6 +248,25 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     fig['variants'] = variants
     fig['candidates'] = len(variants)
 
+    # where the cameras go: the search re-run (CV on the training poses only)
+    points = swept_points(data.H[tr])
+    scene_o, scene_s = 'scene master_oblique', f'scene {SIDE}'
+    rows_o = search(cfg, 'master_oblique',
+                    [Candidate(scene_o, None), Candidate('earlier placement',
+                                                         EARLIER_MASTER_VIEW),
+                     *oblique_candidates(points)],
+                    known={scene_o: cv['classic'],
+                           'earlier placement': fig['earlier_camera']['classic_cv5']})
+    rows_s = search(cfg, SIDE, [Candidate(scene_s, None), *side_candidates(points)],
+                    known={scene_s: variants['classic oblique+side 12x16']['cv5']},
+                    first_view=data)
+    pick_o, pick_s = pick(rows_o, 'score'), pick(rows_s, 'cv_z_mm')
+    fig['camera_search'] = {
+        'master_oblique': {'rule': OBLIQUE_RULE, 'candidates': rows_o, 'pick': pick_o,
+                           'scene_is_pick': pick_o == scene_o},
+        SIDE: {'rule': SIDE_RULE, 'candidates': rows_s, 'pick': pick_s,
+               'scene_is_pick': pick_s == scene_s, 'first_view': 'master_oblique (scene)'}}
+
     def best(joint: int, beyond: bool) -> str:
         pool = [k for k, v in variants.items() if beyond or not v['beyond_thesis']]
         return min(pool, key=lambda k: variants[k]['cv5'][joint])
@@ -384,11 +413,12 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               ('partly' if min(rb['cv5'][2], ro['cv5'][2]) < sv['oblique+side']['cv5'][2]
                else 'no'),
               'An RBF network interpolates between the taught postures by image similarity, '
-              'so the place of the arm in the image can carry z; it needs neighbours: with '
-              f'{fig["pairs"][0]} poses over a 3-joint workspace its CV error stays above its '
-              'test error on these well-spread held-out poses.')
+              'so the place of the arm in the image can carry z; it needs neighbours: the '
+              'learning curve below shows its error with more poses of the same protocol.')
     enough = [r['train_pairs'] for r in curve if r['test'][2] <= GOAL_Z_MM]
     per_joint = curve[0]['train_pairs'] ** (1.0 / 3.0)
+    fig['taught_postures_per_joint'] = {'per_joint': round(per_joint, 3),
+                                        'z_spacing_mm': round(Z_MM / per_joint, 3)}
     labels = ('The labels are exact (the master copies), so' if cfg.copy_error_std_deg == 0
               else f'Besides the master\'s {cfg.copy_error_std_deg:g} deg copy error,')
     fig['learning_curve_goal_z_met'] = {r['train_pairs']: r['test'][2] <= GOAL_Z_MM
@@ -430,5 +460,31 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'overhead 2D view the arm fills the eye and an angle moves it across many '
               'pixels, while from the oblique person\'s-eye view the horizontal rotations '
               'of a thin arm are foreshortened and cross the column (see the goal row).')
+    for camera, rows, chosen_name, scene_name, rule in (
+            ('master_oblique', rows_o, pick_o, scene_o, OBLIQUE_RULE),
+            (SIDE, rows_s, pick_s, scene_s, SIDE_RULE)):
+        res.claim(f'(Not a thesis claim: how the scene was built.) The scene\'s {camera} is '
+                  'the placement that 5-fold CV of the classic neuron on the training poses '
+                  f'picks ({rule}) among the candidates'
+                  + (' (read with the scene\'s master_oblique)' if camera == SIDE else '')
+                  + '; a camera that sees the apprentice is rejected.',
+                  '; '.join(_candidate_text(name, row) for name, row in rows.items())
+                  + f'. CV picks: {chosen_name}.',
+                  'yes' if chosen_name == scene_name else 'no',
+                  '' if chosen_name == scene_name else
+                  'The experiments do not change the scene file (the node graph\'s 3D runs '
+                  f'and a system test depend on its cameras); this run\'s pick is '
+                  f'{chosen_name}.')
     res.seconds = round(time.monotonic() - t0, 2)
     return res
+
+
+def _candidate_text(name: str, row: dict) -> str:
+    """One candidate of the camera search as report text."""
+    where = ('as in the scene' if row['pos_m'] is None else
+             f'at ({", ".join(f"{v:g}" for v in row["pos_m"])}) m looking at '
+             f'({", ".join(f"{v:g}" for v in row["target_m"])}) m, fovy {row["fovy_deg"]:g}')
+    if row['sees_apprentice']:
+        return f'{name} ({where}): sees the apprentice'
+    return f'{name} ({where}): CV {fmt(row["cv5"], JOINTS)}, score {row["score"]:.4f}'
+
