@@ -99,12 +99,13 @@ class GraphClient:
         self.wait_for(lambda: all(c.service_is_ready() for c in pending), timeout,
                       'services ' + ', '.join(n for _, n in services))
 
-    def call(self, srv_type, name: str, request, timeout: float = 30.0):
-        """Call a service and return its response."""
+    def call(self, srv_type, name: str, request, timeout: float = 30.0,
+             on_tick: Callable[[], None] | None = None):
+        """Call a service and return its response (``on_tick`` runs while it is awaited)."""
         client = self.client(srv_type, name)
         self.wait_for(client.service_is_ready, timeout, f'service {name}')
         future = client.call_async(request)
-        self.wait_for(future.done, timeout, f'the answer of {name}')
+        self.wait_for(future.done, timeout, f'the answer of {name}', on_tick)
         return future.result()
 
     # ------------------------------------------------------------------ the apprentice
@@ -119,15 +120,17 @@ class GraphClient:
                          SetBehaviour.Request(behaviour=mode, mode=demo), timeout)
 
     def train(self, kind: str, options: dict | None = None, timeout: float = 600.0,
-              cv_folds: int = 0):
+              cv_folds: int = 0, on_tick: Callable[[], None] | None = None):
         """Train a model kind on the neuron's training examples.
 
-        With ``cv_folds`` > 0 the neuron cross-validates it on them first.
+        With ``cv_folds`` > 0 the neuron cross-validates it on them first; ``on_tick`` runs
+        while the training is awaited (e.g. to show that it goes on).
         """
         options = options or {}
         return self.call(TrainModel, '/eye_arm/train', TrainModel.Request(
             model_kind=kind, option_names=list(options),
-            option_values=[float(v) for v in options.values()], cv_folds=cv_folds), timeout)
+            option_values=[float(v) for v in options.values()], cv_folds=cv_folds), timeout,
+            on_tick)
 
     def evaluate(self, which: str = 'test', timeout: float = 60.0):
         """Evaluate the active model on a set."""

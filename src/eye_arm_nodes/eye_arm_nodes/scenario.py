@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import argparse
 from datetime import datetime, timezone
-import math
 import os
 from pathlib import Path
 import sys
 import time
 
-from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+from eye_arm_nodes.brain import counted, si_text
+from eye_arm_nodes.graph import GraphOptions, apprentice_graph, split_ros_args
 from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
 from eye_arm_nodes.report import RunRecord, Segment, load_record, save_record, write_report
 
@@ -36,15 +36,36 @@ def progress_bar(fraction: float, width: int = 30) -> str:
     return '[' + '#' * filled + '.' * (width - filled) + f'] {100 * fraction:3.0f}%'
 
 
-def si_text(joints, values_si) -> str:
-    """Errors in SI units as text: ``shoulder 2.10 deg, elbow 3.40 deg`` (z in mm)."""
-    return ', '.join(f'{j} {v * 1000:.2f} mm' if j == 'z' else f'{j} {math.degrees(v):.2f} deg'
-                     for j, v in zip(joints, values_si, strict=True))
-
-
 def say(text: str) -> None:
     """Print a progress line of the scenario."""
     print(f'[scenario] {text}', flush=True)
+
+
+class Heartbeat:
+    """Say every ``every`` seconds that a long step goes on - on a terminal only.
+
+    Parameters
+    ----------
+    what : str
+        The step, e.g. ``training classic``.
+    every : float
+        Seconds between two lines.
+    terminal : bool, optional
+        Whether the output is a terminal (default: whether stdout is one); elsewhere (a
+        log file) the heartbeat is quiet.
+    """
+
+    def __init__(self, what: str, every: float = 5.0, terminal: bool | None = None) -> None:
+        self.what, self.every = what, every
+        self.start = self.last = time.monotonic()
+        self.terminal = sys.stdout.isatty() if terminal is None else terminal
+
+    def __call__(self) -> None:
+        """Print the line if ``every`` seconds have passed since the last one."""
+        now = time.monotonic()
+        if self.terminal and now - self.last >= self.every:
+            say(f'{self.what}: {now - self.start:.0f} s so far')
+            self.last = now
 
 
 def parse_args(argv):
@@ -76,7 +97,8 @@ def parse_args(argv):
                         help='only write the report again from a finished run directory')
     parser.add_argument('--quiet-nodes', action='store_true',
                         help='do not copy the nodes\' output to the console (logs only)')
-    args, _ros_args = parser.parse_known_args(argv)  # ros2 run may append --ros-args
+    own, _ros_args = split_ros_args(list(argv))   # ros2 run may append --ros-args ...
+    args = parser.parse_args(own)                 # a mistyped option is refused
     if args.cv_folds < 0 or args.cv_folds == 1:
         parser.error(f'--cv-folds must be 0 (none) or at least 2, got {args.cv_folds}')
     return args
@@ -144,14 +166,17 @@ def run(args) -> int:
         if not response.success:
             raise RuntimeError(f'watch refused: {response.message}')
         say(f'watch: {n_poses} poses ({n_test} held out); the master imitates the apprentice')
-        last = [-1.0]
+        last = [-1.0, time.monotonic()]
+        terminal = sys.stdout.isatty()
 
         def show_progress():
             guard()
             p = client.state.progress if client.state else 0.0
-            if p - last[0] >= 0.1 or (p >= 1.0 and last[0] < 1.0):
+            # a line per tenth; on a terminal also one every 3 s that the watch moves on
+            if p - last[0] >= 0.1 or (p >= 1.0 and last[0] < 1.0) or (
+                    terminal and p > last[0] and time.monotonic() - last[1] >= 3.0):
                 say('watch ' + progress_bar(p) + f'  {client.state.status}')
-                last[0] = p
+                last[:] = [p, time.monotonic()]
 
         client.wait_for(lambda: client.state.behaviour == 'watch', 30.0, 'watch to start',
                         show_progress)
@@ -166,7 +191,11 @@ def run(args) -> int:
         for kind in models:
             step = time.monotonic()
             options = {'epochs': args.epochs} if kind == 'classic' else {}
-            trained = client.train(kind, options, timeout=1800.0, cv_folds=args.cv_folds)
+            say(f'{kind}: training' + (f' after a {args.cv_folds}-fold cross-validation'
+                                       if args.cv_folds else ''))
+            beat = Heartbeat(f'{kind}: training')
+            trained = client.train(kind, options, timeout=1800.0, cv_folds=args.cv_folds,
+                                   on_tick=lambda b=beat: (guard(), b()))
             guard()
             if not trained.success:
                 say(f'{kind}: training failed: {trained.message}')
@@ -215,9 +244,11 @@ def run(args) -> int:
         t_follow_end = client.node.get_clock().now().nanoseconds * 1e-9
         record.segments.append(Segment('follow', t_follow, t_follow_end))
         client.set_behaviour('idle')
-        n_repeat = client.state.n_repeat if client.state else 0
+        # the state TINMAN publishes when it stops following holds the final count (the one
+        # before it may be a frame or two short)
+        n_repeat = client.wait_behaviour('idle', 30.0, guard).n_repeat
         timings['follow'] = time.monotonic() - step
-        say(f'follow done: {n_repeat} commands buffered')
+        say(f'follow done: {counted(n_repeat, "command")} buffered')
 
         step = time.monotonic()
         client.set_master_mode('hold')

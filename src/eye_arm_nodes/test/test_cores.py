@@ -478,3 +478,20 @@ def test_docstring_examples_run(name):
     import importlib
     result = doctest.testmod(importlib.import_module(name))
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_scenario_heartbeat_speaks_on_a_terminal_only_and_options_are_strict(capsys):
+    from eye_arm_nodes.scenario import Heartbeat, parse_args
+    quiet, loud = Heartbeat('training classic', every=0.0, terminal=False), \
+        Heartbeat('training classic', every=0.0, terminal=True)
+    quiet()
+    assert capsys.readouterr().out == ''
+    loud()
+    assert capsys.readouterr().out.startswith('[scenario] training classic: ')
+    slow = Heartbeat('training rbf', every=3600.0, terminal=True)
+    slow()
+    assert capsys.readouterr().out == ''        # not before its period
+    assert parse_args(['--poses', '12', '--ros-args', '-r', '__node:=x']).poses == 12
+    with pytest.raises(SystemExit):
+        parse_args(['--poses', '12', '--bogus'])
+    assert 'unrecognized arguments: --bogus' in capsys.readouterr().err
