@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fuzzy_core.neurons import STLayer, STNeuron, STTrainConfig
+from fuzzy_core.neurons import LN_S_RANGE, STLayer, STNeuron, STTrainConfig
 
 
 def _naive_forward(X, W, s_T, s_S):
@@ -120,10 +120,107 @@ def test_adaptive_composition_moves_s_towards_data_logic(mode):
     W_true = rng.uniform(0.2, 0.9, size=(3, 2))
     B = STLayer(3, 2, s_T=10.0, s_S=10.0, weights=W_true).forward(X)
     layer = STLayer(3, 2, s_T=1.0, s_S=1.0, weights=W_true)
-    cfg = STTrainConfig(epochs=300, lr=0.05, adapt_s=mode, lr_s=0.5, s_factor=1.1)
+    cfg = STTrainConfig(epochs=300, lr=0.05, adapt_s=mode, lr_s=0.5)
     hist = layer.fit(X, B, cfg)
     assert hist.sse[-1] < 0.05 * hist.sse[0]
     assert layer.s_T > 3.0 and layer.s_S > 3.0
+
+
+def _generated(s, seed=7, p=8, m=2, n=1):
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(size=(p, m))
+    W = rng.uniform(0.2, 0.9, size=(m, n))
+    return X, W, STLayer(m, n, s_T=s, s_S=s, weights=W).forward(X)
+
+
+@pytest.mark.parametrize('s0', [0.5, 1000.0])
+def test_select_is_continuous_and_recovers_s_off_any_fixed_grid(s0):
+    # data generated with s = 10; a fixed factor 1.1 from 0.5 could only reach 9.59 or
+    # 10.55 (0.5 * 1.1**31, **32), from 1000 only 10.14 or 9.22: the search must land
+    # between the grid points
+    X, W, B = _generated(10.0)
+    layer = STLayer(2, 1, s_T=s0, s_S=s0, weights=np.full((2, 1), 0.5))
+    hist = layer.fit(X, B, STTrainConfig(epochs=5000, lr=0.2, adapt_s='select', window=100))
+    assert hist.stopped == 'converged' and hist.steps < 5000
+    assert layer.s_T == layer.s_S
+    assert layer.s_T == pytest.approx(10.0, rel=1e-3)
+    np.testing.assert_allclose(layer.weights, W, atol=1e-3)
+    grid = s0 * 1.1 ** np.arange(-120.0, 121.0)
+    assert np.min(np.abs(grid - layer.s_T)) > 0.05
+
+
+def test_convergence_rule_stops_at_the_first_window_that_meets_it():
+    X, W, B = _generated(3.0)
+    layer = STLayer(2, 1, s_T=3.0, s_S=3.0, weights=np.full((2, 1), 0.5))
+    k, rtol = 40, 1e-4
+    hist = layer.fit(X, B, STTrainConfig(epochs=20000, lr=0.2, window=k, rtol=rtol))
+    assert hist.stopped == 'converged'
+    sse = np.array(hist.sse)
+
+    def met(end):                      # the rule on the window ending at step `end`
+        w = sse[end - k:end + 1]
+        return w.max() - w.min() <= rtol * w.max()
+
+    assert met(len(sse) - 1)
+    assert not any(met(e) for e in range(k, len(sse) - 1))
+    # with a cap below that step count the run reports the cap
+    capped = STLayer(2, 1, s_T=3.0, s_S=3.0, weights=np.full((2, 1), 0.5))
+    h2 = capped.fit(X, B, STTrainConfig(epochs=k + 1, lr=0.2, window=k, rtol=rtol))
+    assert h2.stopped == 'epochs' and h2.steps == k + 1
+
+
+def test_adaptation_is_unbounded_unless_bounds_are_given():
+    cfg = STTrainConfig(adapt_s='select')
+    assert cfg.ln_s_bounds() == LN_S_RANGE
+    # data that call for a larger s than the bound: the bound holds and is reported
+    X, W, B = _generated(10.0)
+    layer = STLayer(2, 1, s_T=1.0, s_S=1.0, weights=W)
+    hist = layer.fit(X, B, STTrainConfig(epochs=200, lr=0.2, adapt_s='select', s_max=4.0))
+    assert hist.at_limit and layer.s_T == pytest.approx(4.0, rel=1e-12)
+    free = STLayer(2, 1, s_T=1.0, s_S=1.0, weights=W)
+    h_free = free.fit(X, B, STTrainConfig(epochs=200, lr=0.2, adapt_s='select'))
+    assert not h_free.at_limit and free.s_T > 4.0
+
+
+def test_gradient_mode_steps_ln_s_by_the_analytic_derivative():
+    # one step of the gradient mode, by hand: u <- u - lr_s * s * dSSE/ds per parameter
+    rng = np.random.default_rng(8)
+    X = rng.uniform(size=(5, 3))
+    B = rng.uniform(size=(5, 2))
+    W = rng.uniform(size=(3, 2))
+    s_T, s_S, lr_s = 2.0, 0.5, 0.3
+    _, _, ds_T, ds_S = STLayer(3, 2, s_T=s_T, s_S=s_S, weights=W).gradients(X, B)
+    layer = STLayer(3, 2, s_T=s_T, s_S=s_S, weights=W)
+    layer.fit(X, B, STTrainConfig(epochs=1, lr=0.1, adapt_s='gradient', lr_s=lr_s,
+                                  corresponding=False))
+    assert np.log(layer.s_T) == pytest.approx(np.log(s_T) - lr_s * s_T * ds_T, rel=1e-12)
+    assert np.log(layer.s_S) == pytest.approx(np.log(s_S) - lr_s * s_S * ds_S, rel=1e-12)
+    # corresponding: one parameter, derivative dSSE/ds_T + dSSE/ds_S at s_T = s_S
+    _, _, dT, dS = STLayer(3, 2, s_T=2.0, s_S=2.0, weights=W).gradients(X, B)
+    tied = STLayer(3, 2, s_T=2.0, s_S=2.0, weights=W)
+    tied.fit(X, B, STTrainConfig(epochs=1, lr=0.1, adapt_s='gradient', lr_s=lr_s))
+    assert np.log(tied.s_T) == pytest.approx(np.log(2.0) - lr_s * 2.0 * (dT + dS), rel=1e-12)
+    assert tied.s_S == tied.s_T
+
+
+def test_line_search_never_raises_the_sse():
+    rng = np.random.default_rng(9)
+    X = rng.uniform(size=(10, 4))
+    B = rng.uniform(size=(10, 2))
+    plain = STLayer(4, 2, s_T=0.05, s_S=0.05, weights=np.full((4, 2), 0.5))
+    h_plain = plain.fit(X, B, STTrainConfig(epochs=60, lr=3.0))
+    assert np.any(np.diff(h_plain.sse) > 0)           # a step too long for plain GD
+    safe = STLayer(4, 2, s_T=0.05, s_S=0.05, weights=np.full((4, 2), 0.5))
+    h_safe = safe.fit(X, B, STTrainConfig(epochs=60, lr=3.0, line_search=True))
+    assert np.all(np.diff(h_safe.sse) <= 0)
+    assert h_safe.sse[-1] < h_safe.sse[0]
+
+
+def test_fixed_s_is_kept_exactly():
+    layer = STLayer(2, 1, s_T=1e-6, s_S=3e-7, seed=0)
+    hist = layer.fit(np.eye(2), np.array([[0.2], [0.7]]), STTrainConfig(epochs=3, lr=0.1))
+    assert layer.s_T == 1e-6 and layer.s_S == 3e-7
+    assert hist.s_T == [1e-6] * 4
 
 
 def test_weights_stay_in_unit_interval():
@@ -153,3 +250,13 @@ def test_bad_inputs():
         layer.fit(np.zeros((3, 2)), np.zeros((2, 1)))
     with pytest.raises(ValueError, match=r'weights must have shape \(2, 1\), got \(3, 1\)'):
         STLayer(2, 1, weights=np.zeros((3, 1)))
+    with pytest.raises(ValueError, match='corresponding=True needs s_T == s_S, got s_T=0.5 '
+                                         'and s_S=2.0'):
+        STLayer(2, 1, s_T=0.5, s_S=2.0).fit(np.zeros((1, 2)), np.zeros((1, 1)),
+                                            STTrainConfig(adapt_s='select'))
+    with pytest.raises(ValueError, match='select_shrink must be in \\(0, 1\\), got 1.5'):
+        STTrainConfig(select_shrink=1.5)
+    with pytest.raises(ValueError, match='s_min must be < s_max, got 5.0 and 2.0'):
+        STTrainConfig(s_min=5.0, s_max=2.0)
+    with pytest.raises(TypeError, match='window must be an int, got float'):
+        STTrainConfig(window=2.0)
