@@ -4,6 +4,7 @@ import sys
 import types
 
 import numpy as np
+import pytest
 
 from fuzzy_core.reproduce import cli
 
@@ -80,3 +81,52 @@ def test_console_script_declared():
     from pathlib import Path
     setup = (Path(cli.__file__).resolve().parents[2] / 'setup.py').read_text()
     assert "'reproduce = fuzzy_core.reproduce.cli:main'" in setup
+
+
+def _fake(monkeypatch, name, result):
+    mod = types.ModuleType(f'fuzzy_core.reproduce.{name}')
+    mod.run = lambda outdir: result
+    monkeypatch.setitem(sys.modules, mod.__name__, mod)
+
+
+def test_verdict_rows_can_say_no_and_decide_the_summary(tmp_path, monkeypatch, capsys):
+    from fuzzy_core.reproduce import NO_FIGURE, NOT_IN_SEED, verdict
+
+    no = [verdict('s within 1% of the printed 10', 10.0, 10.3, abs(10.3 / 10 - 1) <= 0.01),
+          verdict('withheld SSE', NOT_IN_SEED, 0.7, None)]
+    none = [verdict('a claim without a number', NO_FIGURE, 1.0, None)]
+    yes = [verdict('W equals the printed (1, 0.4)', [1.0, 0.4], [1.0, 0.4], True)]
+    assert [r['verdict'] for r in no] == ['no', 'not in the seed copy']
+    base = {'title': 'T', 'claim': 'c', 'figures': {}}
+    _fake(monkeypatch, 'r_zz_no', {**base, 'title': 'No', 'agrees': False, 'verdicts': no})
+    _fake(monkeypatch, 'r_zz_none', {**base, 'title': 'None', 'agrees': None,
+                                     'verdicts': none})
+    _fake(monkeypatch, 'r_zz_yes', {**base, 'title': 'Yes', 'agrees': True, 'verdicts': yes})
+    # a module whose agrees does not follow from its rows is an error, not a 'yes'
+    _fake(monkeypatch, 'r_zz_liar', {**base, 'title': 'Liar', 'agrees': True, 'verdicts': no})
+    monkeypatch.setattr(cli, 'discover', lambda: ['r_zz_liar', 'r_zz_no', 'r_zz_none',
+                                                  'r_zz_yes'])
+    assert cli.main(['--out', str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert 'zz_no                        DIFFERS' in out
+    assert 'zz_none                      no figure' in out
+    assert 'zz_yes                       agrees' in out
+    assert '    no                   s within 1% of the printed 10' in out
+    report = (tmp_path / 'report.md').read_text()
+    assert ('1 of 4 reproductions agree with the thesis (1 differ, 1 have no thesis figure '
+            'to compare, 1 raised).') in report
+    assert '| s within 1% of the printed 10 | 10.0 | 10.3 | no |' in report
+    assert '| withheld SSE | not in the seed copy | 0.7 | not in the seed copy |' in report
+    assert '**Agreement: no figure to compare**' in report
+    data = json.loads((tmp_path / 'figures.json').read_text())
+    assert "agrees=True but its verdict rows give False" in data['r_zz_liar']['error']
+
+
+def test_verdict_refuses_inconsistent_rows():
+    from fuzzy_core.reproduce import NOT_IN_SEED, agreement, verdict
+
+    with pytest.raises(ValueError, match="cannot have a verdict"):
+        verdict('x', NOT_IN_SEED, 1.0, True)
+    with pytest.raises(ValueError, match='needs ok=True or ok=False'):
+        verdict('x', 0.5, 1.0, None)
+    assert agreement([verdict('a', 1, 1, True), verdict('b', 1, 2, False)]) is False

@@ -106,6 +106,43 @@ def _select(names: list[str], only: Sequence[str] | None) -> list[str]:
     return wanted
 
 
+def _check_verdicts(name: str, res: dict[str, Any]) -> None:
+    """Check a result's verdict rows and that ``agrees`` follows from them."""
+    from fuzzy_core.reproduce import VERDICTS, agreement
+
+    rows = res.get('verdicts')
+    if rows is None:
+        return
+    if not isinstance(rows, list) or not rows:
+        raise TypeError(f'{name}.run verdicts must be a non-empty list of rows')
+    for i, row in enumerate(rows):
+        if not isinstance(row, dict) or set(row) != {'claim', 'thesis', 'ours', 'verdict'}:
+            raise KeyError(f'{name}.run verdict row {i} must have the keys claim, thesis, '
+                           f'ours and verdict')
+        if row['verdict'] not in VERDICTS:
+            raise ValueError(f'{name}.run verdict row {i} says {row["verdict"]!r}; accepted: '
+                             f'{list(VERDICTS)}')
+    expected = agreement(rows)
+    if res['agrees'] is not expected:
+        raise ValueError(f'{name}.run says agrees={res["agrees"]!r} but its verdict rows give '
+                         f'{expected!r}')
+
+
+def _agree_word(r: dict[str, Any]) -> str:
+    """'ERROR', 'yes', 'no' or 'no figure to compare' for a result."""
+    if 'error' in r:
+        return 'ERROR'
+    if r.get('agrees') is None:
+        return 'no figure to compare'
+    return 'yes' if r.get('agrees') is True else 'no'
+
+
+def _cell(value: Any) -> str:
+    """A markdown table cell: strings as they are, other values as compact JSON."""
+    text = value if isinstance(value, str) else json.dumps(value)
+    return text.replace('|', '\\|').replace('\n', ' ')
+
+
 def run_all(outdir: Path, only: Sequence[str] | None = None) -> dict[str, dict]:
     """Run the selected reproductions and write ``report.md`` and ``figures.json``.
 
@@ -149,6 +186,7 @@ def run_all(outdir: Path, only: Sequence[str] | None = None) -> dict[str, dict]:
             missing = [k for k in REQUIRED_KEYS if k not in res]
             if missing:
                 raise KeyError(f'{name}.run result lacks keys {missing}')
+            _check_verdicts(name, res)
             res = _jsonable(res)
         except Exception:  # noqa: BLE001 - one failing reproduction must not stop the rest
             _LOG.exception('reproduction %s failed', name)
@@ -198,13 +236,23 @@ def render_report(results: dict[str, dict]) -> str:
     >>> '## X' in txt and 'Agreement: yes' in txt
     True
     """
-    n_ok = sum(1 for r in results.values() if r.get('agrees') is True)
+    words = [_agree_word(r) for r in results.values()]
+    n_ok = words.count('yes')
+    tail = []
+    if words.count('no'):
+        tail.append(f"{words.count('no')} differ")
+    if words.count('no figure to compare'):
+        tail.append(f"{words.count('no figure to compare')} have no thesis figure to compare")
+    if words.count('ERROR'):
+        tail.append(f"{words.count('ERROR')} raised")
     out = ['# Thesis reproductions', '',
-           f'{n_ok} of {len(results)} reproductions agree with the thesis.', '',
+           f'{n_ok} of {len(results)} reproductions agree with the thesis'
+           + (f" ({', '.join(tail)})" if tail else '') + '.', '',
+           'A reproduction agrees when every verdict row that has a thesis figure says yes; '
+           "a row's threshold is the thesis' own figure, named in its claim.", '',
            '| reproduction | agrees | seconds |', '|---|---|---|']
-    for name, r in results.items():
-        agree = 'ERROR' if 'error' in r else ('yes' if r.get('agrees') is True else 'no')
-        out.append(f"| {name} | {agree} | {r.get('seconds', '')} |")
+    for (name, r), word in zip(results.items(), words, strict=True):
+        out.append(f"| {name} | {word} | {r.get('seconds', '')} |")
     out.append('')
     for name, r in results.items():
         out += [f"## {r.get('title', name)}", '', f'Module: `{name}`', '',
@@ -213,9 +261,15 @@ def render_report(results: dict[str, dict]) -> str:
             out += ['**Agreement: ERROR** (the reproduction raised)', '', '```',
                     r['error'].rstrip(), '```', '']
             continue
+        if r.get('verdicts'):
+            out += ['**Verdicts.**', '', '| claim | thesis | ours | verdict |',
+                    '|---|---|---|---|']
+            out += [f"| {_cell(v['claim'])} | {_cell(v['thesis'])} | {_cell(v['ours'])} | "
+                    f"{v['verdict']} |" for v in r['verdicts']]
+            out.append('')
         out += ['**Our figures.**', '']
         out += _fmt_figures(r.get('figures', {}))
-        out += ['', f"**Agreement: {'yes' if r.get('agrees') is True else 'no'}**", '']
+        out += ['', f'**Agreement: {_agree_word(r)}**', '']
         if r.get('notes'):
             out += [f"Notes: {r['notes']}", '']
         for img in r.get('images', []) or []:
@@ -268,8 +322,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'reproduce: error: {exc}')
         return 2
     for name, r in results.items():
-        status = 'ERROR' if 'error' in r else ('agrees' if r.get('agrees') else 'DIFFERS')
-        print(f'{name[2:]:<28} {status:<8} {r.get("seconds", 0):7.2f} s')
+        status = {'ERROR': 'ERROR', 'yes': 'agrees', 'no': 'DIFFERS',
+                  'no figure to compare': 'no figure'}[_agree_word(r)]
+        print(f'{name[2:]:<28} {status:<9} {r.get("seconds", 0):7.2f} s')
+        for v in r.get('verdicts') or []:
+            print(f'    {v["verdict"]:<20} {v["claim"]}')
     print(f'report: {args.out / "report.md"}')
     return 1 if any('error' in r for r in results.values()) else 0
 

@@ -23,7 +23,7 @@ import numpy as np
 from fuzzy_core.compositions import maxmin, maxt, st
 from fuzzy_core.fre import check_solvable
 from fuzzy_core.norms import TNormPair, get_pair
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import NO_FIGURE, agreement, figure_folder, verdict
 
 TITLE = 'Appendix C: Chernoff-face resemblance, MAX-MIN cannot reach P, S-T can'
 CLAIM = ('P has elements above the heights of Q, so (eq. 2.7) no MAX-T composition models it; '
@@ -111,7 +111,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``title``, ``claim``, ``figures``, ``agrees``, ``notes``, ``images``.
+        ``title``, ``claim``, ``figures``, ``agrees``, ``verdicts``, ``notes``, ``images``.
 
     Examples
     --------
@@ -131,8 +131,21 @@ def run(outdir: Path) -> dict[str, Any]:
     W = np.stack([c[0] for c in cols], axis=1)
     P_st = st_pair(Q, W, pair, LAM, LAM)
     residual = float(np.abs(P_st - P).max())
-    agrees = (not rep.solvable and rep.rows_failing_2_7 == [0, 1] and maxt_heights_ok
-              and residual < 1e-10)
+    rows = [
+        verdict('P has entries above the heights of the rows of Q, so no MAX-T composition '
+                'reaches it: eq. 2.7 fails in both rows of the printed P, and MAX-T with W = 1 '
+                'stays at or below the height 0.7 for s = 0, 1, 1e3, inf',
+                'no MAX-T composition models P',
+                {'rows_failing_2_7': rep.rows_failing_2_7, 'maxt_at_or_below_0.7':
+                 bool(maxt_heights_ok)},
+                bool(not rep.solvable and rep.rows_failing_2_7 == [0, 1] and maxt_heights_ok)),
+        verdict(f'an S-T composition reproduces the printed P exactly: T^{PAIR}/S^{PAIR} at '
+                f'lambda = {LAM}, largest substitution residual below 1e-10',
+                P.tolist(), np.round(P_st, 12).tolist(), residual < 1e-10),
+        verdict('the Frank S-T pair (the thesis\' choice elsewhere) cannot reach P: best '
+                'largest error over a grid of W and s_T, s_S', NO_FIGURE, frank_best, None),
+    ]
+    agrees = agreement(rows)
 
     fig, axes = plt.subplots(1, 4, figsize=(10, 2.8))
     for ax, M, name in zip(axes, (P, maxmin(Q, R), W, P_st),
@@ -162,8 +175,10 @@ def run(outdir: Path) -> dict[str, Any]:
     }
     notes = ('The thesis does not say which S-T composition it has in mind. With the Frank '
              'pair (its choice elsewhere) P is not reachable by any W, s_T, s_S: the rows of '
-             'Q differ by 0.1 + 0.1 = 0.2 while both columns of P need a 0.3 difference, '
-             'and Frank norms are 1-Lipschitz. The claim holds with a non-Lipschitz S-T pair '
-             'of Table 3.1: the Sugeno-Weber T^11/S^11 at lambda = 5 solves it exactly.')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': bool(agrees),
-            'notes': notes, 'images': ['appendix_c.png']}
+             f'Q differ by {lipschitz_bound:g} in sum while the columns of P need differences '
+             f"of {', '.join(f'{v:g}' for v in needed)}, and Frank norms are 1-Lipschitz. "
+             'The claim holds with a non-Lipschitz S-T pair of Table 3.1: the Sugeno-Weber '
+             f'T^{PAIR}/S^{PAIR} at lambda = {LAM:g} solves it to a residual of '
+             f'{residual:.1e}.')
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agrees,
+            'verdicts': rows, 'notes': notes, 'images': ['appendix_c.png']}

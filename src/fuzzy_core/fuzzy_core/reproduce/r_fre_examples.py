@@ -18,7 +18,7 @@ import numpy as np
 
 from fuzzy_core.compositions import alpha, alpha_0, alpha_m, maxmin, sigma
 from fuzzy_core.fre import check_solvable, greatest_solution, is_solution, minimal_solutions
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import agreement, figure_folder, verdict
 
 TITLE = 'Appendix F example 1 and sec. 6.3.2: exact MAX-MIN solutions, alpha and alpha_m'
 CLAIM = ('Example 1 has an exact solution whose maximal (2.10) and minimal (2.13) solutions '
@@ -45,7 +45,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``title``, ``claim``, ``figures``, ``agrees``, ``notes``, ``images``.
+        ``title``, ``claim``, ``figures``, ``agrees``, ``verdicts``, ``notes``, ``images``.
 
     Examples
     --------
@@ -65,7 +65,6 @@ def run(outdir: Path) -> dict[str, Any]:
     Wm = alpha_m(X632, Y632)
     W0 = alpha_0(X632, Y632)
     rep = check_solvable(X632, Y632)
-    ex632_ok = np.allclose(Wa[:, 0], [1.0, 0.4]) and np.allclose(Wm[:, 0], [0.9, 0.4])
 
     fig, axes = plt.subplots(1, 3, figsize=(9, 3.2))
     for ax, M, name in zip(axes, (Y1, W_max, W_min), ('Y', 'greatest W (2.10)',
@@ -97,10 +96,22 @@ def run(outdir: Path) -> dict[str, Any]:
             'rows_failing_2_7': rep.rows_failing_2_7,
         },
     }
+    rows = [
+        verdict('example 1: the maximal (2.10) and the minimal (2.13) solutions coincide and '
+                'solve the system (the thesis: "the solution being unique")',
+                'unique: maximal = minimal',
+                {'n_minimal_solutions': len(mins), 'maximal_equals_minimal':
+                 bool(np.array_equal(W_min, W_max))}, bool(ex1_ok)),
+        verdict('sec. 6.3.2: W_alpha equals the printed one', [1.0, 0.4], Wa[:, 0].tolist(),
+                bool(np.allclose(Wa[:, 0], [1.0, 0.4], atol=1e-12))),
+        verdict('sec. 6.3.2: W_alpha_m equals the printed one', [0.9, 0.4], Wm[:, 0].tolist(),
+                bool(np.allclose(Wm[:, 0], [0.9, 0.4], atol=1e-12))),
+    ]
     notes = ('Example 1: with X the identity, W_hat = Y and every equation k forces row k of '
              'W, so the greatest and the only minimal solution are Y itself. Sec. 6.3.2: the '
-             'example system is not solvable (row 2 needs 0.9 > hgt(0.5, 0.1), eq. 2.7); '
-             'alpha and alpha_m still give the same MAX-MIN outputs (0.4, 0.5).')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures,
-            'agrees': bool(ex1_ok and ex632_ok), 'notes': notes,
-            'images': ['fre_example1.png']}
+             f"example system is {'' if rep.solvable else 'not '}solvable (rows failing eq. "
+             f'2.7: {rep.rows_failing_2_7}); alpha and alpha_m give the MAX-MIN outputs '
+             f"({', '.join(f'{v:g}' for v in maxmin(X632, Wa)[:, 0])}) and "
+             f"({', '.join(f'{v:g}' for v in maxmin(X632, Wm)[:, 0])}).")
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agreement(rows),
+            'verdicts': rows, 'notes': notes, 'images': ['fre_example1.png']}

@@ -16,7 +16,7 @@ import numpy as np
 from fuzzy_core.compositions import alpha, maxmin, st
 from fuzzy_core.hebbian import hebbian_relation
 from fuzzy_core.neurons import STLayer, STTrainConfig
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import NO_FIGURE, NOT_IN_SEED, agreement, figure_folder, verdict
 from fuzzy_core.reproduce.r_rules_in_weights import IN_E, LR, OUT_E, S, learn_relation
 
 TITLE = 'Appendix D: fuzzy Hebbian relation vs the FRE solution (Appendix E data)'
@@ -41,7 +41,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
+        'title', 'claim', 'figures', 'agrees', 'verdicts', 'notes', 'images'.
     """
     outdir, plt = figure_folder(outdir)
     R_h = hebbian_relation(IN_E, OUT_E, 0.0, 0.0)                 # MAX-MIN Hebb
@@ -77,14 +77,25 @@ def run(outdir: Path) -> dict[str, Any]:
         'sse_curve_from_zero_every_10': [round(v, 4) for v in h_z.sse[::10]],
         'hebbian_weights_ge_alpha_fraction': round(float(np.mean(R_h >= W_a - 1e-12)), 4),
     }
-    agrees = corr > 0.5 and h_t.sse[0] < h_z.sse[0]
+    figures['checks'] = {'corr_over_0.5': bool(corr > 0.5),
+                         'hebbian_start_below_zero_start': bool(h_t.sse[0] < h_z.sse[0])}
+    rows = [
+        verdict('the Hebbian relation is close to the FRE solution (Fig. D.1 against Fig. '
+                '3.8): correlation and mean absolute difference of the weights', NOT_IN_SEED,
+                {'corr': round(corr, 4), 'mean_abs_diff': round(mad, 4)}, None),
+        verdict('the Hebbian relation is a good initial approximation for GD: starting and '
+                f'final SSE after {TUNE_EPOCHS} epochs from it and from W = 0', NO_FIGURE,
+                {'from_hebbian': [round(h_t.sse[0], 4), round(h_t.sse[-1], 4)],
+                 'from_zero': [round(h_z.sse[0], 4), round(h_z.sse[-1], 4)]}, None),
+    ]
     later = 'lower' if h_t.sse[-1] < h_z.sse[-1] else 'higher'
     notes = ('Closeness is measured by the correlation and mean absolute difference between '
              'the Hebbian relation and our GD solution of sec. 3.5 (same data, Fig. 3.8); '
              "'good initial approximation' by the starting SSE of GD from the Hebbian relation "
-             f'vs from W = 0 (s = {S}, rho = {LR}); agreement requires both. With the same '
+             f'vs from W = 0 (s = {S}, rho = {LR}). With the same '
              f'budget of {TUNE_EPOCHS} epochs the Hebbian start ends {later} than the zero '
              f'start ({h_t.sse[-1]:.4f} vs {h_z.sse[-1]:.4f}): its head start does not last '
-             'on this data. The thesis gives no numbers, so the comparison is qualitative.')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': bool(agrees),
-            'notes': notes, 'images': ['hebbian_vs_fre.png']}
+             'on this data. The thesis gives no numbers and its Figs. D.1 and 3.8 are not '
+             'in the seed copy, so nothing is judged against it; the checks are ours.')
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agreement(rows),
+            'verdicts': rows, 'notes': notes, 'images': ['hebbian_vs_fre.png']}

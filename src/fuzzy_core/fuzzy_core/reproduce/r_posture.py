@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from fuzzy_core.compositions import maxmin, maxt, st
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import agreement, figure_folder, verdict
 
 TITLE = 'Section 2.4: posture example, MAX-MIN vs S-T (s = 1e6)'
 CLAIM = ('MAX-MIN gives (0.3, 0.8, 0.3); no MAX-T gives more than 0.8 for front; S-T with '
@@ -36,7 +36,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``title``, ``claim``, ``figures``, ``agrees``, ``notes``, ``images``.
+        ``title``, ``claim``, ``figures``, ``agrees``, ``verdicts``, ``notes``, ``images``.
 
     Examples
     --------
@@ -51,9 +51,19 @@ def run(outdir: Path) -> dict[str, Any]:
     front_maxt = np.array([maxt(X, W, s)[1] for s in s_grid])
     front_st = np.array([st(X, W, s, s)[1] for s in s_grid])
     front_maxt_max = float(max(front_maxt.max(), maxt(X, W, 0.0)[1], maxt(X, W, np.inf)[1]))
-    agrees = (np.allclose(y_mm, [0.3, 0.8, 0.3])
-              and np.allclose(np.round(y_st, 1), [0.1, 1.0, 0.1])
-              and front_maxt_max <= 0.8 + 1e-12)
+    st_1dp = np.round(y_st, 1)
+    rows = [
+        verdict('MAX-MIN description of the new posture equals the printed one',
+                [0.3, 0.8, 0.3], np.round(y_mm, 6).tolist(),
+                bool(np.allclose(y_mm, [0.3, 0.8, 0.3], atol=1e-12))),
+        verdict('no MAX-T composition gives more than 0.8 on front (Frank T over s = 0, '
+                '1e-6 ... 1e12 and inf)', '<= 0.8', round(front_maxt_max, 12),
+                front_maxt_max <= 0.8 + 1e-12),
+        verdict('S-T (Frank S^12, T^12, s = 1e6) equals the printed description at its '
+                'one-decimal precision', [0.1, 1.0, 0.1], st_1dp.tolist(),
+                bool(np.allclose(st_1dp, [0.1, 1.0, 0.1], atol=1e-12))),
+    ]
+    agrees = agreement(rows)
 
     fig, (a0, a1) = plt.subplots(1, 2, figsize=(9, 3.4))
     pos = np.arange(3)
@@ -81,8 +91,9 @@ def run(outdir: Path) -> dict[str, Any]:
         'front_st_at_s': {f'{s:.0e}': round(float(st(X, W, s, s)[1]), 6)
                           for s in (1.0, 1e2, 1e4, 1e6, 1e9)},
     }
-    notes = ('S-T at s = 1e6 gives (0.1153, 0.9956, 0.1153), i.e. (0.1, 1, 0.1) at the '
-             "thesis' one-decimal precision; the MAX-T sweep covers s from 1e-6 to 1e12 and "
-             'inf (MAX-T front is MIN(0.8, 0.8) at s = 0 and decreases with s, eq. 3.26).')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': bool(agrees),
-            'notes': notes, 'images': ['posture.png']}
+    notes = (f"S-T at s = 1e6 gives ({', '.join(f'{v:.4f}' for v in y_st)}), i.e. "
+             f"({', '.join(f'{v:g}' for v in st_1dp)}) at the thesis' one-decimal precision; "
+             'the MAX-T sweep covers s from 1e-6 to 1e12 and inf (MAX-T front is MIN(0.8, '
+             '0.8) at s = 0 and decreases with s, eq. 3.26).')
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agrees,
+            'verdicts': rows, 'notes': notes, 'images': ['posture.png']}

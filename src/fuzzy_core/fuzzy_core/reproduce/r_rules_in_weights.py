@@ -16,7 +16,7 @@ import numpy as np
 from fuzzy_core.compositions import st
 from fuzzy_core.fre import error_indices
 from fuzzy_core.neurons import STLayer, STTrainConfig
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import agreement, figure_folder, verdict
 
 TITLE = "Sec. 3.5: 'rules in weights' from the Appendix E data"
 CLAIM = ('After GD training the 11x11 weights cluster into a distributed rule table that '
@@ -86,7 +86,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
+        'title', 'claim', 'figures', 'agrees', 'verdicts', 'notes', 'images'.
     """
     outdir, plt = figure_folder(outdir)
     layer, sse = learn_relation()
@@ -118,12 +118,26 @@ def run(outdir: Path) -> dict[str, Any]:
         'indices': {k: (np.round(np.asarray(v), 4).tolist() if np.ndim(v) else
                         round(float(v), 4)) for k, v in error_indices(OUT_E, P).items()},
     }
+    same = [k for k in LABELS if TABLE_3_2[k] == data_map[k]]
+    differ = [k for k in LABELS if TABLE_3_2[k] != data_map[k]]
     notes = (f'GD with s_S = s_T = {S}, rho = {LR}, {EPOCHS} epochs from W = 0 (settings not '
              'given in the thesis). Clusters are located by the largest weight in each '
              '(input set >= 0.5) x (output set >= 0.5) block. The Appendix E data map '
-             'VS->VS and S->S, while Table 3.2 as printed maps S->VS (rule 1) and VS->S '
-             '(rule 2); our clusters follow the data, so they agree with Table 3.2 for rules '
-             '3-5 and are swapped for rules 1-2 (a discrepancy inside the thesis). The data '
-             'are not an exactly solvable system, so SSE does not reach 0.')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': bool(agrees_data),
-            'notes': notes, 'images': ['rules_in_weights.png']}
+             'each In_k to Out_k, while Table 3.2 as printed maps '
+             f"{', '.join(f'{k}->{TABLE_3_2[k]}' for k in differ)}: a discrepancy inside the "
+             'thesis. Our clusters: '
+             f"{', '.join(f'{k}->{v}' for k, v in found.items())}. The data are not an "
+             f'exactly solvable system: SSE {sse[-1]:.4f} after {EPOCHS} epochs.')
+    rows = [
+        verdict('the weight clusters map each input set of the printed Appendix E data to its '
+                'output set (largest weight per set block)', data_map, found, agrees_data),
+        verdict(f"the clusters follow Table 3.2 as printed for the rules of input sets "
+                f"{', '.join(same)}", {k: TABLE_3_2[k] for k in same},
+                {k: found[k] for k in same}, all(agrees_table[k] for k in same)),
+        verdict(f"the clusters follow Table 3.2 as printed for the rules of input sets "
+                f"{', '.join(differ)} (where the table and the Appendix E data disagree)",
+                {k: TABLE_3_2[k] for k in differ}, {k: found[k] for k in differ},
+                all(agrees_table[k] for k in differ)),
+    ]
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agreement(rows),
+            'verdicts': rows, 'notes': notes, 'images': ['rules_in_weights.png']}

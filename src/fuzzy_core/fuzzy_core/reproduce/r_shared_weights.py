@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from fuzzy_core.neurons import STTrainConfig
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import agreement, figure_folder, verdict
 from fuzzy_core.shared import SharedWeightLayer
 
 TITLE = 'Sec. 4.2: two-input system (Table 4.1) in one layer of shared-weight neurons'
@@ -87,7 +87,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
+        'title', 'claim', 'figures', 'agrees', 'verdicts', 'notes', 'images'.
     """
     outdir, plt = figure_folder(outdir)
     A, B, Y, keys = training_set()
@@ -96,8 +96,8 @@ def run(outdir: Path) -> dict[str, Any]:
     slices = layer.weight_slices()                  # (In1 point, In2 point, output point)
     in1, five = memberships()
     tables = {}
-    agrees = True
     margins = {}
+    raw_margins = {}
     for out in ('NB', 'NS', 'Z'):
         neurons = five[out] >= 0.5
         sl = slices[:, :, neurons].mean(axis=2)
@@ -109,7 +109,7 @@ def run(outdir: Path) -> dict[str, Any]:
                                       if RULES[(a, b)] == out]}
         margin = float(M[expected].min() - M[~expected].max())
         margins[out] = round(margin, 3)
-        agrees = agrees and margin > 0
+        raw_margins[out] = margin
     fig, axes = plt.subplots(1, 6, figsize=(15, 2.8))
     for j, ax in enumerate(axes):
         ax.imshow(slices[:, :, j].T, cmap='gray_r', vmin=0, vmax=1, origin='lower')
@@ -133,5 +133,9 @@ def run(outdir: Path) -> dict[str, Any]:
              'positions in the text copy, so the expected cells are derived from Table 4.1. '
              'The thesis says the relation is (121, 15); with 11 output points it is '
              '(121, 11).')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': bool(agrees),
-            'notes': notes, 'images': ['shared_weights_slices.png']}
+    rows = [verdict(f'slice of output {out}: every rule cell of Table 4.2 (from Table 4.1) '
+                    'holds a larger weight than every other cell (margin > 0)',
+                    tables[out]['rule_cells'], {'margin': margins[out]}, raw_margins[out] > 0)
+            for out in ('NB', 'NS', 'Z')]
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agreement(rows),
+            'verdicts': rows, 'notes': notes, 'images': ['shared_weights_slices.png']}

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from fuzzy_core.neurons import STTrainConfig
-from fuzzy_core.reproduce import figure_folder
+from fuzzy_core.reproduce import agreement, figure_folder, verdict
 from fuzzy_core.shared import (
     SharedWeightLayer,
     boolean_inputs,
@@ -43,7 +43,7 @@ def run(outdir: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        'title', 'claim', 'figures', 'agrees', 'notes', 'images'.
+        'title', 'claim', 'figures', 'agrees', 'verdicts', 'notes', 'images'.
     """
     outdir, plt = figure_folder(outdir)
     Z, y = boolean_training_set([0, 1, 1, 0])
@@ -81,6 +81,15 @@ def run(outdir: Path) -> dict[str, Any]:
              'with crisp inputs the T* inputs are the identity (Table 4.4), so the step lands '
              'exactly on w = (0, 1, 1, 0) from any start. Minterm order here is binary '
              '(not x1 not x2, not x1 x2, x1 not x2, x1 x2), as the columns of Table 4.4.')
-    return {'title': TITLE, 'claim': CLAIM, 'figures': figures,
-            'agrees': bool(xor_ok and all16 == 16), 'notes': notes,
-            'images': ['fuzzy_xor.png']}
+    w_after = layer.weights[:, 0]
+    rows = [
+        verdict('after one GD step the neuron outputs XOR on the crisp inputs (within 1e-6 of '
+                'Table 4.3)', [0, 1, 1, 0], out.round(6).tolist(), xor_ok),
+        verdict('after one GD step the weights are the printed w1 = w4 = 0, w2 = w3 = 1 '
+                '(within 1e-6)', [0, 1, 1, 0], w_after.round(6).tolist(),
+                bool(np.allclose(w_after, [0, 1, 1, 0], atol=1e-6))),
+        verdict('any Boolean function of two variables is an FNSW with 0/1 weights (its DNF): '
+                'exact on the crisp inputs', '16 of 16', f'{all16} of 16', all16 == 16),
+    ]
+    return {'title': TITLE, 'claim': CLAIM, 'figures': figures, 'agrees': agreement(rows),
+            'verdicts': rows, 'notes': notes, 'images': ['fuzzy_xor.png']}
