@@ -11,8 +11,16 @@ if [ -n "${ROS_DISTRO:-}" ] && [ -f "/opt/ros/${ROS_DISTRO}/setup.bash" ]; then
   . "/opt/ros/${ROS_DISTRO}/setup.bash"
 else
   _apprentice_venv="${APPRENTICE_VENV:-${_apprentice_root}/.venv}"
-  export AMENT_PREFIX_PATH="${_apprentice_venv}${AMENT_PREFIX_PATH:+:${AMENT_PREFIX_PATH}}"
-  export CMAKE_PREFIX_PATH="${_apprentice_venv}${CMAKE_PREFIX_PATH:+:${CMAKE_PREFIX_PATH}}"
+  # the venv prefix, where the ROS 2 wheels live, is the workspace's underlay: its
+  # local_setup.sh (written by the set-up) puts it on AMENT_PREFIX_PATH and CMAKE_PREFIX_PATH
+  # once, as /opt/ros/<distro>/setup.bash does for a distro
+  if [ -f "${_apprentice_venv}/local_setup.sh" ]; then
+    # shellcheck disable=SC1091
+    . "${_apprentice_venv}/local_setup.sh"
+  else
+    export AMENT_PREFIX_PATH="${_apprentice_venv}${AMENT_PREFIX_PATH:+:${AMENT_PREFIX_PATH}}"
+    export CMAKE_PREFIX_PATH="${_apprentice_venv}${CMAKE_PREFIX_PATH:+:${CMAKE_PREFIX_PATH}}"
+  fi
   export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 fi
 if [ -f "${_apprentice_venv}/bin/activate" ]; then
