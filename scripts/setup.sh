@@ -28,31 +28,34 @@ beat=5   # s of silence after which a terminal hears that a step goes on
 # errors and anything unexpected through, and on a terminal say every few seconds how far
 # it is.
 pip_progress() {
-  local total=$1 t0=$SECONDS last=$SECONDS n=0 phase=collecting line status
+  local total=$1 t0=$SECONDS last=$SECONDS n=0 installing=0 line status
   while :; do
     if IFS= read -r -t "$beat" line; then
       case "$line" in
-        Collecting*)
+        Collecting*|Processing*)   # from an index, or a local file (a find-links folder)
           n=$((n + 1))
           if [ "$terminal" = 1 ] && [ $((SECONDS - last)) -ge 3 ]; then
             log "pip: $n of $total packages collected ($((SECONDS - t0)) s)"; last=$SECONDS
           fi ;;
         'Installing collected packages'*)
-          phase=installing
           log "pip: $n packages collected in $((SECONDS - t0)) s; installing them"
-          last=$SECONDS ;;
+          installing=1; last=$SECONDS ;;
         'Successfully installed'*)
           log "pip: $(($(printf '%s' "$line" | wc -w) - 2)) packages installed in" \
             "$((SECONDS - t0)) s" ;;
         'WARNING: Location'*|' '*Downloading*|' '*'Using cached'*|' '*Obtaining*|\
-        ' '*'Requirement already satisfied'*|'Requirement already satisfied'*|'') ;;
+        ' '*'Requirement already satisfied'*|'Requirement already satisfied'*|\
+        ' '*'Attempting uninstall'*|' '*'Found existing installation'*|' '*Uninstalling*|\
+        ' '*'Successfully uninstalled'*|'') ;;
         *) printf '%s\n' "$line" >&2 ;;
       esac
     else
       status=$?
       if [ "$status" -gt 128 ]; then   # silent for $beat s
-        if [ "$terminal" = 1 ]; then
-          log "pip: $phase ($n of $total packages collected, $((SECONDS - t0)) s)"
+        if [ "$terminal" = 1 ] && [ "$installing" = 0 ]; then
+          log "pip: collecting ($n of $total packages, $((SECONDS - t0)) s)"
+        elif [ "$terminal" = 1 ]; then
+          log "pip: installing $n packages ($((SECONDS - t0)) s)"
         fi
         continue
       fi
