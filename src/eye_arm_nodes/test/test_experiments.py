@@ -635,7 +635,9 @@ def test_summary_has_one_row_per_claim_with_its_verdict(quick_report, tmp_path, 
     text = summary.render(data)
     rows = [ln for ln in text.splitlines() if ln.startswith('| ') and ln != '| experiment | '
             'thesis | verdict |']
-    claims = [(e['title'], c) for e in data['experiments'].values() for c in e['claims']]
+    in_order = sorted(data['experiments'].values(), key=lambda e: int(e['title'].split('.')[0]))
+    assert [e['title'][:2] for e in in_order] == ['1.', '2.', '3.', '4.', '5.', '6.']
+    claims = [(e['title'], c) for e in in_order for c in e['claims']]
     assert len(rows) == len(claims)
     for row, (title, c) in zip(rows, claims, strict=True):
         assert row.startswith(f'| {title} | ') and row.endswith(f' | {c["agree"]} |')

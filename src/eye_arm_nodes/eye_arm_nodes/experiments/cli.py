@@ -20,8 +20,14 @@ import shlex
 import sys
 import time
 
-from eye_arm_nodes.experiments.common import ExperimentConfig
-from eye_arm_nodes.experiments.progress import Heartbeat
+# One BLAS thread, set before numpy is first imported: the experiments multiply small
+# matrices (a few hundred rows, at most a few thousand columns), where a multi-threaded
+# OpenBLAS on two shared cores is several times slower than one thread.  A value set by the
+# user is kept.
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+from eye_arm_nodes.experiments.common import ExperimentConfig  # noqa: E402
+from eye_arm_nodes.experiments.progress import Heartbeat  # noqa: E402
 
 #: Experiment names in report order, with their modules.
 EXPERIMENTS = {

@@ -791,7 +791,8 @@ def fit_and_score(kind: str, data: DataSet, cfg: ExperimentConfig,
         options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
     model = make_model(kind, **options)
     tr, te = data.train, ~data.train
-    status(f'fitting {_described(kind, options)} on {int(tr.sum())} pairs')
+    status(f'fitting {_described(kind, options)} on {int(tr.sum())} pairs of '
+           f'{data.X.shape[1]} inputs')
     t0 = time.perf_counter()
     summary = model.fit(data.X[tr], data.Y[tr])
     seconds = time.perf_counter() - t0
@@ -849,7 +850,8 @@ def cross_validate(kind: str, data: DataSet, cfg: ExperimentConfig, k: int = 5,
         raise ValueError(f'k must be in [2, {len(Xt)}] for {len(Xt)} training pairs, got {k}')
     if kind == 'classic':
         options = {'epochs': cfg.classic_epochs, 'seed': cfg.seed, **options}
-    status(f'{k}-fold CV of {_described(kind, options)} on {len(Xt)} pairs')
+    status(f'{k}-fold CV of {_described(kind, options)} on {len(Xt)} pairs of '
+           f'{Xt.shape[1]} inputs')
     rmse = fuzzy_cross_validate(kind, Xt, Yt, k=k, **options)
     scale = np.array([Z_MM if j == 'z' else DEG for j in data.joints])
     return [round(float(v), 4) for v in rmse * scale]

@@ -38,6 +38,12 @@ def first_sentence(text: str, limit: int = 160) -> str:
     return out.replace('|', '/').replace('\n', ' ')
 
 
+def _order(exp: dict) -> tuple[float, str]:
+    """Report order: by the number that starts the title (figures.json sorts by name)."""
+    match = re.match(r'\s*(\d+)', exp.get('title', ''))
+    return (float(match.group(1)) if match else float('inf'), exp.get('title', ''))
+
+
 def render(data: dict) -> str:
     """Markdown verdict table of a run.
 
@@ -73,7 +79,7 @@ def render(data: dict) -> str:
     lines = [f'Run: `{data["command"]}` (settings: {settings}).', '',
              '| experiment | thesis | verdict |', '|---|---|---|']
     counts: dict[str, int] = {}
-    for exp in data['experiments'].values():
+    for exp in sorted(data['experiments'].values(), key=_order):
         for c in exp['claims']:
             lines.append(f'| {exp["title"]} | {first_sentence(c["claim"])} | {c["agree"]} |')
             counts[c['agree']] = counts.get(c['agree'], 0) + 1

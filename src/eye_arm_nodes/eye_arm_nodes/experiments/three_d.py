@@ -460,9 +460,19 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'overhead 2D view the arm fills the eye and an angle moves it across many '
               'pixels, while from the oblique person\'s-eye view the horizontal rotations '
               'of a thin arm are foreshortened and cross the column (see the goal row).')
-    for camera, rows, chosen_name, scene_name, rule in (
-            ('master_oblique', rows_o, pick_o, scene_o, OBLIQUE_RULE),
-            (SIDE, rows_s, pick_s, scene_s, SIDE_RULE)):
+    for camera, rows, chosen_name, scene_name, rule, own in (
+            ('master_oblique', rows_o, pick_o, scene_o, OBLIQUE_RULE, fig['camera']),
+            (SIDE, rows_s, pick_s, scene_s, SIDE_RULE, fig['camera_side'])):
+        chosen_row, scene_row = rows[chosen_name], rows[scene_name]
+        if scene_row['sees_apprentice']:
+            raise RuntimeError(f'the scene\'s {camera} sees the apprentice')
+        gap = {'score': round(scene_row['score'] - chosen_row['score'], 4),
+               'cv_z_mm': round(scene_row['cv_z_mm'] - chosen_row['cv_z_mm'], 4)}
+        if chosen_row['pos_m'] is not None:
+            gap['distance_m'] = round(float(np.linalg.norm(np.subtract(chosen_row['pos_m'],
+                                                                       own['pos_m']))), 3)
+            gap['fovy_deg'] = [chosen_row['fovy_deg'], own['fovy_deg']]
+        fig['camera_search'][camera]['scene_minus_pick'] = gap
         res.claim(f'(Not a thesis claim: how the scene was built.) The scene\'s {camera} is '
                   'the placement that 5-fold CV of the classic neuron on the training poses '
                   f'picks ({rule}) among the candidates'
@@ -472,9 +482,14 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
                   + f'. CV picks: {chosen_name}.',
                   'yes' if chosen_name == scene_name else 'no',
                   '' if chosen_name == scene_name else
-                  'The experiments do not change the scene file (the node graph\'s 3D runs '
-                  f'and a system test depend on its cameras); this run\'s pick is '
-                  f'{chosen_name}.')
+                  f'This run\'s pick, {chosen_name}, scores {gap["score"]:.4f} lower than the '
+                  f'scene\'s camera (CV z {gap["cv_z_mm"]:+.2f} mm in the scene\'s favour '
+                  'when negative)'
+                  + (f'; it stands {gap["distance_m"]:.3f} m from the scene\'s camera, fovy '
+                     f'{gap["fovy_deg"][0]:g} against {gap["fovy_deg"][1]:g}'
+                     if 'distance_m' in gap else '')
+                  + '. The experiments do not change the scene file (the node graph\'s 3D '
+                  'runs and a system test depend on its cameras).')
     res.seconds = round(time.monotonic() - t0, 2)
     return res
 
