@@ -139,7 +139,8 @@ def run(args) -> int:
     record = RunRecord(args.scenario, out, memory_dir, recording, demo=args.demo,
                        timings=timings)
     say(f'run directory {out}')
-    graph = ProcessGraph(specs, log_dir=out / 'logs', prefix_output=not args.quiet_nodes)
+    # --quiet-nodes: the nodes' output goes to their logs only (it was echoed unprefixed)
+    graph = ProcessGraph(specs, log_dir=out / 'logs', echo=not args.quiet_nodes)
     install_signal_handlers(graph)
     client = None
     try:
