@@ -13,12 +13,12 @@ import json
 import logging
 import os
 from pathlib import Path
-import tempfile
 from typing import Any, NamedTuple
 import zipfile
 
 import numpy as np
 
+from fuzzy_core.atomic import atomic_write
 from fuzzy_core.eye_arm import MODEL_KINDS, EyeArmModel
 
 __all__ = ['FORMAT_VERSION', 'LoadedModel', 'load_model', 'save_model']
@@ -97,30 +97,7 @@ def save_model(path: str | os.PathLike[str], model: EyeArmModel,
             raise TypeError(f'model array {key!r} has dtype object, which cannot be saved '
                             f'without pickle')
         arrays[_PREFIX + key] = arr
-    fd, tmp_name = tempfile.mkstemp(prefix='.' + path.name + '.', suffix='.tmp', dir=folder)
-    try:
-        with os.fdopen(fd, 'wb') as fh:
-            np.savez_compressed(fh, **arrays)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp_name, path)
-    except BaseException:
-        try:
-            os.unlink(tmp_name)
-        except FileNotFoundError:
-            pass
-        raise
-    try:
-        dir_fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        dir_fd = None
-    if dir_fd is not None:
-        try:
-            os.fsync(dir_fd)
-        except OSError:
-            pass
-        finally:
-            os.close(dir_fd)
+    atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
     _LOG.info('saved %s model to %s', model.kind, path)
     return path
 

@@ -19,10 +19,11 @@ import math
 import os
 from pathlib import Path
 import pkgutil
-import tempfile
 import time
 import traceback
 from typing import Any
+
+from fuzzy_core.atomic import atomic_write_text
 
 _LOG = logging.getLogger(__name__)
 
@@ -70,21 +71,6 @@ def _jsonable(value: Any) -> Any:
     if value is None or isinstance(value, str):
         return value
     return repr(value)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    """Write text to ``path`` atomically (temp file in the same folder, fsync, replace)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
-    try:
-        with os.fdopen(fd, 'w', encoding='utf-8') as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _select(names: list[str], only: Sequence[str] | None) -> list[str]:
@@ -166,8 +152,7 @@ def run_all(outdir: Path, only: Sequence[str] | None = None) -> dict[str, dict]:
 
     Examples
     --------
-    >>> import tempfile
-    >>> res = run_all(Path(tempfile.mkdtemp()), only=['posture'])
+    >>>     >>> res = run_all(Path(tempfile.mkdtemp()), only=['posture'])
     >>> res['r_posture']['agrees']
     True
     """
@@ -195,8 +180,9 @@ def run_all(outdir: Path, only: Sequence[str] | None = None) -> dict[str, dict]:
         res['seconds'] = round(time.perf_counter() - t0, 3)
         results[name] = res
         _LOG.info('%s: agrees=%s (%.2f s)', name, res.get('agrees'), res['seconds'])
-    _atomic_write(outdir / 'figures.json', json.dumps(results, indent=2, sort_keys=True) + '\n')
-    _atomic_write(outdir / 'report.md', render_report(results))
+    atomic_write_text(outdir / 'figures.json',
+                      json.dumps(results, indent=2, sort_keys=True) + '\n')
+    atomic_write_text(outdir / 'report.md', render_report(results))
     return results
 
 
