@@ -26,7 +26,9 @@ def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOP
         The command topic.
     behaviour : str
         Only the commands given while TINMAN's state said this behaviour are kept (the
-        whole recording when it holds no ``/tinman/state``).
+        whole recording when it holds no ``/tinman/state``). Both are placed in time by
+        their header stamps (the log time where a stamp is zero), so a command is judged by
+        the state in force when it was given, not by the order the recorder received them.
 
     Returns
     -------
@@ -52,8 +54,12 @@ def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOP
             except ValueError:
                 continue
         else:
-            states.append((log_time_ns * 1e-9, msg.behaviour))
+            # TINMAN stamps its state when it changes behaviour, before its first command of
+            # the new one; the recorder may log the state after that command arrived.
+            states.append((stamp_to_seconds(msg.header.stamp) or log_time_ns * 1e-9,
+                           msg.behaviour))
     if states:
+        states.sort(key=lambda item: item[0])
         times = np.array([t for t, _ in states])
         kept = []
         for t, cmd in commands:

@@ -319,6 +319,39 @@ def test_repeat_buffer_from_a_recorded_follow(tmp_path):
         repeat_buffer_from_recording(path, 2, behaviour='dance')
 
 
+def test_repeat_keeps_a_command_logged_before_the_state_that_announced_it(tmp_path):
+    """The state is judged by its stamp: a follow state stamped before the first follow
+    command but received by the recorder after it still claims that command."""
+    from apprentice_msgs.msg import ArmCommand, TinmanState
+    from rclpy.serialization import serialize_message
+
+    from eye_arm_nodes.mcap_io import McapRecorderWriter
+    from eye_arm_nodes.replay import repeat_buffer_from_recording
+    path = tmp_path / 'follow.mcap'
+    writer = McapRecorderWriter()
+    writer.open(str(path))
+    writer.add_topic('/apprentice/command', 'apprentice_msgs/msg/ArmCommand')
+    writer.add_topic('/tinman/state', 'apprentice_msgs/msg/TinmanState')
+
+    def stamped(msg, t):
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        return msg
+
+    # logged (received) at 10.02, stamped (published) at 10.00
+    writer.write('/tinman/state',
+                 serialize_message(stamped(TinmanState(behaviour='follow'), 10.0)),
+                 int(10.02e9), int(10.02e9))
+    for k in range(5):  # the first command is stamped 10.01 and logged 10.015
+        t = 10.01 + 0.1 * k
+        msg = stamped(conv.array_to_command(ArmCommand, [0.1 * (k + 1), 0.5]), t)
+        writer.write('/apprentice/command', serialize_message(msg), int((t + 0.005) * 1e9),
+                     int((t + 0.005) * 1e9))
+    writer.close()
+    times, cmds = repeat_buffer_from_recording(path, 2).arrays()
+    assert len(cmds) == 5
+    assert cmds[0].tolist() == pytest.approx([0.1, 0.5])
+
+
 # ---------------------------------------------------------------------- the report
 def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_mode(
         tmp_path):
