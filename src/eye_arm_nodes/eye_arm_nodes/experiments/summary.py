@@ -12,6 +12,7 @@ import argparse
 import json
 from pathlib import Path
 import re
+import shlex
 import sys
 
 __all__ = ['first_sentence', 'render']
@@ -38,6 +39,21 @@ def first_sentence(text: str, limit: int = 160) -> str:
     return out.replace('|', '/').replace('\n', ' ')
 
 
+def _without_out(command: str) -> str:
+    """The command without its ``--out DIR`` (where a report went is not a setting)."""
+    words = shlex.split(command)
+    kept: list[str] = []
+    skip = False
+    for w in words:
+        if skip:
+            skip = False
+        elif w == '--out':
+            skip = True
+        elif not w.startswith('--out='):
+            kept.append(w)
+    return shlex.join(kept)
+
+
 def _order(exp: dict) -> tuple[float, str]:
     """Report order: by the number that starts the title (figures.json sorts by name)."""
     match = re.match(r'\s*(\d+)', exp.get('title', ''))
@@ -60,7 +76,7 @@ def render(data: dict) -> str:
 
     Examples
     --------
-    >>> data = {'command': 'experiments --seed 0', 'config': {'seed': 0},
+    >>> data = {'command': 'experiments --seed 0 --out /tmp/x', 'config': {'seed': 0},
     ...         'experiments': {'coat': {'title': '2. COAT', 'claims': [
     ...             {'claim': 'Raw targets have no solution. More.', 'agree': 'yes'}]}}}
     >>> print(render(data))
@@ -76,7 +92,7 @@ def render(data: dict) -> str:
         if key not in data:
             raise ValueError(f'not an experiments figures.json: no {key!r}')
     settings = ', '.join(f'{k}={v}' for k, v in data['config'].items())
-    lines = [f'Run: `{data["command"]}` (settings: {settings}).', '',
+    lines = [f'Run: `{_without_out(data["command"])}` (settings: {settings}).', '',
              '| experiment | thesis | verdict |', '|---|---|---|']
     counts: dict[str, int] = {}
     for exp in sorted(data['experiments'].values(), key=_order):

@@ -482,9 +482,9 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
                   + f'. CV picks: {chosen_name}.',
                   'yes' if chosen_name == scene_name else 'no',
                   '' if chosen_name == scene_name else
-                  f'This run\'s pick, {chosen_name}, scores {gap["score"]:.4f} lower than the '
-                  f'scene\'s camera (CV z {gap["cv_z_mm"]:+.2f} mm in the scene\'s favour '
-                  'when negative)'
+                  f'This run\'s pick, {chosen_name}: score {chosen_row["score"]:.4f} and CV z '
+                  f'{chosen_row["cv_z_mm"]:.2f} mm, against {scene_row["score"]:.4f} and '
+                  f'{scene_row["cv_z_mm"]:.2f} mm for the scene\'s camera'
                   + (f'; it stands {gap["distance_m"]:.3f} m from the scene\'s camera, fovy '
                      f'{gap["fovy_deg"][0]:g} against {gap["fovy_deg"][1]:g}'
                      if 'distance_m' in gap else '')
