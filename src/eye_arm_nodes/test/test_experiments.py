@@ -556,6 +556,10 @@ def test_cli_rejects_unknown_experiment(capsys):
     with pytest.raises(SystemExit):
         cli.parse_args(['--only', 'nonsense'])
     assert 'unknown experiment' in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.parse_args(['--bogus'])
+    assert 'unrecognized arguments: --bogus' in capsys.readouterr().err
+    assert cli.parse_args(['--seed', '3', '--ros-args', '-r', '__node:=x']).seed == 3
 
 
 # ---------------------------------------------------------------- the report

@@ -64,7 +64,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--seed', type=int, default=0, help='seed of poses and errors')
     parser.add_argument('--epochs', type=int, default=8000,
                         help='batch epochs of the classic model (thesis: 8000)')
-    args, _ros = parser.parse_known_args(argv)
+    # ROS arguments (``--ros-args ...``, as ``ros2 run`` may append) are not ours; anything
+    # else unknown is an error, not silently ignored
+    own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
+    args = parser.parse_args(own)
     names = [n.strip() for n in args.only.split(',') if n.strip()] or list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
