@@ -4,8 +4,9 @@
   1.2 m from the middle of the master's workspace on the side its arm reaches to, looks down
   obliquely at that workspace (master_oblique); its look-at point and fovy frame the volume
   swept by the master's arm over the 3D teaching range (all of it in view, 8 % margin). The
-  placement was chosen among 17 person's-eye placements by 5-fold cross-validation of the 3D
-  classic model on the training poses (eye_arm_nodes EXPERIMENTS.md, experiment 6).
+  placement is a design choice: experiment 6 of eye_arm_nodes (experiments/camera_search.py)
+  re-runs a cross-validated search over person's-eye placements at every run and reports
+  whether this camera is its pick, with both scores (a verdict that can say no).
   apprentice_oblique has the same placement relative to the apprentice (3 m along -y), so that
   one model reads both views: closed-loop follow compares the model's command for the
   master's image with its command for the apprentice's own image. Neither camera sees the
@@ -53,9 +54,9 @@
          z moves the arm up and down in this image, where in master_oblique z and the reach
          towards the camera both move it along the image's vertical. fovy 31 frames the arm's
          whole height over the stroke (about 1.1 m). It has the apprentice behind it and sees
-         only the master. Chosen among side and overhead placements by 5-fold cross-validation
-         of the 3D classic model on the training poses (eye_arm_nodes EXPERIMENTS.md,
-         experiment 6). -->
+         only the master. A design choice, like master_oblique: experiment 6 re-runs a
+         cross-validated search over side and overhead placements and reports whether this
+         camera is its pick. -->
     <camera name="master_side" pos="0.15 -2 0.75" xyaxes="1 0 0 0 0 1" fovy="31"/>
   </worldbody>
 </mujoco>
