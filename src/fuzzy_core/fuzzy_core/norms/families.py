@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from ._validation import as_unit_array, check_axis, check_param
+from .._validation import as_unit_array, check_axis, check_param
 
 __all__ = [
     'frank_t',
