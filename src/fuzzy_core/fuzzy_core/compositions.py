@@ -25,17 +25,9 @@ import math
 import numpy as np
 
 from ._validation import check_matrix, check_param
-from .norms import (
-    TNormPair,
-    _finish,
-    _frank_residuum_kernel,
-    _lnabsexpm1,
-    _lnabsexpm1_scalar,
-    _s_exact,
-    _t_exact,
-    get_pair,
-    residuum,
-)
+from .norms import TNormPair, get_pair, residuum
+from .norms._kernels import _finish, _frank_residuum_kernel, _lnabsexpm1, _lnabsexpm1_scalar
+from .norms.families import _s_exact, _t_exact
 
 __all__ = [
     'maxmin',

@@ -8,10 +8,10 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from fuzzy_core import norms
 from fuzzy_core.norms import (
     NORMS,
     complement,
+    families,
     frank_residuum,
     frank_s,
     frank_s_grad,
@@ -306,7 +306,7 @@ def test_residuum_closed_forms():
     assert residuum('lukasiewicz', 0.7, 0.4) == pytest.approx(0.7)
     assert residuum('min', 0.4, 0.7) == 1.0
     # numeric fallback agrees with closed form for Frank
-    approx = norms._numeric_residuum(get_pair(12), np.array([0.8]), np.array([0.3]), 5.0)
+    approx = families._numeric_residuum(get_pair(12), np.array([0.8]), np.array([0.3]), 5.0)
     assert approx[0] == pytest.approx(frank_residuum(0.8, 0.3, 5.0), abs=1e-12)
 
 

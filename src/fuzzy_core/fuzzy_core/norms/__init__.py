@@ -1,35 +1,37 @@
 """Triangular norms and conorms: the Frank (fundamental) family and Table 3.1 of the thesis.
 
-The module ``fuzzy_core/norms.py`` became this package; its whole content is, for this one
-step, :mod:`fuzzy_core.norms.families`, and the next step splits it along its seams.
-Every public name is exported here as before.
+Every public name is exported here (``from fuzzy_core.norms import frank_t``); each concern
+lives in its own module:
+
+* :mod:`~fuzzy_core.norms.frank` -- the Frank t-norm and t-conorm, binary and n-ary
+  (eqs. 3.6, 3.7, 2.16, 2.17, 3.9), the standard complement (eq. 2.30) and the Frank
+  residuum (eq. 2.21): ``frank_t``, ``frank_s``, ``frank_t_reduce``, ``frank_s_reduce``,
+  ``complement``, ``frank_residuum``.
+* :mod:`~fuzzy_core.norms.frank_grad` -- their derivatives for the learning equations
+  (eqs. 3.19-3.21): ``frank_t_grad``, ``frank_s_grad``, ``frank_t_reduce_grad``,
+  ``frank_s_reduce_grad``.
+* :mod:`~fuzzy_core.norms.families` -- the twelve pairs of Table 3.1 and the residuum of
+  any of their t-norms: ``TNormPair``, ``NORMS``, ``get_pair``, ``residuum``.
+* :mod:`~fuzzy_core.norms._kernels` (private) -- what those modules share: the Frank
+  kernels on validated arrays, the log domain they compute in (its notes are there), the
+  residuum kernel, the argument checks and the float-or-array output.
 """
 
-from .families import (
-    NORMS,
-    TNormPair,
+from .families import NORMS, TNormPair, get_pair, residuum
+from .frank import (
     complement,
     frank_residuum,
     frank_s,
-    frank_s_grad,
     frank_s_reduce,
-    frank_s_reduce_grad,
     frank_t,
-    frank_t_grad,
     frank_t_reduce,
-    frank_t_reduce_grad,
-    get_pair,
-    residuum,
 )
-
-# private kernels that fuzzy_core.compositions and the tests use
-from .families import _finish as _finish
-from .families import _frank_residuum_kernel as _frank_residuum_kernel
-from .families import _lnabsexpm1 as _lnabsexpm1
-from .families import _lnabsexpm1_scalar as _lnabsexpm1_scalar
-from .families import _numeric_residuum as _numeric_residuum
-from .families import _s_exact as _s_exact
-from .families import _t_exact as _t_exact
+from .frank_grad import (
+    frank_s_grad,
+    frank_s_reduce_grad,
+    frank_t_grad,
+    frank_t_reduce_grad,
+)
 
 __all__ = [
     'frank_t',
