@@ -1,12 +1,18 @@
-"""The simulated world: MuJoCo scenes with the RTX apprentice, a master and cameras.
+"""The simulated world: physics of a compiled scene and its named queries.
 
-:class:`World` loads one of the scene files in ``models/`` (``scene_2d``: apprentice RTX and a
-person's arm, one ceiling camera over each; ``scene_3d``: master and apprentice RTX, one
-oblique camera at a person's eye position over each), applies the :class:`SceneOptions`
-(arm appearance of thesis Fig. 6.29, distractor objects, lighting, a noisy background,
-image size) through MuJoCo's ``MjSpec`` editing, and offers named physics queries
-(positions, velocities, hand and elbow points), position targets with velocity limits,
-kinematic teleports and grey offscreen rendering.
+:class:`World` loads one of the scenes of :mod:`rtx_sim.scene` (``scene_2d``: apprentice RTX
+and a person's arm, one ceiling camera over each; ``scene_3d``: master and apprentice RTX,
+one oblique camera at a person's eye position over each) with its :class:`SceneOptions`,
+compiles it, and owns the physics: the arm table (joint, actuator and site ids), position
+targets with velocity limits (:data:`VELOCITY_LIMITS`, one :data:`CONTROL_PERIOD` per
+step), kinematic teleports, and named queries (joint positions and velocities, hand and
+elbow points, at-target, keyframes, warnings). Its cameras (``project``, ``render``) are
+thin wrappers of :mod:`rtx_sim.render`; it places the distractor objects from its own
+queries and recompiles.
+
+The names of :mod:`rtx_sim.scene` that callers have always taken from here
+(:data:`SCENES`, :data:`APPEARANCES`, :class:`SceneOptions`, :func:`scene_path`, ...) are
+exported from this module too.
 """
 
 from __future__ import annotations
@@ -14,15 +20,31 @@ from __future__ import annotations
 from dataclasses import dataclass
 import logging
 import math
-from pathlib import Path
 import types
 from typing import Any
 
-import cv2
 import mujoco
 import numpy as np
 
 from rtx_sim import commands
+from rtx_sim import render as _render
+from rtx_sim.scene import (  # noqa: F401 - private tables: callers read them from here
+    _APPEARANCE,
+    _INSIDE_CMDS,
+    _JOINTS,
+    _OUTSIDE_UV,
+    _SCENE_ARMS,
+    _SURFACE_Z,
+    APPEARANCES,
+    DISTRACTORS,
+    LIGHTINGS,
+    MODELS_DIR,
+    SCENES,
+    SceneOptions,
+    add_distractors,
+    build_spec,
+    scene_path,
+)
 
 __all__ = [
     'APPEARANCES',
@@ -39,22 +61,9 @@ __all__ = [
 
 _LOG = logging.getLogger(__name__)
 
-MODELS_DIR = Path(__file__).resolve().parent / 'models'
-SCENES = ('scene_2d', 'scene_3d')
-APPEARANCES = ('skin', 'grey', 'black', 'arm2')
-DISTRACTORS = ('none', 'outside', 'inside')
-LIGHTINGS = ('normal', 'dim', 'bright')
 #: Control period (s): one call of ``World.step()`` without argument.
 CONTROL_PERIOD = 0.01
 
-_SCENE_ARMS: dict[str, tuple[tuple[str, str], ...]] = {
-    'scene_2d': (('apprentice', 'rtx'), ('human', 'human')),
-    'scene_3d': (('apprentice', 'rtx'), ('master', 'rtx')),
-}
-_JOINTS = {
-    'rtx': ('zed', 'shoulder', 'elbow', 'yaw', 'gripper'),
-    'human': ('shoulder', 'elbow', 'wrist'),
-}
 _UNITS = {'zed': 'm', 'gripper': 'm'}
 #: Velocity limit (SI per second) of every joint: the setpoint of each position actuator moves
 #: towards its target at most this fast, so a move across the workspace takes about 1 s.
@@ -62,128 +71,6 @@ VELOCITY_LIMITS: dict[str, tuple[float, ...]] = {
     'rtx': (0.6, 3.5, 4.0, 4.0, 0.15),
     'human': (3.0, 4.0, 4.0),
 }
-#: Surface (z, m) on which distractors stand, per camera that looks down at one; the others
-#: (master_side, horizontal) get none.
-_SURFACE_Z = {
-    'apprentice_overhead': 0.0,
-    'human_overhead': 0.75,
-    'master_oblique': 0.0,
-    'apprentice_oblique': 0.0,
-}
-
-# Appearance of the person's arm (thesis Fig. 6.29). Colours are linear RGB in [0, 1].
-_SKIN = (0.70, 0.52, 0.42)
-_APPEARANCE: dict[str, dict[str, Any]] = {
-    'skin': {'skin': _SKIN, 'sleeve': None, 'sleeve_geoms': (), 'length': 1.0, 'girth': 1.0},
-    'grey': {
-        'skin': _SKIN, 'sleeve': (0.38, 0.38, 0.39), 'length': 1.0, 'girth': 1.0,
-        'sleeve_geoms': ('upper_sleeve', 'upper_fold_1', 'upper_fold_2', 'upper_fold_3',
-                         'lower_sleeve', 'lower_fold_1', 'lower_fold_2', 'cuff'),
-    },
-    'black': {
-        'skin': _SKIN, 'sleeve': (0.07, 0.07, 0.08), 'length': 1.0, 'girth': 1.0,
-        'sleeve_geoms': ('upper_sleeve', 'upper_fold_1', 'upper_fold_2', 'upper_fold_3',
-                         'lower_sleeve', 'lower_fold_1', 'lower_fold_2', 'cuff'),
-    },
-    # a second person: 10 % longer and 12 % thinner, darker skin, a short navy sleeve
-    'arm2': {
-        'skin': (0.55, 0.40, 0.32), 'sleeve': (0.16, 0.19, 0.32), 'length': 1.10,
-        'girth': 0.88, 'sleeve_geoms': ('upper_sleeve', 'upper_fold_1', 'upper_fold_2'),
-    },
-}
-_ALL_SLEEVE_GEOMS = _APPEARANCE['grey']['sleeve_geoms']
-_LIGHT_SCALE = {'normal': 1.0, 'dim': 0.55, 'bright': 1.45}
-# Normalised image positions (u / width, v / height) of distractors outside the arms'
-# envelope (image corners), the same for every camera.
-_OUTSIDE_UV = ((0.07, 0.10), (0.93, 0.10), (0.95, 0.93))
-# Postures (normalised commands) whose hand positions place distractors inside the envelope.
-_INSIDE_CMDS = ((0.25, 0.85), (0.55, 0.55), (0.40, 1.0))
-
-
-def scene_path(scene: str) -> Path:
-    """Return the MJCF file of a scene.
-
-    Parameters
-    ----------
-    scene : str
-        One of :data:`SCENES`.
-
-    Returns
-    -------
-    pathlib.Path
-        The scene file inside the installed package.
-
-    Examples
-    --------
-    >>> scene_path('scene_2d').name
-    'scene_2d.xml'
-    """
-    if scene not in SCENES:
-        raise ValueError(f'scene must be one of {SCENES}, got {scene!r}')
-    return MODELS_DIR / f'{scene}.xml'
-
-
-@dataclass(frozen=True)
-class SceneOptions:
-    """Options of a scene.
-
-    Parameters
-    ----------
-    appearance : {'skin', 'grey', 'black', 'arm2'}
-        The person's arm (thesis Fig. 6.29): bare skin, a grey sleeve, a black sleeve, or a
-        second person with other proportions (10 % longer, 12 % thinner, short sleeve). Used
-        by scenes with a human arm, validated always.
-    distractors : {'none', 'outside', 'inside'}
-        Extra objects on the surface under the arm: none, in the image corners outside the
-        arm's envelope, or under the arm inside its envelope (sec. 6.6, robustness to
-        structured noise).
-    lighting : {'normal', 'dim', 'bright'}
-        Scale of all lights: 1.0, 0.55 or 1.45.
-    noisy_background : bool
-        Give the floor and table a blotchy random texture (seeded by ``seed``).
-    width, height : int
-        Camera image size in pixels (256 x 192 gives the 12 x 16 eye with 16 x 16 blocks).
-    seed : int
-        Seed of the random parts of the scene (distractor shades, background texture).
-    antialias : bool
-        Render with 4-sample multisample antialiasing. Off by default: on a CPU renderer it
-        costs more than half of a frame's render time, and the eye, which averages blocks
-        of pixels, hardly sees it (over the 97 teaching images of the 2D scene its 12 x 16
-        values change by 0.0003 on average and 0.035 at most).
-    """
-
-    appearance: str = 'skin'
-    distractors: str = 'none'
-    lighting: str = 'normal'
-    noisy_background: bool = False
-    width: int = 256
-    height: int = 192
-    seed: int = 0
-    antialias: bool = False
-
-    def __post_init__(self) -> None:
-        if self.appearance not in APPEARANCES:
-            raise ValueError(
-                f'appearance must be one of {APPEARANCES}, got {self.appearance!r}')
-        if self.distractors not in DISTRACTORS:
-            raise ValueError(
-                f'distractors must be one of {DISTRACTORS}, got {self.distractors!r}')
-        if self.lighting not in LIGHTINGS:
-            raise ValueError(f'lighting must be one of {LIGHTINGS}, got {self.lighting!r}')
-        for name in ('noisy_background', 'antialias'):
-            if not isinstance(getattr(self, name), bool):
-                raise TypeError(
-                    f'{name} must be a bool, got {type(getattr(self, name)).__name__}')
-        for name in ('width', 'height', 'seed'):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise TypeError(f'{name} must be an int, got {type(value).__name__}')
-        for name in ('width', 'height'):
-            value = getattr(self, name)
-            if not 8 <= value <= 4096:
-                raise ValueError(f'{name} must be in [8, 4096] pixels, got {value}')
-        if self.seed < 0:
-            raise ValueError(f'seed must be >= 0, got {self.seed}')
 
 
 @dataclass(frozen=True)
@@ -242,29 +129,12 @@ class World:
         options: SceneOptions | None = None,
         control_period: float = CONTROL_PERIOD,
     ) -> None:
-        path = scene_path(scene)
         if options is None:
             options = SceneOptions()
-        if not isinstance(options, SceneOptions):
-            raise TypeError(f'options must be a SceneOptions, got {type(options).__name__}')
+        spec = build_spec(scene, options)   # checks the scene, then the options' type
         self.scene = scene
         self.options = options
-        self._renderer: mujoco.Renderer | None = None
         self._closed = False
-
-        spec = mujoco.MjSpec.from_file(str(path))
-        arm_table = _SCENE_ARMS[scene]
-        if any(kind == 'human' for _, kind in arm_table):
-            self._apply_appearance(spec, options.appearance)
-        self._apply_lighting(spec, options.lighting)
-        if options.noisy_background:
-            self._apply_background(spec, options.seed)
-        # the offscreen buffer only ever holds this World's camera images: one of exactly
-        # their size renders the same pixels as the scene's larger default buffer for about
-        # 30 % less CPU (every frame clears and multisamples the whole buffer)
-        spec.visual.global_.offwidth = options.width
-        spec.visual.global_.offheight = options.height
-        spec.visual.quality.offsamples = 4 if options.antialias else 0
         model = spec.compile()
         timestep = model.opt.timestep
         control_period = float(control_period)
@@ -278,83 +148,14 @@ class World:
         self._spec = spec
         self.model = model
         self.data = mujoco.MjData(model)
-        self._build_arms(arm_table)
+        self._build_arms(_SCENE_ARMS[scene])
         self.reset()
         if options.distractors != 'none':
             self._add_distractors(options.distractors, options.seed)
+        # made after the distractors' recompile: it renders the final model
+        self._renderer = _render.GreyRenderer(self.model, options.width, options.height)
 
     # ------------------------------------------------------------------ construction
-    @staticmethod
-    def _apply_appearance(spec: mujoco.MjSpec, appearance: str) -> None:
-        look = _APPEARANCE[appearance]
-        spec.material('human/skin').rgba = [*look['skin'], 1.0]
-        if look['sleeve'] is not None:
-            spec.material('human/sleeve').rgba = [*look['sleeve'], 1.0]
-        for name in _ALL_SLEEVE_GEOMS:
-            geom = spec.geom(f'human/{name}')
-            if name in look['sleeve_geoms']:
-                geom.group = 2
-            else:
-                spec.delete(geom)
-        length, girth = look['length'], look['girth']
-        if length == 1.0 and girth == 1.0:
-            return
-        for body_name in ('forearm', 'hand'):
-            body = spec.body(f'human/{body_name}')
-            body.pos = [body.pos[0] * length, body.pos[1], body.pos[2]]
-        for site_name in ('elbow', 'hand'):
-            site = spec.site(f'human/{site_name}')
-            site.pos = [site.pos[0] * length, site.pos[1], site.pos[2]]
-        human = spec.body('human/shoulder')
-        for geom in human.find_all(mujoco.mjtObj.mjOBJ_GEOM):
-            if not np.isnan(geom.fromto[0]):
-                ft = np.array(geom.fromto, dtype=float)
-                ft[[0, 3]] *= length
-                geom.fromto = ft
-                geom.size = [geom.size[0] * girth, geom.size[1], geom.size[2]]
-            elif geom.type == mujoco.mjtGeom.mjGEOM_SPHERE:
-                geom.size = [geom.size[0] * girth, 0.0, 0.0]
-                geom.pos = [geom.pos[0] * length, geom.pos[1], geom.pos[2]]
-            else:
-                geom.size = [geom.size[0] * length, geom.size[1] * girth,
-                             geom.size[2] * girth]
-                geom.pos = [geom.pos[0] * length, geom.pos[1] * girth, geom.pos[2]]
-
-    @staticmethod
-    def _apply_lighting(spec: mujoco.MjSpec, lighting: str) -> None:
-        scale = _LIGHT_SCALE[lighting]
-        if scale == 1.0:
-            return
-        head = spec.visual.headlight
-        head.ambient = np.asarray(head.ambient) * scale
-        head.diffuse = np.asarray(head.diffuse) * scale
-        for light in spec.lights:
-            light.diffuse = np.asarray(light.diffuse) * scale
-
-    @staticmethod
-    def _apply_background(spec: mujoco.MjSpec, seed: int) -> None:
-        rng = np.random.default_rng(seed)
-        size = 256
-        # periodic blotches (low-pass filtered white noise, so tiles join without seams) plus
-        # a fine grain
-        white = np.fft.fft2(rng.standard_normal((size, size)))
-        freq = np.fft.fftfreq(size)
-        lowpass = np.exp(-(freq[:, None] ** 2 + freq[None, :] ** 2) / (2.0 * (5.0 / size) ** 2))
-        blotch = np.real(np.fft.ifft2(white * lowpass))
-        blotch = (blotch - blotch.min()) / (np.ptp(blotch) + 1e-12)
-        grain = rng.random((size, size))
-        field = 0.70 + 0.24 * blotch + 0.06 * grain
-        rgb = np.repeat(np.clip(field * 255.0, 0, 255).astype(np.uint8)[:, :, None], 3, axis=2)
-        tex = spec.add_texture(name='noisy_background', type=mujoco.mjtTexture.mjTEXTURE_2D,
-                               width=size, height=size, nchannel=3)
-        tex.data = rgb.tobytes()
-        for mat in spec.materials:
-            if mat.name in ('floor', 'table'):
-                mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = 'noisy_background'
-                mat.texrepeat = [0.7, 0.7]
-                mat.texuniform = True
-                mat.rgba = [1.0, 1.0, 1.0, 1.0]
-
     def _build_arms(self, table: tuple[tuple[str, str], ...]) -> None:
         m = self.model
         arms: dict[str, _Arm] = {}
@@ -385,8 +186,17 @@ class World:
         self._setpoints = np.zeros(start)
 
     def _add_distractors(self, where: str, seed: int) -> None:
-        rng = np.random.default_rng(seed)
         spec = self._spec
+        add_distractors(spec, self._distractor_points(where), seed)
+        qpos, qvel = self.data.qpos.copy(), self.data.qvel.copy()
+        ctrl = self.data.ctrl.copy()
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.data.qpos[:], self.data.qvel[:], self.data.ctrl[:] = qpos, qvel, ctrl
+        mujoco.mj_forward(self.model, self.data)
+
+    def _distractor_points(self, where: str) -> list[np.ndarray]:
+        """Points on the surface under each camera where the distractors stand."""
         w, h = self.options.width, self.options.height
         points: list[np.ndarray] = []
         for cam in self.camera_names:
@@ -409,43 +219,11 @@ class World:
                 self.set_joint_positions(arm, saved)
             for u, v in uvs:
                 points.append(self._backproject(cam, u, v, z))
-        shapes = ('cup', 'book', 'ball')
-        for i, p in enumerate(points):
-            shape = shapes[i % len(shapes)]
-            grey = float(rng.uniform(0.35, 0.6))
-            yaw = float(rng.uniform(0.0, np.pi))
-            body = spec.worldbody.add_body(name=f'distractor_{i}',
-                                           quat=[np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
-            common = {'contype': 0, 'conaffinity': 0, 'rgba': [grey, grey, grey * 0.95, 1.0]}
-            if shape == 'cup':
-                body.pos = [p[0], p[1], p[2] + 0.045]
-                body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.04, 0.045, 0.0],
-                              **common)
-            elif shape == 'book':
-                body.pos = [p[0], p[1], p[2] + 0.015]
-                body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.07, 0.015],
-                              **common)
-            else:
-                body.pos = [p[0], p[1], p[2] + 0.04]
-                body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.04, 0.0, 0.0],
-                              **common)
-        qpos, qvel = self.data.qpos.copy(), self.data.qvel.copy()
-        ctrl = self.data.ctrl.copy()
-        self.model = spec.compile()
-        self.data = mujoco.MjData(self.model)
-        self.data.qpos[:], self.data.qvel[:], self.data.ctrl[:] = qpos, qvel, ctrl
-        mujoco.mj_forward(self.model, self.data)
+        return points
 
     def _backproject(self, camera: str, u: float, v: float, z: float) -> np.ndarray:
-        cid = self._camera_id(camera)
-        pos = self.data.cam_xpos[cid]
-        rot = self.data.cam_xmat[cid].reshape(3, 3)
-        f = self._focal(cid)
-        w, h = self.options.width, self.options.height
-        ray_cam = np.array([(u - 0.5 * w) / f, -(v - 0.5 * h) / f, -1.0])
-        ray = rot @ ray_cam
-        s = (z - pos[2]) / ray[2]
-        return pos + s * ray
+        return _render.backproject(self.model, self.data, self._camera_id(camera),
+                                   self.options.width, self.options.height, u, v, z)
 
     # ------------------------------------------------------------------ arms
     @property
@@ -833,16 +611,10 @@ class World:
     @property
     def camera_names(self) -> tuple[str, ...]:
         """Names of the scene's cameras."""
-        return tuple(self.model.camera(i).name for i in range(self.model.ncam))
+        return _render.camera_names(self.model)
 
     def _camera_id(self, camera: str) -> int:
-        if camera not in self.camera_names:
-            raise ValueError(f'camera must be one of {self.camera_names}, got {camera!r}')
-        return self.model.camera(camera).id
-
-    def _focal(self, cid: int) -> float:
-        fovy = math.radians(float(self.model.cam_fovy[cid]))
-        return 0.5 * self.options.height / math.tan(0.5 * fovy)
+        return _render.camera_id(self.model, camera)
 
     def project(self, camera: str, point3: object) -> Any:
         """Project world points into a camera's image.
@@ -878,33 +650,11 @@ class World:
         p = np.asarray(point3, dtype=float)
         if p.shape[-1:] != (3,) or p.ndim not in (1, 2):
             raise ValueError(f'point3 must have shape (3,) or (n, 3), got shape {p.shape}')
-        pos = self.data.cam_xpos[cid]
-        rot = self.data.cam_xmat[cid].reshape(3, 3)
-        pc = (np.atleast_2d(p) - pos) @ rot
-        if np.any(pc[:, 2] >= 0.0):
-            raise ValueError(f'point3 must lie in front of camera {camera!r}')
-        f = self._focal(cid)
-        u = 0.5 * self.options.width + f * pc[:, 0] / -pc[:, 2]
-        v = 0.5 * self.options.height - f * pc[:, 1] / -pc[:, 2]
-        uv = np.stack([u, v], axis=1)
+        uv = _render.project(self.model, self.data, cid, self.options.width,
+                             self.options.height, np.atleast_2d(p))
         if p.ndim == 1:
             return float(uv[0, 0]), float(uv[0, 1])
         return uv
-
-    def _get_renderer(self) -> mujoco.Renderer:
-        if self._closed:
-            raise RuntimeError('this World is closed')
-        if self._renderer is None:
-            try:
-                self._renderer = mujoco.Renderer(
-                    self.model, height=self.options.height, width=self.options.width)
-            except Exception as exc:  # noqa: BLE001 - any GL failure means the same thing
-                raise RuntimeError(
-                    'could not create an offscreen OpenGL context for rendering '
-                    f'({type(exc).__name__}: {exc}); set MUJOCO_GL=egl (GPU or Mesa EGL) or '
-                    'MUJOCO_GL=osmesa (software) in the environment before mujoco is '
-                    'imported') from exc
-        return self._renderer
 
     def render(self, camera: str) -> np.ndarray:
         """Render a camera's grey image offscreen.
@@ -935,16 +685,13 @@ class World:
         >>> world.close()
         """
         cid = self._camera_id(camera)
-        renderer = self._get_renderer()
-        renderer.update_scene(self.data, camera=cid)
-        rgb = renderer.render()
-        return cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
+        if self._closed:
+            raise RuntimeError('this World is closed')
+        return self._renderer.render(self.data, cid)
 
     def close(self) -> None:
         """Release the renderer (its GL context). The World cannot render afterwards."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._renderer.close()
         self._closed = True
 
     def __enter__(self) -> World:

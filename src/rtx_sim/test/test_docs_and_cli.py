@@ -9,7 +9,7 @@ import pytest
 from rtx_sim import contact_sheet
 
 MODULES = ['rtx_sim.commands', 'rtx_sim.eye', 'rtx_sim.imitation', 'rtx_sim.poses',
-           'rtx_sim.world']
+           'rtx_sim.render', 'rtx_sim.scene', 'rtx_sim.world']
 
 
 @pytest.mark.parametrize('name', MODULES)

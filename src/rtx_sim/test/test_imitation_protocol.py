@@ -360,7 +360,8 @@ def test_a_second_rtx_needs_the_robots_zed():
 
 def test_the_protocol_loads_neither_mujoco_nor_rclpy():
     code = ('import sys, rtx_sim; from rtx_sim import ImitationProtocol; '
-            "print(sorted(m for m in ('mujoco', 'rclpy', 'rtx_sim.world') if m in sys.modules))")
+            "print(sorted(m for m in ('mujoco', 'rclpy', 'rtx_sim.render', 'rtx_sim.scene', "
+            "'rtx_sim.world') if m in sys.modules))")
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True, timeout=60)
     assert out.stdout.strip() == '[]'

@@ -207,3 +207,35 @@ def test_models_load_alone_with_keyframes():
             mujoco.mj_resetDataKeyframe(m, d, i)
             mujoco.mj_step(m, d, nstep=200)
             assert all(d.warning[k].number == 0 for k in range(int(mujoco.mjtWarning.mjNWARNING)))
+
+
+def test_backproject_inverts_project_on_the_distractor_surfaces():
+    # law: a pixel's ray meets the plane z at the point that projects back onto the pixel
+    from rtx_sim import render
+    from rtx_sim.scene import _SURFACE_Z
+    for scene in SCENES:
+        with World(scene, SceneOptions(width=160, height=120)) as w:
+            for cam in w.camera_names:
+                if cam not in _SURFACE_Z:
+                    continue
+                cid = w.model.camera(cam).id
+                for u, v in ((10.0, 15.0), (80.0, 60.0), (150.5, 110.25)):
+                    p = render.backproject(w.model, w.data, cid, 160, 120, u, v,
+                                           _SURFACE_Z[cam])
+                    assert p[2] == pytest.approx(_SURFACE_Z[cam], abs=1e-12)
+                    np.testing.assert_allclose(w.project(cam, p), (u, v), atol=1e-9)
+
+
+def test_the_appearance_table_is_shared_and_is_what_scene_options_accept():
+    # rtx_sim.world re-exports scene's table (one object): a look added to it for a while
+    # (as experiments.appearance does) is a valid appearance, and invalid once removed
+    from rtx_sim import scene, world
+    assert world._APPEARANCE is scene._APPEARANCE
+    assert world.APPEARANCES == scene.APPEARANCES == ('skin', 'grey', 'black', 'arm2')
+    world._APPEARANCE['test_look'] = dict(world._APPEARANCE['skin'])
+    try:
+        assert SceneOptions(appearance='test_look').appearance == 'test_look'
+    finally:
+        world._APPEARANCE.pop('test_look')
+    with pytest.raises(ValueError, match="appearance must be one of .*got 'test_look'"):
+        SceneOptions(appearance='test_look')
