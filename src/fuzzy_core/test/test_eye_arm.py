@@ -447,3 +447,26 @@ def test_mbms_model_options_winner_readout_and_listing_rule():
         make_model('mbms', mbms_readout='first')
     with pytest.raises(ValueError, match='mbms_changed_every_example must be one of'):
         make_model('maxmin_mbms', mbms_changed_every_example='always')
+
+
+def test_every_kind_is_registered_by_its_family_module():
+    # the families the module docstrings name: classic, MAX-MIN (five kinds), MAX-T, RBF
+    from fuzzy_core.eye_arm import ClassicModel, MaxMinModel, MaxTFrankModel, RBFModel
+    from fuzzy_core.eye_arm.base import _register
+    family = {'classic': ClassicModel, 'maxmin_alpha': MaxMinModel,
+              'maxmin_alpha_m': MaxMinModel, 'maxmin_alpha_0': MaxMinModel,
+              'maxmin_mbms': MaxMinModel, 'mbms': MaxMinModel,
+              'maxt_frank': MaxTFrankModel, 'rbf': RBFModel}
+    assert sorted(family) == sorted(MODEL_KINDS)
+    for kind, cls in family.items():
+        model = make_model(kind)
+        assert isinstance(model, cls) and model.kind == kind
+    assert not isinstance(make_model('maxt_frank'), MaxMinModel)
+
+    class Stray(EyeArmModel):
+        kind = 'stray'
+
+    with pytest.raises(ValueError, match="kind 'stray' of Stray is not one of \\['classic'"):
+        _register(Stray)
+    with pytest.raises(ValueError, match="unknown model kind 'stray'"):
+        make_model('stray')
