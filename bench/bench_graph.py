@@ -132,8 +132,8 @@ def run_graph(n_poses: int, follow_seconds: float, echo: bool,
     import harness
     from sensor_msgs.msg import JointState
 
-    from eye_arm_nodes.conversions import stamp_to_seconds
-    from eye_arm_nodes.graph_client import GraphClient
+    from eye_arm_nodes.job.graph_client import GraphClient
+    from eye_arm_nodes.nodes.conversions import stamp_to_seconds
 
     run_dir = Path(tempfile.mkdtemp(prefix='bench_graph-'))
     memory = run_dir / 'memory'
@@ -210,7 +210,7 @@ def main(argv=None) -> int:
     parser.add_argument('--tuned', action='store_true',
                         help='use the faster settle detection and person (see OPERATIONS.md)')
     args = parser.parse_args(argv)
-    from eye_arm_nodes.bringup import parse_overrides
+    from eye_arm_nodes.supervision.bringup import parse_overrides
     extra = parse_overrides((TUNED if args.tuned else []) + args.set)
 
     floor = floor_step()

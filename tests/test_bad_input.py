@@ -37,7 +37,7 @@ def count(node: str, n: int = 1) -> None:
 
 @pytest.fixture(scope='module')
 def env(tmp_path_factory):
-    from eye_arm_nodes.graph_client import GraphClient
+    from eye_arm_nodes.job.graph_client import GraphClient
 
     run_dir = tmp_path_factory.mktemp('bad_input')
     memory = run_dir / 'memory'

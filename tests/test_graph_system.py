@@ -190,8 +190,8 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
         env=env, capture_output=True, text=True, timeout=1200, check=False)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert 'master_side' in result.stdout     # the graph started the second camera
-    from eye_arm_nodes.brain import EyeArmBrain
-    from eye_arm_nodes.report import load_record
+    from eye_arm_nodes.cores.brain import EyeArmBrain
+    from eye_arm_nodes.report.run_report import load_record
     brain = EyeArmBrain(('shoulder', 'elbow', 'z'))
     brain.load(load_record(out).memory_gen)
     X, _ = brain.memory.arrays('train')

@@ -32,7 +32,7 @@ pytestmark = pytest.mark.system
 def memgraph(tmp_path_factory):
     from apprentice_msgs.srv import AddExample, TrainModel
 
-    from eye_arm_nodes.graph_client import GraphClient
+    from eye_arm_nodes.job.graph_client import GraphClient
     run_dir = tmp_path_factory.mktemp('memories')
     memory = run_dir / 'memory'
     with harness.ros_domain(2):
@@ -61,9 +61,14 @@ def memgraph(tmp_path_factory):
 
 def disk_state(memory: Path) -> tuple[int, int]:
     """(age, training examples) of the committed generation, after loading all its files."""
-    from eye_arm_nodes.brain import EyeArmBrain
-    from eye_arm_nodes.memory import MemoryStore
-    from eye_arm_nodes.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
+    from eye_arm_nodes.cores.brain import EyeArmBrain
+    from eye_arm_nodes.cores.memory import MemoryStore
+    from eye_arm_nodes.cores.tinman_core import (
+        REPEAT_FILE,
+        TINMAN_FILE,
+        RepeatBuffer,
+        TinmanMemory,
+    )
 
     current = MemoryStore(memory).current()
     if current is None:
@@ -145,7 +150,7 @@ def test_memories_survive_100_kills_during_saves(memgraph):
 
 
 def test_a_corrupt_newest_generation_is_refused_and_the_previous_one_is_woken(memgraph):
-    from eye_arm_nodes.memory import MemoryStore
+    from eye_arm_nodes.cores.memory import MemoryStore
 
     graph, c, memory = memgraph['graph'], memgraph['client'], memgraph['memory']
     save_once(memgraph)

@@ -21,8 +21,8 @@ with its memories (its age and examples).
 
 Two things make the restart quick and clean, and are checked here: the restarted process
 takes a fresh DDS participant index (the graph holds the dead one's ports for a while, see
-``eye_arm_nodes.dds_ports``), and the shared-memory segment the killed process left in
-/dev/shm is removed by the graph (``eye_arm_nodes.fastdds_shm``).
+``eye_arm_nodes.supervision.dds_ports``), and the shared-memory segment the killed process left in
+/dev/shm is removed by the graph (``eye_arm_nodes.supervision.fastdds_shm``).
 """
 from __future__ import annotations
 
@@ -37,7 +37,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
 import harness  # noqa: E402
 
-from eye_arm_nodes.process_graph import RESPAWN_MIN_UPTIME  # noqa: E402
+from eye_arm_nodes.supervision.process_graph import RESPAWN_MIN_UPTIME  # noqa: E402
 
 pytestmark = pytest.mark.system
 
@@ -68,7 +68,7 @@ def own_shm_segments(pid: int) -> list[Path]:
 def following(tmp_path_factory):
     from apprentice_msgs.msg import ArmCommand
 
-    from eye_arm_nodes.graph_client import GraphClient
+    from eye_arm_nodes.job.graph_client import GraphClient
     run_dir = tmp_path_factory.mktemp('restarts')
     memory = run_dir / 'memory'
     with harness.ros_domain(3):
@@ -106,7 +106,7 @@ def restart_and_time(env, key: str, how: str) -> float:
     """
     from apprentice_msgs.msg import ArmCommand
 
-    from eye_arm_nodes.conversions import stamp_to_seconds
+    from eye_arm_nodes.nodes.conversions import stamp_to_seconds
     c, graph = env['client'], env['graph']
     # the neuron's commands carry the time of the image they came from
     fresh: list[float] = []

@@ -83,7 +83,7 @@ def test_classify_counts_by_hand():
 
 @pytest.fixture(scope='module')
 def driver(tmp_path_factory):
-    from eye_arm_nodes.graph_client import GraphClient
+    from eye_arm_nodes.job.graph_client import GraphClient
 
     run_dir = tmp_path_factory.mktemp('safety')
     with harness.ros_domain(1):

@@ -49,7 +49,7 @@ def rss_kib(pid: int) -> int:
 
 @pytest.fixture(scope='module')
 def soak_graph(tmp_path_factory):
-    from eye_arm_nodes.graph_client import GraphClient
+    from eye_arm_nodes.job.graph_client import GraphClient
     run_dir = tmp_path_factory.mktemp('soak')
     memory = run_dir / 'memory'
     with harness.ros_domain(4):
@@ -71,7 +71,7 @@ def soak_graph(tmp_path_factory):
 def soak(env, seconds: float) -> None:
     from apprentice_msgs.msg import ArmCommand
 
-    from eye_arm_nodes.conversions import stamp_to_seconds
+    from eye_arm_nodes.nodes.conversions import stamp_to_seconds
     graph, c = env['graph'], env['client']
     images: list[float] = []
     sub = c.node.create_subscription(

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import Image, JointState
 
-from eye_arm_nodes import conversions as conv
-from eye_arm_nodes.tinman_core import (
+from eye_arm_nodes.nodes import conversions as conv
+from eye_arm_nodes.cores.tinman_core import (
     RepeatBuffer,
     TinmanMemory,
     arm_settled,
@@ -157,7 +157,7 @@ def test_tinman_memory_refuses_newer_and_unknown(tmp_path):
 def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
     import yaml
 
-    from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+    from eye_arm_nodes.supervision.graph_spec import GraphOptions, apprentice_graph
     specs = apprentice_graph(GraphOptions('2d', '/mem', '', {'tinman': {'n_poses': 20}}),
                              tmp_path)
     params = yaml.safe_load((tmp_path / 'params.yaml').read_text())
@@ -173,8 +173,8 @@ def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
 
 def test_respawn_asks_every_node_but_the_recorder_to_respawn_from_a_warm_spare(tmp_path,
                                                                                capsys):
-    from eye_arm_nodes.bringup import main as bringup_main
-    from eye_arm_nodes.graph import GraphOptions, apprentice_graph
+    from eye_arm_nodes.supervision.bringup import main as bringup_main
+    from eye_arm_nodes.supervision.graph_spec import GraphOptions, apprentice_graph
     plain = apprentice_graph(GraphOptions('3d', record=str(tmp_path / 'run.mcap')), tmp_path)
     assert not any(s.respawn or s.warm_spare for s in plain)
     specs = apprentice_graph(GraphOptions('3d', record=str(tmp_path / 'run.mcap'),
@@ -190,7 +190,7 @@ def test_respawn_asks_every_node_but_the_recorder_to_respawn_from_a_warm_spare(t
 # ---------------------------------------------------------------------- the brain
 def test_brain_learns_from_rendered_images_and_saves(tmp_path):
     """Pose the simulated person, render, learn; the classic neuron fits the training set."""
-    from eye_arm_nodes.brain import EyeArmBrain
+    from eye_arm_nodes.cores.brain import EyeArmBrain
     from rtx_sim import HumanImitator, World, poses
     world = World('scene_2d')
     person = HumanImitator(error_std_deg=0.0)
@@ -223,7 +223,7 @@ def test_brain_learns_from_rendered_images_and_saves(tmp_path):
 
 def test_brain_cross_validates_on_training_examples_only():
     """CV errors are those of the out-of-fold predictions; test examples play no part."""
-    from eye_arm_nodes.brain import EyeArmBrain
+    from eye_arm_nodes.cores.brain import EyeArmBrain
     from fuzzy_core.eye_arm import make_model
     rng = np.random.default_rng(5)
     brain = EyeArmBrain(('shoulder', 'elbow'), rows=2, cols=3)
@@ -255,7 +255,7 @@ def test_brain_cross_validates_on_training_examples_only():
 def test_opencv_backend_reads_a_video_file(tmp_path):
     import cv2
 
-    from eye_arm_nodes.camera_backends import CameraConfig, OpenCVCamera, make_camera
+    from eye_arm_nodes.cores.camera_backends import CameraConfig, OpenCVCamera, make_camera
     path = tmp_path / 'arm.avi'
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*'MJPG'), 10, (320, 240))
     if not writer.isOpened():
@@ -288,8 +288,8 @@ def test_repeat_buffer_from_a_recorded_follow(tmp_path):
     from apprentice_msgs.msg import ArmCommand, TinmanState
     from rclpy.serialization import serialize_message
 
-    from eye_arm_nodes.mcap_io import McapRecorderWriter
-    from eye_arm_nodes.replay import repeat_buffer_from_recording
+    from eye_arm_nodes.recording.mcap_io import McapRecorderWriter
+    from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
     path = tmp_path / 'follow.mcap'
     writer = McapRecorderWriter()
     writer.open(str(path))
@@ -325,8 +325,8 @@ def test_repeat_keeps_a_command_logged_before_the_state_that_announced_it(tmp_pa
     from apprentice_msgs.msg import ArmCommand, TinmanState
     from rclpy.serialization import serialize_message
 
-    from eye_arm_nodes.mcap_io import McapRecorderWriter
-    from eye_arm_nodes.replay import repeat_buffer_from_recording
+    from eye_arm_nodes.recording.mcap_io import McapRecorderWriter
+    from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
     path = tmp_path / 'follow.mcap'
     writer = McapRecorderWriter()
     writer.open(str(path))
@@ -357,8 +357,8 @@ def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_
         tmp_path):
     """``--report-only`` reads run.json back: the timings table keeps the run's order; the
     report's files get the mode of any new file (0666 less the umask), not 0600."""
-    from eye_arm_nodes.brain import EyeArmBrain
-    from eye_arm_nodes.report import RunRecord, load_record, save_record, write_report
+    from eye_arm_nodes.cores.brain import EyeArmBrain
+    from eye_arm_nodes.report.run_report import RunRecord, load_record, save_record, write_report
 
     rng = np.random.default_rng(1)
     brain = EyeArmBrain(('shoulder', 'elbow'))
@@ -391,7 +391,7 @@ def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_
 
 # ---------------------------------------------------------------------- live test, messages
 def test_live_test_poses_are_the_held_out_teaching_poses_or_a_test_plan():
-    from eye_arm_nodes.tinman_core import live_test_poses
+    from eye_arm_nodes.cores.tinman_core import live_test_poses
     teaching = np.arange(24.0).reshape(12, 2)
     # split_poses holds out round(linspace(12/6, 12 - 12/6, 3)) = poses 2, 6 and 10
     assert live_test_poses(teaching, 3, 0).tolist() == teaching[[2, 6, 10]].tolist()
@@ -406,7 +406,7 @@ def test_live_test_poses_are_the_held_out_teaching_poses_or_a_test_plan():
 
 
 def test_reading_errors_per_joint_in_si_units():
-    from eye_arm_nodes.tinman_core import reading_errors
+    from eye_arm_nodes.cores.tinman_core import reading_errors
     readings = [[0.5, 0.5, 0.5], [0.6, 0.5, 0.25]]
     actual = [[0.5, 0.4, 0.5], [0.5, 0.5, 0.5]]
     e = reading_errors(['shoulder', 'elbow', 'z'], readings, actual)
@@ -423,7 +423,7 @@ def test_reading_errors_per_joint_in_si_units():
 
 
 def test_messages_count_and_convert_units():
-    from eye_arm_nodes.brain import counted, describe_known, si_text
+    from eye_arm_nodes.cores.brain import counted, describe_known, si_text
     assert [counted(n, 'epoch') for n in (0, 1, 2)] == ['0 epochs', '1 epoch', '2 epochs']
     assert si_text(['shoulder', 'z'], [np.pi / 4, 0.01]) == 'shoulder 45.00 deg, z 10.00 mm'
     assert describe_known('klassic', []).startswith("unknown model kind 'klassic'; known kinds:")
@@ -439,8 +439,8 @@ def test_bringup_prints_state_changes_not_ticks():
     follow of 300 frames: a line per tenth of the watch and per change of kind, no more."""
     from types import SimpleNamespace
 
-    from eye_arm_nodes.brain import counted
-    from eye_arm_nodes.bringup import StateLines
+    from eye_arm_nodes.cores.brain import counted
+    from eye_arm_nodes.supervision.bringup import StateLines
     lines = StateLines()
     printed = []
 
@@ -487,8 +487,8 @@ def test_bringup_prints_state_changes_not_ticks():
 
 
 def test_bringup_refuses_unknown_options_but_leaves_ros_args_to_ros(capsys):
-    from eye_arm_nodes import bringup
-    from eye_arm_nodes.graph import split_ros_args
+    from eye_arm_nodes.supervision import bringup
+    from eye_arm_nodes.supervision.graph_spec import split_ros_args
     with pytest.raises(SystemExit) as exit_info:
         bringup.main(['--bogus'])
     assert exit_info.value.code == 2
@@ -503,9 +503,11 @@ def test_bringup_refuses_unknown_options_but_leaves_ros_args_to_ros(capsys):
     assert split_ros_args(['--respawn']) == (['--respawn'], [])
 
 
-@pytest.mark.parametrize('name', ['eye_arm_nodes.brain', 'eye_arm_nodes.bringup',
-                                  'eye_arm_nodes.graph', 'eye_arm_nodes.memory',
-                                  'eye_arm_nodes.tinman_core'])
+@pytest.mark.parametrize('name', ['eye_arm_nodes.cores.brain',
+                                  'eye_arm_nodes.supervision.bringup',
+                                  'eye_arm_nodes.supervision.graph_spec',
+                                  'eye_arm_nodes.cores.memory',
+                                  'eye_arm_nodes.cores.tinman_core'])
 def test_docstring_examples_run(name):
     import doctest
     import importlib
@@ -514,7 +516,7 @@ def test_docstring_examples_run(name):
 
 
 def test_scenario_heartbeat_speaks_on_a_terminal_only_and_options_are_strict(capsys):
-    from eye_arm_nodes.scenario import Heartbeat, parse_args
+    from eye_arm_nodes.job.apprentice_scenario import Heartbeat, parse_args
     quiet, loud = Heartbeat('training classic', every=0.0, terminal=False), \
         Heartbeat('training classic', every=0.0, terminal=True)
     quiet()

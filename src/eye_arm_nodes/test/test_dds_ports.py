@@ -1,4 +1,5 @@
-"""Tests of eye_arm_nodes.dds_ports: the RTPS port layout, ports read from /proc, holds."""
+"""Tests of eye_arm_nodes.supervision.dds_ports: the RTPS port layout, ports read from /proc,
+holds."""
 from __future__ import annotations
 
 import errno
@@ -9,8 +10,13 @@ import textwrap
 
 import pytest
 
-from eye_arm_nodes import dds_ports
-from eye_arm_nodes.dds_ports import PortHold, domain_of, process_udp_ports, unicast_ports
+from eye_arm_nodes.supervision import dds_ports
+from eye_arm_nodes.supervision.dds_ports import (
+    PortHold,
+    domain_of,
+    process_udp_ports,
+    unicast_ports,
+)
 
 
 def test_unicast_ports_follow_the_rtps_well_known_ports():

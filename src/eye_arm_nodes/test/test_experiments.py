@@ -13,6 +13,7 @@ import re
 import numpy as np
 import pytest
 
+from eye_arm_nodes.cores.tinman_core import split_poses
 from eye_arm_nodes.experiments import cli
 from eye_arm_nodes.experiments.common import (
     EARLIER_MASTER_VIEW,
@@ -36,7 +37,6 @@ from eye_arm_nodes.experiments.common import (
 )
 from eye_arm_nodes.experiments.progress import Heartbeat, status
 from eye_arm_nodes.experiments.three_d import SIDE, eye_sensitivity
-from eye_arm_nodes.tinman_core import split_poses
 
 try:
     from rtx_sim import World
@@ -734,7 +734,7 @@ def test_command_latencies_from_a_recording(tmp_path: Path):
     from rclpy.serialization import serialize_message
 
     from eye_arm_nodes.experiments.live_follow import command_latencies
-    from eye_arm_nodes.mcap_io import McapRecorderWriter
+    from eye_arm_nodes.recording.mcap_io import McapRecorderWriter
     path = tmp_path / 'r.mcap'
     writer = McapRecorderWriter()
     writer.open(path)

@@ -1,4 +1,4 @@
-"""Tests of eye_arm_nodes.fastdds_shm on a folder of look-alike segments and lock files."""
+"""Tests of eye_arm_nodes.supervision.fastdds_shm on look-alike segments and lock files."""
 from __future__ import annotations
 
 import os
@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from eye_arm_nodes.fastdds_shm import remove_stale_segments, stale_segments
+from eye_arm_nodes.supervision.fastdds_shm import remove_stale_segments, stale_segments
 
 OLD = 60.0   # seconds: older than any min_age used here
 

@@ -1,4 +1,4 @@
-"""Tests of eye_arm_nodes.mcap_io: schema text, writer, reader, generic MCAP decoding."""
+"""Tests of eye_arm_nodes.recording.mcap_io: schema text, writer, reader, generic MCAP decoding."""
 from __future__ import annotations
 
 import os
@@ -12,7 +12,7 @@ import pytest
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
-from eye_arm_nodes.mcap_io import (
+from eye_arm_nodes.recording.mcap_io import (
     McapRecorderWriter,
     full_type_name,
     message_class,

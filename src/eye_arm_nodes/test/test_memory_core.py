@@ -1,4 +1,4 @@
-"""Tests of the memories on disk (eye_arm_nodes.memory and the files TINMAN writes), no ROS.
+"""Tests of the memories on disk (eye_arm_nodes.cores.memory and the files TINMAN writes), no ROS.
 
 * A child process commits generations (examples, models' brain file, TINMAN's memory, the
   repeat buffer) as fast as it can and is killed with SIGKILL at random moments, many times:
@@ -20,22 +20,22 @@ import time
 import numpy as np
 import pytest
 
-from eye_arm_nodes.brain import EyeArmBrain
-from eye_arm_nodes.memory import (
+from eye_arm_nodes.cores.brain import EyeArmBrain
+from eye_arm_nodes.cores.memory import (
     ExampleMemory,
     MemoryStore,
     atomic_write_json,
     read_version,
 )
-from eye_arm_nodes.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
+from eye_arm_nodes.cores.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
 
 KILLS = int(os.environ.get('APPRENTICE_MEMORY_KILLS', '25'))
 
 WRITER = textwrap.dedent('''
     import sys, numpy as np
-    from eye_arm_nodes.brain import EyeArmBrain
-    from eye_arm_nodes.memory import MemoryStore
-    from eye_arm_nodes.tinman_core import RepeatBuffer, TinmanMemory
+    from eye_arm_nodes.cores.brain import EyeArmBrain
+    from eye_arm_nodes.cores.memory import MemoryStore
+    from eye_arm_nodes.cores.tinman_core import RepeatBuffer, TinmanMemory
     store = MemoryStore(sys.argv[1])
     cur = store.current()
     age = TinmanMemory.load(cur / 'tinman.json').age if cur else 0
@@ -253,7 +253,7 @@ def test_repeat_buffer_trim_keeps_the_newest_commands(tmp_path):
 @pytest.mark.parametrize('umask', [0o022, 0o027])
 def test_atomic_files_and_generations_get_the_mode_of_any_new_file(tmp_path, umask):
     """The atomic writers honour the umask as ``open``/``mkdir`` do (not mkstemp's 0600)."""
-    from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_npz
+    from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_npz
     old = os.umask(umask)
     try:
         (tmp_path / 'plain.txt').write_text('x')          # the reference: a plain open()

@@ -68,7 +68,7 @@ def graph():
 
 
 def test_rtx_driver_moves_to_accepted_commands_and_counts_refusals(graph):
-    from eye_arm_nodes.rtx_driver import RtxDriver
+    from eye_arm_nodes.nodes.rtx_driver import RtxDriver
     driver = graph.add(RtxDriver, '/apprentice')
     states = []
     graph.probe.create_subscription(JointState, '/apprentice/joint_states', states.append, 10)
@@ -96,7 +96,7 @@ def test_rtx_driver_moves_to_accepted_commands_and_counts_refusals(graph):
 
 
 def test_neuron_drops_bad_images_and_refuses_bad_examples(graph):
-    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
     neuron = graph.add(EyeArmNeuron, '/eye_arm')
     eyes = []
     graph.probe.create_subscription(EyeImage, '/eye_arm/master_eye', eyes.append, 10)
@@ -136,7 +136,7 @@ def test_neuron_stacks_two_master_views_taken_together(graph):
     view_sync_tolerance; the pair carries the older stamp; a lone first view is held back."""
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
     neuron = graph.add(EyeArmNeuron, '/eye_arm', parameter_overrides=[
         Parameter('master_second_image_topic', value='/second/image_raw'),
         Parameter('view_sync_tolerance', value=0.1)])
@@ -169,7 +169,7 @@ def _example(eye):
 
 
 def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
-    from eye_arm_nodes.tinman import Tinman
+    from eye_arm_nodes.nodes.tinman import Tinman
     tinman = graph.add(Tinman, '/tinman')
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
                           SetBehaviour.Request(behaviour='dance'))
@@ -202,9 +202,14 @@ def test_tinman_unanswered_wake_keeps_the_memories_on_disk_and_wakes_again_later
     from apprentice_msgs.srv import LoadMemory
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.memory import MemoryStore
-    from eye_arm_nodes.tinman import Tinman
-    from eye_arm_nodes.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
+    from eye_arm_nodes.cores.memory import MemoryStore
+    from eye_arm_nodes.cores.tinman_core import (
+        REPEAT_FILE,
+        TINMAN_FILE,
+        RepeatBuffer,
+        TinmanMemory,
+    )
+    from eye_arm_nodes.nodes.tinman import Tinman
     store = MemoryStore(tmp_path)
     stage = store.begin()
     RepeatBuffer().save(stage / REPEAT_FILE)
@@ -252,9 +257,9 @@ def test_tinman_repeats_a_recorded_follow(graph, tmp_path):
     from apprentice_msgs.msg import TinmanState
     from rclpy.serialization import serialize_message
 
-    from eye_arm_nodes.conversions import array_to_command
-    from eye_arm_nodes.mcap_io import McapRecorderWriter
-    from eye_arm_nodes.tinman import Tinman
+    from eye_arm_nodes.nodes.conversions import array_to_command
+    from eye_arm_nodes.nodes.tinman import Tinman
+    from eye_arm_nodes.recording.mcap_io import McapRecorderWriter
     path = tmp_path / 'follow.mcap'
     writer = McapRecorderWriter()
     writer.open(str(path))
@@ -279,7 +284,7 @@ def test_tinman_repeats_a_recorded_follow(graph, tmp_path):
 
 
 def test_master_arm_modes(graph):
-    from eye_arm_nodes.master_arm import MasterArm
+    from eye_arm_nodes.nodes.master_arm import MasterArm
     master = graph.add(MasterArm, '/master')
     response = graph.call(SetBehaviour, '/master/set_mode', SetBehaviour.Request(behaviour='fly'))
     assert not response.success and 'imitate, demonstrate, teleop, hold' in response.message
@@ -296,7 +301,7 @@ def test_camera_node_real_backend_publishes_a_video_file(graph, tmp_path):
     import cv2
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.camera import Camera
+    from eye_arm_nodes.nodes.camera import Camera
     path = tmp_path / 'person.avi'
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*'MJPG'), 10, (640, 480))
     if not writer.isOpened():
@@ -332,8 +337,8 @@ def test_sim_camera_shows_the_newest_joint_state_after_a_stall(graph):
     from builtin_interfaces.msg import Time
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.camera import Camera
-    from eye_arm_nodes.scenarios import get_scenario
+    from eye_arm_nodes.cores.scenarios import get_scenario
+    from eye_arm_nodes.nodes.camera import Camera
     from rtx_sim import SceneOptions, World
     scenario = get_scenario('2d')
     master = graph.probe.create_publisher(JointState, '/master/joint_states', 10)
@@ -395,9 +400,9 @@ def test_changeable_parameters_take_effect_and_fixed_ones_are_refused(graph):
     at start-up (the safe envelope, the person's rules) is refused, not silently ignored."""
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.master_arm import MasterArm
-    from eye_arm_nodes.rtx_driver import RtxDriver
-    from eye_arm_nodes.tinman import Tinman
+    from eye_arm_nodes.nodes.master_arm import MasterArm
+    from eye_arm_nodes.nodes.rtx_driver import RtxDriver
+    from eye_arm_nodes.nodes.tinman import Tinman
     tinman = graph.add(Tinman, '/tinman')
     driver = graph.add(RtxDriver, '/apprentice')
     master = graph.add(MasterArm, '/master')
@@ -436,8 +441,8 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.conversions import array_to_eye, seconds_to_stamp, stamp_to_seconds
-    from eye_arm_nodes.tinman import Tinman
+    from eye_arm_nodes.nodes.conversions import array_to_eye, seconds_to_stamp, stamp_to_seconds
+    from eye_arm_nodes.nodes.tinman import Tinman
     from rtx_sim import commands
 
     # the slow neuron: answers add_example only when the test lets it
@@ -547,7 +552,7 @@ def test_neuron_sees_while_it_trains_and_answers_services_after_the_training(gra
     from apprentice_msgs.msg import TrainingExample
     from apprentice_msgs.srv import Evaluate, TrainModel
 
-    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
     neuron = graph.add(EyeArmNeuron, '/eye_arm')
     eyes, answers = [], []
     graph.probe.create_subscription(EyeImage, '/eye_arm/master_eye', eyes.append, 10)
@@ -604,8 +609,12 @@ def test_tinman_live_test_has_the_master_take_the_held_out_poses_and_scores_the_
     from rclpy.parameter import Parameter
     from rclpy.qos import qos_profile_parameter_events
 
-    from eye_arm_nodes.conversions import array_to_command, command_to_array, seconds_to_stamp
-    from eye_arm_nodes.tinman import Tinman
+    from eye_arm_nodes.nodes.conversions import (
+        array_to_command,
+        command_to_array,
+        seconds_to_stamp,
+    )
+    from eye_arm_nodes.nodes.tinman import Tinman
     from rtx_sim import commands, poses
 
     tinman = graph.add(Tinman, '/tinman', parameter_overrides=[
@@ -685,7 +694,7 @@ def test_neuron_active_model_says_unknown_or_untrained_and_follows_trainings(gra
     from rcl_interfaces.msg import ParameterEvent
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.eye_arm_neuron import EyeArmNeuron
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
     neuron = graph.add(EyeArmNeuron, '/eye_arm')
     events = []
     graph.probe.create_subscription(ParameterEvent, '/parameter_events', events.append, 10)

@@ -1,4 +1,5 @@
-"""Tests of eye_arm_nodes.process_graph with throw-away child programs in a tmp ament prefix."""
+"""Tests of eye_arm_nodes.supervision.process_graph with throw-away child programs in a tmp
+ament prefix."""
 from __future__ import annotations
 
 import json
@@ -16,8 +17,8 @@ from hypothesis import strategies as st
 import pytest
 import yaml
 
-from eye_arm_nodes import process_graph
-from eye_arm_nodes.process_graph import (
+from eye_arm_nodes.supervision import process_graph
+from eye_arm_nodes.supervision.process_graph import (
     GraphDied,
     NodeSpec,
     ProcessGraph,
@@ -73,7 +74,7 @@ PROGRAMS = {
     # EXIT_AFTER_HELLO=1 it exits after its hello.
     'sparer': """
         import os, signal, sys, time
-        from eye_arm_nodes.process_graph import SPARE_ENV, wait_if_warm_spare
+        from eye_arm_nodes.supervision.process_graph import SPARE_ENV, wait_if_warm_spare
         if os.environ.get(SPARE_ENV) == '1' and os.environ.get('SPARE_FAILS') == '1':
             print('spare cannot start', flush=True)
             sys.exit(5)
@@ -452,7 +453,7 @@ def test_a_warm_spare_starts_only_on_its_start_line(prefix, stdin, said_hello):
 
 def test_without_the_spare_flag_a_node_starts_at_once():
     env = {k: v for k, v in os.environ.items() if k != process_graph.SPARE_ENV}
-    code = ('from eye_arm_nodes.process_graph import wait_if_warm_spare; '
+    code = ('from eye_arm_nodes.supervision.process_graph import wait_if_warm_spare; '
             'wait_if_warm_spare(); print("started")')
     done = subprocess.run([sys.executable, '-c', code], stdin=subprocess.DEVNULL,
                           capture_output=True, env=env, timeout=60)
@@ -537,7 +538,7 @@ def test_format_parameter_special_cases():
 # ---------------------------------------------------------------- signal handlers
 SUPERVISOR = """
 import sys
-from eye_arm_nodes.process_graph import NodeSpec, ProcessGraph, install_signal_handlers
+from eye_arm_nodes.supervision.process_graph import NodeSpec, ProcessGraph, install_signal_handlers
 graph = ProcessGraph([NodeSpec('t', 'talker', package='fake_nodes'),
                       NodeSpec('s', 'stubborn', package='fake_nodes')], stop_timeout=1.0)
 graph.start()
@@ -598,7 +599,7 @@ def test_rcl_parses_the_arguments_to_the_same_typed_values():
 
 
 FORGETFUL = """
-from eye_arm_nodes.process_graph import NodeSpec, ProcessGraph
+from eye_arm_nodes.supervision.process_graph import NodeSpec, ProcessGraph
 graph = ProcessGraph([NodeSpec('t', 'talker', package='fake_nodes')], stop_timeout=2.0)
 graph.start()
 graph.run_until(lambda: 'hello' in graph.output('t'), 30)

@@ -27,8 +27,8 @@ from rclpy.qos import (
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from eye_arm_nodes.mcap_io import read_messages, read_summary
-from eye_arm_nodes.recorder import DEFAULT_TOPICS, Recorder, subscription_qos
+from eye_arm_nodes.nodes.recorder import DEFAULT_TOPICS, Recorder, subscription_qos
+from eye_arm_nodes.recording.mcap_io import read_messages, read_summary
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 _DOMAIN_BASE = os.getpid() % 100 + 100   # 100..199, distinct from tests/conftest.py (1..100)
@@ -247,7 +247,7 @@ def _start_recorder_process(output: Path, topic: str, domain: int) -> subprocess
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['PYTHONPATH'] = os.pathsep.join([str(PACKAGE_ROOT), env.get('PYTHONPATH', '')])
     env['PYTHONUNBUFFERED'] = '1'
-    code = 'from eye_arm_nodes.recorder import main; main()'
+    code = 'from eye_arm_nodes.nodes.recorder import main; main()'
     return subprocess.Popen(
         [sys.executable, '-c', code, '--ros-args', '-p', f'output:={output}',
          '-p', f'topics:=[{topic}]', '-p', 'discovery_period:=0.1'],
@@ -325,7 +325,7 @@ def test_process_killed_leaves_no_final_file_and_sigint_closes(ros, tmp_path, ho
 
 
 def test_recorder_under_process_graph_finishes_its_file_on_stop(ros, tmp_path, monkeypatch):
-    from eye_arm_nodes.process_graph import NodeSpec, ProcessGraph
+    from eye_arm_nodes.supervision.process_graph import NodeSpec, ProcessGraph
 
     context, executor, domain = ros
     root = tmp_path / 'prefix'
@@ -334,7 +334,7 @@ def test_recorder_under_process_graph_finishes_its_file_on_stop(ros, tmp_path, m
     (index / 'rec_pkg').write_text('')
     exe = root / 'lib' / 'rec_pkg' / 'recorder'
     exe.parent.mkdir(parents=True)
-    exe.write_text(f'#!{sys.executable}\nfrom eye_arm_nodes.recorder import main\nmain()\n')
+    exe.write_text(f'#!{sys.executable}\nfrom eye_arm_nodes.nodes.recorder import main\nmain()\n')
     exe.chmod(0o755)
     monkeypatch.setenv('AMENT_PREFIX_PATH', f"{root}{os.pathsep}{os.environ['AMENT_PREFIX_PATH']}")
     output = tmp_path / 'graph.mcap'

@@ -1,4 +1,4 @@
-"""Tests of the apprentice's safety core (eye_arm_nodes.safety), without ROS.
+"""Tests of the apprentice's safety core (eye_arm_nodes.cores.safety), without ROS.
 
 The gate is compared with a naive per-command classification over many random commands;
 the watchdog with hand-worked timelines; the motion shaper is property-tested (speed and
@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from eye_arm_nodes.safety import CommandGate, MotionShaper, Watchdog
+from eye_arm_nodes.cores.safety import CommandGate, MotionShaper, Watchdog
 
 ENVELOPE = np.array([[0.05, 0.70], [0.25, 1.0]])
 

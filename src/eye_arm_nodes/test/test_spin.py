@@ -7,7 +7,7 @@ import pytest
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 
-from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.nodes.spin import run_node
 
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

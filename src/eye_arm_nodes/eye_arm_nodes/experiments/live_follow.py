@@ -1,7 +1,7 @@
 """Experiment 7: live follow of a demonstrated trajectory through the node graph.
 
-Runs the main job (:mod:`eye_arm_nodes.scenario`, every node its own process over DDS) in
-a child process: the apprentice watches the person imitate it, trains, then follows a
+Runs the main job (:mod:`eye_arm_nodes.job.apprentice_scenario`, every node its own process
+over DDS) in a child process: the apprentice watches the person imitate it, trains, then follows a
 demonstration live while the run is recorded to MCAP.  From the run's ``figures.json`` it
 takes the follow RMSE per joint and the apprentice's response lag; from the recording it
 measures the latency image -> command: the ``ArmCommand`` on ``/eye_arm/master_command``
@@ -24,7 +24,7 @@ from eye_arm_nodes.experiments.common import NO_FIGURE, ExperimentConfig, Result
 
 NAME = 'live_follow'
 #: Child process running the scenario's ``main``.
-_LAUNCH = 'import sys; from eye_arm_nodes.scenario import main; main(sys.argv[1:])'
+_LAUNCH = 'import sys; from eye_arm_nodes.job.apprentice_scenario import main; main(sys.argv[1:])'
 
 
 def command_latencies(recording: Path, topic: str = '/eye_arm/master_command') -> np.ndarray:
@@ -42,7 +42,7 @@ def command_latencies(recording: Path, topic: str = '/eye_arm/master_command') -
     numpy.ndarray, shape (k,)
         Latencies in seconds, in log-time order.
     """
-    from eye_arm_nodes.mcap_io import read_messages
+    from eye_arm_nodes.recording.mcap_io import read_messages
     out = []
     for _, _, log_ns, msg in read_messages(recording, [topic]):
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec

@@ -10,8 +10,8 @@ import json
 from pathlib import Path
 import platform
 
+from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_json
 from eye_arm_nodes.experiments.common import NO_FIGURE, ExperimentConfig, Result
-from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_json
 
 __all__ = ['write_report']
 

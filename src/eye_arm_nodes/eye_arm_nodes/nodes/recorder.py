@@ -2,7 +2,7 @@
 
 It waits for each wanted topic to have a publisher, takes the type from the graph,
 subscribes with ``raw=True`` and a QoS compatible with the publishers (sensor-data QoS for
-images) and writes the CDR bytes with :class:`~eye_arm_nodes.mcap_io.McapRecorderWriter`.
+images) and writes the CDR bytes with :class:`~eye_arm_nodes.recording.mcap_io.McapRecorderWriter`.
 The file is finished and renamed from ``<output>.part`` to ``<output>`` when the node
 shuts down (SIGINT, SIGTERM) or on the ``~/stop`` service (std_srvs/Trigger).
 
@@ -24,9 +24,9 @@ from rclpy.qos import (
 )
 from std_srvs.srv import Trigger
 
-from eye_arm_nodes.mcap_io import McapRecorderWriter, full_type_name, message_class
-from eye_arm_nodes.params import declare
-from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.nodes.params import declare
+from eye_arm_nodes.nodes.spin import run_node
+from eye_arm_nodes.recording.mcap_io import McapRecorderWriter, full_type_name, message_class
 
 DEFAULT_TOPICS = ['/apprentice/joint_states', '/master/joint_states', '/apprentice/command',
                   '/tinman/state']

@@ -40,8 +40,10 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from sensor_msgs.msg import Image
 
-from eye_arm_nodes.brain import EyeArmBrain, counted, describe_known, parse_options
-from eye_arm_nodes.conversions import (
+from eye_arm_nodes.cores.brain import EyeArmBrain, counted, describe_known, parse_options
+from eye_arm_nodes.cores.memory import MemoryStore
+from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.nodes.conversions import (
     array_to_command,
     array_to_eye,
     command_to_array,
@@ -49,10 +51,8 @@ from eye_arm_nodes.conversions import (
     image_to_grey,
     stamp_to_seconds,
 )
-from eye_arm_nodes.memory import MemoryStore
-from eye_arm_nodes.params import declare
-from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.nodes.params import declare
+from eye_arm_nodes.nodes.spin import run_node
 from fuzzy_core.eye_arm import MODEL_KINDS
 
 

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from eye_arm_nodes.conversions import command_to_array, stamp_to_seconds
-from eye_arm_nodes.tinman_core import RepeatBuffer
+from eye_arm_nodes.cores.tinman_core import RepeatBuffer
+from eye_arm_nodes.nodes.conversions import command_to_array, stamp_to_seconds
 
 COMMAND_TOPIC = '/apprentice/command'
 
@@ -40,7 +40,7 @@ def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOP
     ValueError
         For a missing or corrupt file, or a recording without such commands.
     """
-    from eye_arm_nodes.mcap_io import read_messages
+    from eye_arm_nodes.recording.mcap_io import read_messages
     path = Path(path)
     if path.suffix != '.mcap':
         raise ValueError(f'{path} is not an MCAP recording (.mcap)')

@@ -5,7 +5,7 @@ import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 
-from eye_arm_nodes.process_graph import wait_if_warm_spare
+from eye_arm_nodes.supervision.warm_spare import wait_if_warm_spare
 
 
 def run_node(node_class, args=None) -> None:
@@ -24,9 +24,10 @@ def run_node(node_class, args=None) -> None:
     One thread spins the node: rclpy's multi-threaded executor costs several times the CPU
     per callback, so a long job belongs in a worker thread awaited by a coroutine callback,
     as the neuron's training is.
-    In a warm spare of a :class:`~eye_arm_nodes.process_graph.ProcessGraph` (the node's module
-    and its imports are loaded by then), it first waits, without a ROS context, until the
-    graph starts it (:func:`~eye_arm_nodes.process_graph.wait_if_warm_spare`).
+    In a warm spare of a :class:`~eye_arm_nodes.supervision.process_graph.ProcessGraph` (the
+    node's module and its imports are loaded by then), it first waits, without a ROS context,
+    until the graph starts it
+    (:func:`~eye_arm_nodes.supervision.warm_spare.wait_if_warm_spare`).
     A constructor error (e.g. a parameter value out of its range or of the wrong type, or
     one the node does not accept) is logged as one line and ends the process with status 2,
     without a traceback.

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from eye_arm_nodes.memory import ExampleMemory, atomic_write_json, load_json_object
+from eye_arm_nodes.cores.memory import ExampleMemory, atomic_write_json, load_json_object
 from fuzzy_core.eye_arm import MODEL_KINDS, cross_validate, make_model
 from fuzzy_core.persistence import load_model, save_model
 from rtx_sim import Eye

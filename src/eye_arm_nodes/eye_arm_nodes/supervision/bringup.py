@@ -24,8 +24,12 @@ import tempfile
 
 import yaml
 
-from eye_arm_nodes.graph import GraphOptions, apprentice_graph, split_ros_args
-from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
+from eye_arm_nodes.supervision.graph_spec import GraphOptions, apprentice_graph, split_ros_args
+from eye_arm_nodes.supervision.process_graph import (
+    GraphDied,
+    ProcessGraph,
+    install_signal_handlers,
+)
 
 #: Behaviours whose progress (poses done, time replayed) means something.
 PROGRESSING = ('learn', 'watch', 'repeat', 'test')
@@ -146,7 +150,7 @@ def main(argv=None) -> None:
     client = None
     try:
         graph.start()
-        from eye_arm_nodes.graph_client import GraphClient
+        from eye_arm_nodes.job.graph_client import GraphClient
         client = GraphClient('bringup_progress')
         lines = StateLines()
 

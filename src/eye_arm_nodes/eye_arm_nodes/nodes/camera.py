@@ -20,11 +20,11 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
-from eye_arm_nodes.camera_backends import BACKENDS, CameraConfig, make_camera
-from eye_arm_nodes.conversions import grey_to_image, joint_state_positions
-from eye_arm_nodes.params import declare
-from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.cores.camera_backends import BACKENDS, CameraConfig, make_camera
+from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.nodes.conversions import grey_to_image, joint_state_positions
+from eye_arm_nodes.nodes.params import declare
+from eye_arm_nodes.nodes.spin import run_node
 
 APPEARANCES = ('skin', 'grey', 'black', 'arm2')
 

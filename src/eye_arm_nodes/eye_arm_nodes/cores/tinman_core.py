@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eye_arm_nodes.memory import (
+from eye_arm_nodes.cores.memory import (
     atomic_write_json,
     atomic_write_npz,
     load_json_object,

@@ -18,10 +18,20 @@ from pathlib import Path
 import sys
 import time
 
-from eye_arm_nodes.brain import counted, si_text
-from eye_arm_nodes.graph import GraphOptions, apprentice_graph, split_ros_args
-from eye_arm_nodes.process_graph import GraphDied, ProcessGraph, install_signal_handlers
-from eye_arm_nodes.report import RunRecord, Segment, load_record, save_record, write_report
+from eye_arm_nodes.cores.brain import counted, si_text
+from eye_arm_nodes.report.run_report import (
+    RunRecord,
+    Segment,
+    load_record,
+    save_record,
+    write_report,
+)
+from eye_arm_nodes.supervision.graph_spec import GraphOptions, apprentice_graph, split_ros_args
+from eye_arm_nodes.supervision.process_graph import (
+    GraphDied,
+    ProcessGraph,
+    install_signal_handlers,
+)
 
 #: Models trained by default: the classic neuron, every fuzzy one and (beyond the thesis) the
 #: RBF network.
@@ -115,7 +125,7 @@ def run(args) -> int:
     from apprentice_msgs.srv import SetBehaviour, TrainModel
     from std_srvs.srv import Trigger
 
-    from eye_arm_nodes.graph_client import GraphClient, GraphTimeout
+    from eye_arm_nodes.job.graph_client import GraphClient, GraphTimeout
 
     t_start = time.monotonic()
     out = Path(args.out) if args.out else default_out()
@@ -282,7 +292,7 @@ def run(args) -> int:
             client.close()
         graph.stop()
 
-    from eye_arm_nodes.memory import MemoryStore
+    from eye_arm_nodes.cores.memory import MemoryStore
     record.memory_gen = MemoryStore(memory_dir).current()
     timings['total'] = time.monotonic() - t_start
     save_record(record)

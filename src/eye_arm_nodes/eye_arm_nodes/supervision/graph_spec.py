@@ -4,8 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from eye_arm_nodes.process_graph import NodeSpec
-from eye_arm_nodes.scenarios import get_scenario
+from eye_arm_nodes.cores.scenarios import get_scenario
+from eye_arm_nodes.supervision.process_graph import NodeSpec
 
 #: Topics a run records by default (everything but the images).
 RECORDED_TOPICS = ('/apprentice/joint_states', '/master/joint_states', '/apprentice/command',
@@ -61,7 +61,8 @@ class GraphOptions:
         Per node (graph key) extra parameters, e.g. ``{'tinman': {'n_poses': 20}}``.
     respawn : bool
         Start a node again, from a warm spare, when its process dies (all but the recorder,
-        whose file would be started anew); see :class:`~eye_arm_nodes.process_graph.NodeSpec`.
+        whose file would be started anew); see
+        :class:`~eye_arm_nodes.supervision.process_graph.NodeSpec`.
     """
 
     scenario: str = '2d'

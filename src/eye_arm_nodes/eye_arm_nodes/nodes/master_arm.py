@@ -29,16 +29,16 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
-from eye_arm_nodes.conversions import (
+from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.cores.sim_clock import RealTimeStepper
+from eye_arm_nodes.nodes.conversions import (
     command_to_array,
     joint_state,
     joint_state_positions,
     seconds_to_stamp,
 )
-from eye_arm_nodes.params import declare
-from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.sim_clock import RealTimeStepper
-from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.nodes.params import declare
+from eye_arm_nodes.nodes.spin import run_node
 from rtx_sim import ImitationConfig, ImitationProtocol, SceneOptions, World, poses
 
 MODES = ('imitate', 'demonstrate', 'teleop', 'hold')

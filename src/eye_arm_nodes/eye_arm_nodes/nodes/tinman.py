@@ -48,18 +48,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_parameter_events
 from sensor_msgs.msg import JointState
 
-from eye_arm_nodes.brain import counted, si_text
-from eye_arm_nodes.conversions import (
-    array_to_command,
-    command_to_array,
-    joint_state_positions,
-    stamp_to_seconds,
-)
-from eye_arm_nodes.memory import MemoryStore
-from eye_arm_nodes.params import apply_changes, declare, enforce_choices
-from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.spin import run_node
-from eye_arm_nodes.tinman_core import (
+from eye_arm_nodes.cores.brain import counted, si_text
+from eye_arm_nodes.cores.memory import MemoryStore
+from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.cores.tinman_core import (
     BEHAVIOURS,
     FOLLOW_MODES,
     REPEAT_FILE,
@@ -73,6 +65,14 @@ from eye_arm_nodes.tinman_core import (
     reading_errors,
     split_poses,
 )
+from eye_arm_nodes.nodes.conversions import (
+    array_to_command,
+    command_to_array,
+    joint_state_positions,
+    stamp_to_seconds,
+)
+from eye_arm_nodes.nodes.params import apply_changes, declare, enforce_choices
+from eye_arm_nodes.nodes.spin import run_node
 from fuzzy_core.eye_arm import MODEL_KINDS
 from rtx_sim import commands, poses
 
@@ -206,7 +206,7 @@ class Tinman(Node):
         self.master_names = tuple(f'{self.scenario.master_arm}_{j}'
                                   for j in ('shoulder', 'elbow', 'zed')[
                                       :self.scenario.n_commands])
-        #: errors of the last live test (:func:`~eye_arm_nodes.tinman_core.reading_errors`)
+        #: errors of the last live test (:func:`~eye_arm_nodes.cores.tinman_core.reading_errors`)
         self.last_live: dict | None = None
 
         self.cmd_pub = self.create_publisher(ArmCommand, '/apprentice/command', 10)
@@ -422,7 +422,7 @@ class Tinman(Node):
             self._choose_follow_mode(mode)
         try:
             if recording:
-                from eye_arm_nodes.replay import repeat_buffer_from_recording
+                from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
                 self.repeat = repeat_buffer_from_recording(recording,
                                                            self.scenario.n_commands)
                 self.get_logger().info(f'loaded {len(self.repeat)} commands of the follow '

@@ -17,9 +17,9 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from eye_arm_nodes.brain import EyeArmBrain  # noqa: E402
-from eye_arm_nodes.memory import atomic_write_bytes, atomic_write_json  # noqa: E402
-from eye_arm_nodes.scenarios import get_scenario  # noqa: E402
+from eye_arm_nodes.cores.brain import EyeArmBrain  # noqa: E402
+from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_json  # noqa: E402
+from eye_arm_nodes.cores.scenarios import get_scenario  # noqa: E402
 from fuzzy_core.eye_arm import FUZZY_KINDS  # noqa: E402
 from rtx_sim import commands  # noqa: E402
 
@@ -92,7 +92,7 @@ def load_record(run_dir: Path) -> RunRecord:
 
 def joint_tracks(recording: Path, scenario: str) -> dict[str, Track]:
     """Master and apprentice postures over time, as normalised thesis commands."""
-    from eye_arm_nodes.mcap_io import read_messages
+    from eye_arm_nodes.recording.mcap_io import read_messages
     sc = get_scenario(scenario)
     wanted = {'/apprentice/joint_states': ('apprentice', 'rtx'),
               '/master/joint_states': (sc.master_arm, sc.master_kind)}

@@ -19,12 +19,12 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from eye_arm_nodes.conversions import command_to_array, joint_state
-from eye_arm_nodes.params import apply_changes, declare
-from eye_arm_nodes.safety import CommandGate, MotionShaper, Watchdog
-from eye_arm_nodes.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.sim_clock import RealTimeStepper
-from eye_arm_nodes.spin import run_node
+from eye_arm_nodes.cores.safety import CommandGate, MotionShaper, Watchdog
+from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.cores.sim_clock import RealTimeStepper
+from eye_arm_nodes.nodes.conversions import command_to_array, joint_state
+from eye_arm_nodes.nodes.params import apply_changes, declare
+from eye_arm_nodes.nodes.spin import run_node
 from rtx_sim import World, commands
 
 

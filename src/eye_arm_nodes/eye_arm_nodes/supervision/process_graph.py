@@ -12,7 +12,7 @@ A node may keep a *warm spare*: a second process of the same command that has do
 imports (rclpy, numpy, MuJoCo: most of a Python node's start-up) and waits, without any ROS
 context, until the graph needs it. A restart or a respawn then starts the spare instead of a
 cold process, and a new spare is started a few seconds later. The child's side of that
-protocol is :func:`wait_if_warm_spare`, which ``eye_arm_nodes.spin.run_node`` calls.
+protocol is :func:`wait_if_warm_spare`, which ``eye_arm_nodes.nodes.spin.run_node`` calls.
 
 Examples
 --------
@@ -43,7 +43,13 @@ from typing import IO, Any
 
 from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
-from eye_arm_nodes import dds_ports, fastdds_shm
+from eye_arm_nodes.supervision import dds_ports, fastdds_shm
+from eye_arm_nodes.supervision.warm_spare import (  # noqa: F401 (re-exported)
+    _SPARE_START,
+    SPARE_ENV,
+    SPARE_READY,
+    wait_if_warm_spare,
+)
 
 _LOG = logging.getLogger(__name__)
 
@@ -55,39 +61,6 @@ _PORT_SCAN_PERIOD = 0.25
 #: A node that exits sooner than this after its start is not respawned (seconds).
 RESPAWN_MIN_UPTIME = 3.0
 _TAIL_LINES = 40
-
-#: Set to 1 in a warm spare's environment (see :func:`wait_if_warm_spare`).
-SPARE_ENV = 'EYE_ARM_NODES_WARM_SPARE'
-#: The line a warm spare prints when its imports are done and it waits.
-SPARE_READY = '--- warm spare ready'
-#: What the graph writes to a warm spare's stdin to start it.
-_SPARE_START = b'start\n'
-
-
-def wait_if_warm_spare() -> None:
-    """In a warm spare, wait until the graph starts it; elsewhere return at once.
-
-    A :class:`ProcessGraph` starts a node's warm spare with ``EYE_ARM_NODES_WARM_SPARE=1``
-    and its stdin on a pipe. Call this after the imports and before anything else (no ROS
-    context may exist yet: a spare must be invisible to the graph). It prints
-    :data:`SPARE_READY`, then blocks until a line arrives on stdin.
-
-    Raises
-    ------
-    SystemExit
-        With status 0 when stdin closes (or SIGINT comes) before the start line: the graph
-        stopped, or no longer needs this spare.
-    """
-    if os.environ.pop(SPARE_ENV, None) != '1':
-        return
-    print(SPARE_READY, flush=True)
-    try:
-        line = sys.stdin.buffer.readline()
-    except KeyboardInterrupt:
-        line = b''
-    if line != _SPARE_START:
-        raise SystemExit(0)
-
 
 class GraphDied(RuntimeError):
     """A required node of a :class:`ProcessGraph` exited.
@@ -408,8 +381,8 @@ class ProcessGraph:
         spare is started, so that the spare's imports do not slow the node's own start.
     clean_shm : bool
         Remove the Fast DDS shared-memory segments that killed processes left in
-        ``/dev/shm`` (see :mod:`eye_arm_nodes.fastdds_shm`): once after the start, and twice
-        after each death of a node (1 s and a few seconds later).
+        ``/dev/shm`` (see :mod:`eye_arm_nodes.supervision.fastdds_shm`): once after the start,
+        and twice after each death of a node (1 s and a few seconds later).
 
     Notes
     -----
@@ -426,10 +399,10 @@ class ProcessGraph:
 
     The supervisor also reads which DDS unicast ports each node's process binds (Linux,
     ``/proc``). When a node's process dies or is restarted, the graph binds those ports for
-    :data:`eye_arm_nodes.dds_ports.HOLD_SECONDS`, so that the process started in its place
-    takes a fresh DDS participant index instead of the dead one's; other processes would
+    :data:`eye_arm_nodes.supervision.dds_ports.HOLD_SECONDS`, so that the process started in its
+    place takes a fresh DDS participant index instead of the dead one's; other processes would
     keep writing to the dead one's shared-memory port for a second or two (see
-    :mod:`eye_arm_nodes.dds_ports`).
+    :mod:`eye_arm_nodes.supervision.dds_ports`).
     """
 
     def __init__(self, specs: Iterable[NodeSpec], log_dir: Path | None = None,
@@ -782,7 +755,7 @@ class ProcessGraph:
 
         Empty until the supervisor has read them (a few tenths of a second after the node's
         DDS participant exists), and where ``/proc`` cannot tell (see
-        :mod:`eye_arm_nodes.dds_ports`).
+        :mod:`eye_arm_nodes.supervision.dds_ports`).
 
         Raises
         ------
