@@ -34,7 +34,6 @@ import time
 
 os.environ.setdefault('MUJOCO_GL', 'egl')
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / 'tests' / 'fixtures' / 'faults'))
 
 import numpy as np  # noqa: E402
 
@@ -129,11 +128,11 @@ def breakdown(sent, done, joints, pos_tol: float = 0.01, vel_tol: float = 0.03) 
 def run_graph(n_poses: int, follow_seconds: float, echo: bool,
               extra: dict | None = None) -> dict:
     from apprentice_msgs.msg import ArmCommand, ImitationDone
-    import harness
     from sensor_msgs.msg import JointState
 
     from eye_arm_nodes.job.graph_client import GraphClient
     from eye_arm_nodes.nodes.conversions import stamp_to_seconds
+    from eye_arm_nodes.testing import graph_harness as harness
 
     run_dir = Path(tempfile.mkdtemp(prefix='bench_graph-'))
     memory = run_dir / 'memory'

@@ -14,14 +14,11 @@ and answering. The number of cases tried is printed.
 from __future__ import annotations
 
 import json
-from pathlib import Path
-import sys
 import time
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
-import harness  # noqa: E402
+from eye_arm_nodes.testing import graph_harness as harness
 
 pytestmark = pytest.mark.system
 

@@ -30,8 +30,7 @@ import sys
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
-import harness  # noqa: E402
+from eye_arm_nodes.testing import graph_harness as harness
 
 pytestmark = pytest.mark.system
 

@@ -16,14 +16,12 @@ Five kills run in the normal suite; ``--run-slow`` runs 100.
 from __future__ import annotations
 
 from pathlib import Path
-import sys
 import time
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
-import harness  # noqa: E402
+from eye_arm_nodes.testing import graph_harness as harness
 
 pytestmark = pytest.mark.system
 

@@ -29,15 +29,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 import signal
-import sys
 import time
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
-import harness  # noqa: E402
-
 from eye_arm_nodes.supervision.process_graph import RESPAWN_MIN_UPTIME  # noqa: E402
+from eye_arm_nodes.testing import graph_harness as harness
 
 pytestmark = pytest.mark.system
 

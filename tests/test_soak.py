@@ -21,14 +21,12 @@ The normal suite soaks for 30 s; ``--run-slow`` for 10 minutes.
 from __future__ import annotations
 
 from pathlib import Path
-import sys
 import time
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / 'fixtures' / 'faults'))
-import harness  # noqa: E402
+from eye_arm_nodes.testing import graph_harness as harness
 
 pytestmark = pytest.mark.system
 

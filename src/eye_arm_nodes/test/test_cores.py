@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import Image, JointState
 
-from eye_arm_nodes.nodes import conversions as conv
 from eye_arm_nodes.cores.tinman_core import (
     RepeatBuffer,
     TinmanMemory,
@@ -15,6 +14,7 @@ from eye_arm_nodes.cores.tinman_core import (
     closed_loop_command,
     split_poses,
 )
+from eye_arm_nodes.nodes import conversions as conv
 
 os.environ.setdefault('MUJOCO_GL', 'egl')
 
