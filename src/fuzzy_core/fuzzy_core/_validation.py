@@ -1,4 +1,4 @@
-"""Shared input checks for fuzzy_core (membership arrays, norm parameters, matrices).
+"""Shared input checks for fuzzy_core (membership arrays, norm parameters, matrices, examples).
 
 Every public function of the package validates its inputs first with these helpers, so
 the error texts are the same everywhere. Each message names the argument, says what was
@@ -17,6 +17,7 @@ __all__ = [
     'check_matrix',
     'check_param',
     'check_same_rows',
+    'check_examples',
     'check_axis',
 ]
 
@@ -202,6 +203,55 @@ def check_same_rows(a: np.ndarray, b: np.ndarray, name_a: str, name_b: str) -> N
     if a.shape[0] != b.shape[0]:
         raise ValueError(f'{name_a} and {name_b} must have the same number of rows, '
                          f'got {a.shape[0]} and {b.shape[0]}')
+
+
+def check_examples(X: object, Y: object) -> tuple[np.ndarray, np.ndarray]:
+    """Validate the examples of a fuzzy relational system, ``X (p, m)`` and ``Y (p, n)``.
+
+    Parameters
+    ----------
+    X : array_like, shape (p, m) or (m,)
+        Example inputs in [0, 1], one row per example; a vector is one example.
+    Y : array_like, shape (p, n) or (p,) or (n,)
+        Example outputs in [0, 1]; a vector is one example if ``X`` has one row, otherwise
+        one output per example (a column).
+
+    Returns
+    -------
+    X, Y : numpy.ndarray
+        Float64 arrays of shapes (p, m) and (p, n).
+
+    Raises
+    ------
+    ValueError
+        If either is not 1-D or 2-D, is empty, has an element that is NaN or outside
+        [0, 1], or the numbers of examples differ.
+    TypeError
+        If either is not real-valued.
+
+    Notes
+    -----
+    The one check of the examples that the compositions (alpha, alpha_m, alpha_0, alpha_T)
+    and the equation solvers of :mod:`fuzzy_core.fre` run first.
+
+    Examples
+    --------
+    >>> X, Y = check_examples([[0.2, 0.9], [0.5, 0.1]], [0.3, 0.4])
+    >>> X.shape, Y.shape
+    ((2, 2), (2, 1))
+    >>> check_examples([0.2, 0.9], [0.3, 0.4])[1].shape
+    (1, 2)
+    """
+    Xa = check_matrix(X, 'X', ndim=(1, 2))
+    Ya = check_matrix(Y, 'Y', ndim=(1, 2))
+    if Xa.ndim == 1:
+        Xa = Xa[None, :]
+    if Ya.ndim == 1:
+        Ya = Ya[None, :] if Xa.shape[0] == 1 else Ya[:, None]
+    if Xa.shape[0] != Ya.shape[0]:
+        raise ValueError(f'X and Y must have the same number of rows (examples), got '
+                         f'{Xa.shape[0]} and {Ya.shape[0]}')
+    return Xa, Ya
 
 
 def check_axis(axis: object, ndim: int) -> int:

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ._validation import check_matrix, check_param
+from ._validation import check_examples, check_matrix, check_param
 from .norms import TNormPair, get_pair, residuum
 from .norms._kernels import _finish, _frank_residuum_kernel, _lnabsexpm1, _lnabsexpm1_scalar
 from .norms.families import _s_exact, _t_exact
@@ -533,20 +533,6 @@ def st(X: object, W: object, s_t: float, s_s: float | None = None) -> np.ndarray
 
 # ------------------------------------------------------------------- alpha compositions
 
-def _prepare_xy(X: object, Y: object) -> tuple[np.ndarray, np.ndarray]:
-    """Validate examples ``X (p, m)`` and ``Y (p, n)`` (vectors are one example)."""
-    Xa = check_matrix(X, 'X', ndim=(1, 2))
-    Ya = check_matrix(Y, 'Y', ndim=(1, 2))
-    if Xa.ndim == 1:
-        Xa = Xa[None, :]
-    if Ya.ndim == 1:
-        Ya = Ya[None, :] if Xa.shape[0] == 1 else Ya[:, None]
-    if Xa.shape[0] != Ya.shape[0]:
-        raise ValueError(f'X and Y must have the same number of rows (examples), got '
-                         f'{Xa.shape[0]} and {Ya.shape[0]}')
-    return Xa, Ya
-
-
 def _min_over_examples(Xa: np.ndarray, Ya: np.ndarray,
                        op: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
     """``W[i, j] = MIN_k op(X[k, i], Y[k, j])`` accumulated over examples (memory O(mn))."""
@@ -592,7 +578,7 @@ def alpha(X: object, Y: object) -> np.ndarray:
     >>> alpha([[0.3, 0.7], [0.5, 0.1]], [0.4, 0.9]).tolist()
     [[1.0], [0.4]]
     """
-    Xa, Ya = _prepare_xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     return _min_over_examples(Xa, Ya, lambda x, y: np.where(x <= y, 1.0, y))
 
 
@@ -633,7 +619,7 @@ def alpha_T(X: object, Y: object, s: float | None = None,  # noqa: N802
     """
     if isinstance(s, (str, TNormPair)):
         s, t = None, s
-    Xa, Ya = _prepare_xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     pair, p = _pair_and_param(t, s)
     if pair.number in (1, 2, 3, 12):
         sv = {1: 0.0, 2: 1.0, 3: math.inf}.get(pair.number, p)
@@ -680,7 +666,7 @@ def alpha_m(X: object, Y: object) -> np.ndarray:
     >>> alpha_m([[0.3, 0.7], [0.5, 0.1]], [0.4, 0.9]).tolist()
     [[0.9], [0.4]]
     """
-    Xa, Ya = _prepare_xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     ymax = Ya.max(axis=0)
     return _min_over_examples(Xa, Ya, lambda x, y: np.where(x <= y, ymax[None, None, :], y))
 
@@ -751,7 +737,7 @@ def sigma(X: object, Y: object) -> np.ndarray:
     >>> sigma([[0.3, 0.7]], [[0.4]]).tolist()
     [[0.0], [0.4]]
     """
-    Xa, Ya = _prepare_xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     p, m = Xa.shape
     n = Ya.shape[1]
     W = np.zeros((m, n))

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._validation import as_unit_array, check_matrix, check_param
+from ._validation import as_unit_array, check_examples, check_matrix, check_param
 from .compositions import alpha, alpha_T, maxmin, maxt, st
 from .norms import frank_s_reduce
 
@@ -30,20 +30,6 @@ __all__ = [
 
 _LOG = logging.getLogger(__name__)
 _COMPOSITIONS = ('maxmin', 'maxt')
-
-
-def _xy(X: object, Y: object) -> tuple[np.ndarray, np.ndarray]:
-    """Validate a system's examples: 2-D X (p, m), 2-D Y (p, n) (vectors: one column)."""
-    Xa = check_matrix(X, 'X', ndim=(1, 2))
-    Ya = check_matrix(Y, 'Y', ndim=(1, 2))
-    if Xa.ndim == 1:
-        Xa = Xa[None, :]
-    if Ya.ndim == 1:
-        Ya = Ya[None, :] if Xa.shape[0] == 1 else Ya[:, None]
-    if Xa.shape[0] != Ya.shape[0]:
-        raise ValueError(f'X and Y must have the same number of rows (examples), got '
-                         f'{Xa.shape[0]} and {Ya.shape[0]}')
-    return Xa, Ya
 
 
 def _check_composition(composition: object, s: object) -> float | None:
@@ -159,7 +145,7 @@ def greatest_solution(X: object, Y: object, composition: str = 'maxmin',
     >>> greatest_solution([[1.0, 0.0], [0.0, 1.0]], [[0.3], [0.6]]).tolist()
     [[0.3], [0.6]]
     """
-    Xa, Ya = _xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     sv = _check_composition(composition, s)
     if composition == 'maxmin':
         return alpha(Xa, Ya)
@@ -212,7 +198,7 @@ def is_solution(X: object, W: object, Y: object, composition: str = 'maxmin',
     >>> is_solution([[0.5, 1.0]], [[0.2], [0.7]], [[0.7]])
     True
     """
-    Xa, Ya = _xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     Wa = check_matrix(W, 'W', ndim=(2,))
     tol = check_param(atol, 'atol', 0.0, math.inf)
     if composition not in ('maxmin', 'maxt', 'st'):
@@ -273,7 +259,7 @@ def check_solvable(X: object, Y: object, composition: str = 'maxmin',
     >>> rep.solvable, rep.rows_failing_2_7
     (False, [1])
     """
-    Xa, Ya = _xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     sv = _check_composition(composition, s)
     tol = check_param(atol, 'atol', 0.0, math.inf)
     W = greatest_solution(Xa, Ya, composition, sv)
@@ -345,7 +331,7 @@ def minimal_solutions(X: object, Y: object, max_candidates: int = 100_000) -> li
     >>> [w.tolist() for w in minimal_solutions([[1.0, 1.0]], [[0.5]])]
     [[[0.0], [0.5]], [[0.5], [0.0]]]
     """
-    Xa, Ya = _xy(X, Y)
+    Xa, Ya = check_examples(X, Y)
     if not isinstance(max_candidates, (int, np.integer)) or max_candidates < 1:
         raise ValueError(f'max_candidates must be a positive integer, got {max_candidates!r}')
     W_hat = alpha(Xa, Ya)
