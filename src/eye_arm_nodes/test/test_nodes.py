@@ -191,7 +191,8 @@ def test_tinman_refuses_unknown_behaviours_and_sleep_without_memory(graph):
                           SetBehaviour.Request(behaviour='follow', mode='closed_loop'))
     assert response.success and response.previous == 'idle'
     # the follow mode a behaviour request chose is what its parameter says
-    assert tinman.get_parameter('follow_mode').value == 'closed_loop' == tinman.follow_mode
+    assert tinman.get_parameter('follow_mode').value == 'closed_loop' == \
+        tinman.machine.settings.follow_mode
 
 
 def test_tinman_unanswered_wake_keeps_the_memories_on_disk_and_wakes_again_later(graph,
@@ -216,18 +217,13 @@ def test_tinman_unanswered_wake_keeps_the_memories_on_disk_and_wakes_again_later
     TinmanMemory(age=7).save(stage / TINMAN_FILE)
     learned = store.commit(stage)
 
-    class QuickTinman(Tinman):
-        RETRY_WAKE_AFTER = 0.3
-
-        def __init__(self, **kwargs):
-            super().__init__(parameter_overrides=[
-                Parameter('memory_dir', value=str(tmp_path)), Parameter('service_wait', value=0.3),
-                Parameter('phase_timeout', value=0.5), Parameter('wake_on_start', value=True)],
-                **kwargs)
-
-    tinman = graph.add(QuickTinman, '/tinman')
+    node = graph.add(Tinman, '/tinman', parameter_overrides=[
+        Parameter('memory_dir', value=str(tmp_path)), Parameter('service_wait', value=0.3),
+        Parameter('phase_timeout', value=0.5), Parameter('wake_on_start', value=True)])
+    tinman = node.machine
+    tinman.settings.retry_wake_after = 0.3
     # no neuron: the wake gives up, the learned generation stays unloaded
-    assert graph.spin_until(lambda: tinman._unloaded == learned.name and
+    assert graph.spin_until(lambda: tinman.unloaded == learned.name and
                             tinman.behaviour == 'idle', 10.0)
     assert tinman.memory.age == 0
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
@@ -245,7 +241,7 @@ def test_tinman_unanswered_wake_keeps_the_memories_on_disk_and_wakes_again_later
 
     graph.probe.create_service(LoadMemory, '/eye_arm/load', on_load)
     assert graph.spin_until(lambda: tinman.memory.age == 7 and tinman.behaviour == 'idle', 15.0)
-    assert loads == [str(learned)] and tinman._unloaded is None
+    assert loads == [str(learned)] and tinman.unloaded is None
     assert 'awake with memories' in tinman.status
     # and sleeping is allowed again
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
@@ -278,7 +274,7 @@ def test_tinman_repeats_a_recorded_follow(graph, tmp_path):
     response = graph.call(SetBehaviour, '/tinman/set_behaviour',
                           SetBehaviour.Request(behaviour='repeat', mode=str(path)))
     assert response.success, response.message
-    assert len(tinman.repeat) == 10 and tinman.behaviour == 'repeat'
+    assert len(tinman.machine.repeat) == 10 and tinman.machine.behaviour == 'repeat'
     assert graph.spin_until(lambda: bool(sent))
     assert (sent[0].shoulder, sent[0].elbow) == pytest.approx((0.3, 0.6))
 
@@ -411,10 +407,11 @@ def test_changeable_parameters_take_effect_and_fixed_ones_are_refused(graph):
                                      Parameter('follow_mode', value='closed_loop'),
                                      Parameter('n_poses', value=12)])
     assert all(r.successful for r in results)
-    assert (tinman.settle_time, tinman.pos_tol, tinman.n_poses) == (0.3, 0.02, 12)
-    assert tinman.follow_mode == tinman.memory.follow_mode == 'closed_loop'
+    settings = tinman.machine.settings
+    assert (settings.settle_time, settings.settle_tolerance, settings.n_poses) == (0.3, 0.02, 12)
+    assert settings.follow_mode == tinman.machine.memory.follow_mode == 'closed_loop'
     assert not tinman.set_parameters([Parameter('follow_mode', value='sideways')])[0].successful
-    assert tinman.follow_mode == 'closed_loop'
+    assert settings.follow_mode == 'closed_loop'
     assert not tinman.set_parameters([Parameter('memory_dir', value='/tmp/x')])[0].successful
     assert driver.set_parameters([Parameter('watchdog_timeout', value=2.0)])[0].successful
     assert driver.watchdog.timeout == 2.0
@@ -441,6 +438,7 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.parameter import Parameter
 
+    from eye_arm_nodes.cores.tinman_machine import TeachPhase
     from eye_arm_nodes.nodes.conversions import array_to_eye, seconds_to_stamp, stamp_to_seconds
     from eye_arm_nodes.nodes.tinman import Tinman
     from rtx_sim import commands
@@ -465,10 +463,11 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
     thread = threading.Thread(target=neuron_exec.spin, daemon=True)
     thread.start()
     try:
-        tinman = graph.add(Tinman, '/tinman', parameter_overrides=[
+        node = graph.add(Tinman, '/tinman', parameter_overrides=[
             Parameter('n_poses', value=3), Parameter('n_test', value=0),
             Parameter('auto_train', value=False), Parameter('settle_time', value=0.0),
             Parameter('phase_timeout', value=30.0)])
+        tinman = node.machine
         sent = []
         graph.probe.create_subscription(ArmCommand, '/apprentice/command',
                                         lambda m: sent.append((m.shoulder, m.elbow)), 10)
@@ -502,12 +501,12 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
 
         assert graph.call(SetBehaviour, '/tinman/set_behaviour',
                           SetBehaviour.Request(behaviour='watch')).success
-        plan = [pose for pose, _ in tinman._task['plan']]
+        plan = [pose for pose, _ in tinman.task.plan]
         looked = []
         for i, pose in enumerate(plan):
             assert graph.spin_until(lambda p=pose: bool(sent) and np.allclose(sent[-1], p))
-            assert graph.spin_until(lambda: tinman._task['phase'] == 'imitate')
-            moved_at = tinman._task['moved_at']
+            assert graph.spin_until(lambda: tinman.task.phase is TeachPhase.IMITATE)
+            moved_at = tinman.task.moved_at
             eye(moved_at - 0.05)                  # the master before this move
             wait(0.1)
             still = now()
@@ -515,23 +514,23 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
             if i < 2:
                 t_ready = ready(pose, still)      # at rest since `still`
                 wait(0.2)
-                assert tinman._task['phase'] == 'look' and len(received) == i
+                assert tinman.task.phase is TeachPhase.LOOK and len(received) == i
                 eye(still - 0.02)                 # just before it was still: not the copy
                 wait(0.2)
-                assert tinman._task['phase'] == 'look' and len(received) == i
+                assert tinman.task.phase is TeachPhase.LOOK and len(received) == i
                 looked.append(still + 0.01)       # in the copy, before the ready
             else:                                 # a master that does not say since when
                 t_ready = ready(pose, 0.0)
                 eye(t_ready - 0.01)               # before the ready: not taken
                 wait(0.2)
-                assert tinman._task['phase'] == 'look' and len(received) == i
+                assert tinman.task.phase is TeachPhase.LOOK and len(received) == i
                 looked.append(t_ready + 0.01)
             eye(looked[-1])
             assert graph.spin_until(lambda n=i + 1: len(received) == n)
             assert stamp_to_seconds(received[-1]) == pytest.approx(looked[-1], abs=1e-6)
             if i + 1 < len(plan):                 # the next pose before the neuron answered
                 assert graph.spin_until(lambda p=plan[i + 1]: np.allclose(sent[-1], p))
-                assert tinman._task['added'] == 0 and tinman.behaviour == 'watch'
+                assert tinman.task.added == 0 and tinman.behaviour == 'watch'
         wait(0.3)
         assert tinman.behaviour == 'watch'        # waits for the acknowledgements
         for _ in plan:
@@ -619,7 +618,7 @@ def test_tinman_live_test_has_the_master_take_the_held_out_poses_and_scores_the_
 
     tinman = graph.add(Tinman, '/tinman', parameter_overrides=[
         Parameter('n_poses', value=12), Parameter('n_test', value=3),
-        Parameter('settle_time', value=0.0), Parameter('phase_timeout', value=20.0)])
+        Parameter('settle_time', value=0.0), Parameter('phase_timeout', value=20.0)]).machine
     probe = graph.probe
     modes, sent, states = ['imitate'], [], []
 
