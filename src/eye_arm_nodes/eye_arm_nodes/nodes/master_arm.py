@@ -9,7 +9,8 @@ with ``behaviour`` = the mode and ``mode`` = a demonstration name):
   copied; the person says "ready"). The rules are :class:`rtx_sim.ImitationProtocol`'s; the
   node feeds it the apprentice's and the master's joint states and applies what it returns;
 * ``demonstrate`` - plays a task trajectory (``wave``, ``reach``, ``circle``), or one
-  received on ``trajectory`` (trajectory_msgs/JointTrajectory, SI units);
+  received on ``trajectory`` (trajectory_msgs/JointTrajectory, SI units); the playback is
+  :class:`~eye_arm_nodes.cores.demonstration.Demonstration`'s;
 * ``teleop`` - follows ``command`` (apprentice_msgs/ArmCommand, normalised);
 * ``hold`` - stays where it is.
 
@@ -29,6 +30,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
+from eye_arm_nodes.cores.demonstration import (
+    Demonstration,
+    named_demonstration,
+    received_demonstration,
+)
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.cores.sim_clock import RealTimeStepper
 from eye_arm_nodes.nodes.conversions import (
@@ -39,7 +45,7 @@ from eye_arm_nodes.nodes.conversions import (
 )
 from eye_arm_nodes.nodes.params import declare
 from eye_arm_nodes.nodes.spin import run_node
-from rtx_sim import ImitationConfig, ImitationProtocol, SceneOptions, World, poses
+from rtx_sim import ImitationConfig, ImitationProtocol, SceneOptions, World
 
 MODES = ('imitate', 'demonstrate', 'teleop', 'hold')
 
@@ -99,8 +105,7 @@ class MasterArm(Node):
                             reaction_time=reaction_time, track_while_moving=track_while_moving,
                             error_std_deg=error_std, seed=seed),
             self.apprentice_names, self.joint_names, self.world.joint_limits(self.arm))
-        self._demo: tuple[np.ndarray, np.ndarray, str] | None = None
-        self._demo_start = 0.0
+        self._demo: Demonstration | None = None
 
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self.done_pub = self.create_publisher(ImitationDone, 'imitation_done', 10)
@@ -142,32 +147,16 @@ class MasterArm(Node):
     def on_trajectory(self, msg: JointTrajectory) -> None:
         """Demonstrate a received joint trajectory (SI positions of this arm's joints)."""
         try:
-            index = [list(msg.joint_names).index(n) for n in self.joint_names
-                     if n in msg.joint_names]
-            if not index or not msg.points:
-                raise ValueError(f'trajectory must name some of {list(self.joint_names)} '
-                                 'and hold points')
-            times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec
-                              for p in msg.points])
-            q = np.array([[p.positions[i] for i in index] for p in msg.points], dtype=float)
-            if not np.all(np.isfinite(q)) or np.any(np.diff(times) <= 0):
-                raise ValueError('trajectory positions must be finite and times increasing')
-            named = [n for n in self.joint_names if n in msg.joint_names]
-            limits = self.world.joint_limits(self.arm)[[self.joint_names.index(n)
-                                                        for n in named]]
-            outside = (q < limits[:, 0]) | (q > limits[:, 1])
-            if np.any(outside):  # the drives would refuse them mid-demonstration
-                j = int(np.flatnonzero(outside.any(axis=0))[0])
-                raise ValueError(f'trajectory positions of {named[j]} leave its range '
-                                 f'[{limits[j, 0]:.4g}, {limits[j, 1]:.4g}]')
-        except (ValueError, IndexError) as exc:
+            demo = received_demonstration(
+                msg.joint_names, [p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec
+                                  for p in msg.points],
+                [list(p.positions) for p in msg.points], self.joint_names,
+                self.world.joint_limits(self.arm), self.world.joint_positions(self.arm),
+                self.world.time)
+        except ValueError as exc:
             self.get_logger().warning(f'refused trajectory: {exc}')
             return
-        names = [n for n in self.joint_names if n in msg.joint_names]
-        full = np.repeat(self.world.joint_positions(self.arm)[None], len(times), axis=0)
-        for j, name in enumerate(names):
-            full[:, self.joint_names.index(name)] = q[:, j]
-        self._start_demo(times, full, 'trajectory', joint_space=True)
+        self._demo, self.mode = demo, 'demonstrate'
 
     def on_set_mode(self, request: SetBehaviour.Request, response: SetBehaviour.Response):
         """Switch mode; ``demonstrate`` takes the demonstration's name in ``mode``."""
@@ -180,13 +169,12 @@ class MasterArm(Node):
         if mode == 'demonstrate':
             name = request.mode or 'wave'
             try:
-                t, cmds = poses.demo_trajectory(name, scenario=self.scenario.name,
-                                                rate=self.demo_rate)
+                self._demo = named_demonstration(name, self.scenario.name, self.demo_rate,
+                                                 self.world.time)
             except (ValueError, TypeError) as exc:
                 response.success, response.message = False, str(exc)
                 return response
-            self._start_demo(np.asarray(t), np.asarray(cmds), name, joint_space=False)
-            response.message = f'demonstrating {name} ({t[-1]:.1f} s)'
+            response.message = f'demonstrating {name} ({self._demo.duration:.1f} s)'
         else:
             self._demo = None
             response.message = f'mode {mode}'
@@ -197,12 +185,6 @@ class MasterArm(Node):
         self.get_logger().info(response.message)
         return response
 
-    def _start_demo(self, times, values, name: str, joint_space: bool) -> None:
-        self._demo = (times - times[0], values, name if not joint_space else 'trajectory')
-        self._demo_joint_space = joint_space
-        self._demo_start = self.world.time
-        self.mode = 'demonstrate'
-
     # ------------------------------------------------------------------ behaviour
     def on_tick(self) -> None:
         """Advance the master's behaviour and physics; publish its joint states."""
@@ -210,16 +192,13 @@ class MasterArm(Node):
         if self.mode == 'imitate':
             self._imitate(now)
         elif self.mode == 'demonstrate' and self._demo is not None:
-            times, values, _ = self._demo
-            t = self.world.time - self._demo_start
-            k = min(int(np.searchsorted(times, t, side='right')) - 1, len(times) - 1)
-            target = values[max(k, 0)]
-            if self._demo_joint_space:
-                self.world.set_targets(self.arm, target)
+            demo, t = self._demo, self.world.time
+            if demo.joint_space:
+                self.world.set_targets(self.arm, demo.target(t))
             else:
-                self.world.set_command(self.arm, target)
-            if t > times[-1] + 0.5:
-                self.get_logger().info(f'demonstration {self._demo[2]} done')
+                self.world.set_command(self.arm, demo.target(t))
+            if demo.done(t):
+                self.get_logger().info(f'demonstration {demo.name} done')
                 self._demo = None
                 self.mode = 'hold'
         self.stepper()
@@ -242,11 +221,7 @@ class MasterArm(Node):
 
     def on_status(self) -> None:
         """Publish mode, demonstration progress and the imitation count as JSON."""
-        demo = None
-        if self._demo is not None:
-            times = self._demo[0]
-            demo = {'name': self._demo[2], 'duration': float(times[-1]),
-                    'elapsed': float(self.world.time - self._demo_start)}
+        demo = self._demo.status(self.world.time) if self._demo is not None else None
         self.status_pub.publish(String(data=json.dumps({
             'mode': self.mode, 'demo': demo, 'imitations': self.protocol.count,
             'sim_time': self.world.time})))
