@@ -23,11 +23,23 @@ import time
 import traceback
 from typing import Any
 
-from fuzzy_core.atomic import atomic_write_text
+from fuzzy_core.reproduce.verdicts import (
+    NO,
+    NO_FIGURE,
+    REPRODUCTION_VERDICTS,
+    YES,
+    agreement,
+    check_verdict,
+    markdown_cell,
+    tally,
+    write_report_files,
+)
 
 _LOG = logging.getLogger(__name__)
 
 REQUIRED_KEYS = ('title', 'claim', 'figures', 'agrees')
+#: A reproduction's overall word when it raised.
+ERROR = 'ERROR'
 
 
 def discover() -> list[str]:
@@ -94,8 +106,6 @@ def _select(names: list[str], only: Sequence[str] | None) -> list[str]:
 
 def _check_verdicts(name: str, res: dict[str, Any]) -> None:
     """Check a result's verdict rows and that ``agrees`` follows from them."""
-    from fuzzy_core.reproduce import VERDICTS, agreement
-
     rows = res.get('verdicts')
     if rows is None:
         return
@@ -105,9 +115,11 @@ def _check_verdicts(name: str, res: dict[str, Any]) -> None:
         if not isinstance(row, dict) or set(row) != {'claim', 'thesis', 'ours', 'verdict'}:
             raise KeyError(f'{name}.run verdict row {i} must have the keys claim, thesis, '
                            f'ours and verdict')
-        if row['verdict'] not in VERDICTS:
+        try:
+            check_verdict(row['verdict'], REPRODUCTION_VERDICTS)
+        except ValueError:
             raise ValueError(f'{name}.run verdict row {i} says {row["verdict"]!r}; accepted: '
-                             f'{list(VERDICTS)}')
+                             f'{list(REPRODUCTION_VERDICTS)}') from None
     expected = agreement(rows)
     if res['agrees'] is not expected:
         raise ValueError(f'{name}.run says agrees={res["agrees"]!r} but its verdict rows give '
@@ -117,16 +129,10 @@ def _check_verdicts(name: str, res: dict[str, Any]) -> None:
 def _agree_word(r: dict[str, Any]) -> str:
     """'ERROR', 'yes', 'no' or 'no figure to compare' for a result."""
     if 'error' in r:
-        return 'ERROR'
+        return ERROR
     if r.get('agrees') is None:
-        return 'no figure to compare'
-    return 'yes' if r.get('agrees') is True else 'no'
-
-
-def _cell(value: Any) -> str:
-    """A markdown table cell: strings as they are, other values as compact JSON."""
-    text = value if isinstance(value, str) else json.dumps(value)
-    return text.replace('|', '\\|').replace('\n', ' ')
+        return NO_FIGURE
+    return YES if r.get('agrees') is True else NO
 
 
 def run_all(outdir: Path, only: Sequence[str] | None = None) -> dict[str, dict]:
@@ -180,9 +186,7 @@ def run_all(outdir: Path, only: Sequence[str] | None = None) -> dict[str, dict]:
         res['seconds'] = round(time.perf_counter() - t0, 3)
         results[name] = res
         _LOG.info('%s: agrees=%s (%.2f s)', name, res.get('agrees'), res['seconds'])
-    atomic_write_text(outdir / 'figures.json',
-                      json.dumps(results, indent=2, sort_keys=True) + '\n')
-    atomic_write_text(outdir / 'report.md', render_report(results))
+    write_report_files(outdir, results, render_report(results))
     return results
 
 
@@ -223,16 +227,16 @@ def render_report(results: dict[str, dict]) -> str:
     True
     """
     words = [_agree_word(r) for r in results.values()]
-    n_ok = words.count('yes')
+    count = tally(words, (YES, NO, NO_FIGURE, ERROR))
     tail = []
-    if words.count('no'):
-        tail.append(f"{words.count('no')} differ")
-    if words.count('no figure to compare'):
-        tail.append(f"{words.count('no figure to compare')} have no thesis figure to compare")
-    if words.count('ERROR'):
-        tail.append(f"{words.count('ERROR')} raised")
+    if count[NO]:
+        tail.append(f'{count[NO]} differ')
+    if count[NO_FIGURE]:
+        tail.append(f'{count[NO_FIGURE]} have no thesis figure to compare')
+    if count[ERROR]:
+        tail.append(f'{count[ERROR]} raised')
     out = ['# Thesis reproductions', '',
-           f'{n_ok} of {len(results)} reproductions agree with the thesis'
+           f'{count[YES]} of {len(results)} reproductions agree with the thesis'
            + (f" ({', '.join(tail)})" if tail else '') + '.', '',
            'A reproduction agrees when every verdict row that has a thesis figure says yes; '
            "a row's threshold is the thesis' own figure, named in its claim.", '',
@@ -250,7 +254,8 @@ def render_report(results: dict[str, dict]) -> str:
         if r.get('verdicts'):
             out += ['**Verdicts.**', '', '| claim | thesis | ours | verdict |',
                     '|---|---|---|---|']
-            out += [f"| {_cell(v['claim'])} | {_cell(v['thesis'])} | {_cell(v['ours'])} | "
+            out += [f"| {markdown_cell(v['claim'])} | {markdown_cell(v['thesis'])} | "
+                    f"{markdown_cell(v['ours'])} | "
                     f"{v['verdict']} |" for v in r['verdicts']]
             out.append('')
         out += ['**Our figures.**', '']
@@ -308,8 +313,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'reproduce: error: {exc}')
         return 2
     for name, r in results.items():
-        status = {'ERROR': 'ERROR', 'yes': 'agrees', 'no': 'DIFFERS',
-                  'no figure to compare': 'no figure'}[_agree_word(r)]
+        status = {ERROR: 'ERROR', YES: 'agrees', NO: 'DIFFERS',
+                  NO_FIGURE: 'no figure'}[_agree_word(r)]
         print(f'{name[2:]:<28} {status:<9} {r.get("seconds", 0):7.2f} s')
         for v in r.get('verdicts') or []:
             print(f'    {v["verdict"]:<20} {v["claim"]}')
