@@ -24,15 +24,22 @@ postures of the robot and of the person (only the link lengths differ).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
+    'ANGLE_SPAN_DEG',
+    'COMMAND_JOINTS',
     'COMMAND_RANGE_2D',
     'COMMAND_RANGE_3D',
     'KINDS',
     'ZED_2D',
+    'ZED_SPAN_M',
     'ZED_STROKE_3D',
     'command_range',
+    'joint_span',
+    'joint_unit',
     'to_joint',
     'to_normalized',
 ]
@@ -43,6 +50,13 @@ KINDS = ('rtx', 'human')
 ZED_STROKE_3D: tuple[float, float] = (0.25, 0.85)
 #: Column height (m) at which the apprentice works in the 2D experiments (z command 1.0).
 ZED_2D: float = 0.85
+
+#: Degrees spanned by a normalised angle command (shoulder, elbow): 1 is 180 deg (sec. 6.1.3).
+ANGLE_SPAN_DEG: float = 180.0
+#: Metres spanned by the normalised z command: the column stroke :data:`ZED_STROKE_3D`.
+ZED_SPAN_M: float = ZED_STROKE_3D[1] - ZED_STROKE_3D[0]
+#: Names of the normalised command components, in command order (z only in 3D).
+COMMAND_JOINTS: tuple[str, ...] = ('shoulder', 'elbow', 'z')
 
 #: Sub-range of the normalised (shoulder, elbow) commands used for teaching in 2D: reachable
 #: by the RTX (elbow <= 151 deg, so c_e >= 0.161) and by a person's right arm (horizontal
@@ -77,6 +91,54 @@ def command_range(scenario: str) -> np.ndarray:
     if scenario == '3d':
         return np.array(COMMAND_RANGE_3D, dtype=float)
     raise ValueError(f"scenario must be one of '2d', '3d', got {scenario!r}")
+
+
+def joint_span(joint: str, unit: str = 'report') -> float:
+    """What a normalised command of 1 spans, for one command component.
+
+    Parameters
+    ----------
+    joint : {'shoulder', 'elbow', 'z'}
+        The command component (:data:`COMMAND_JOINTS`).
+    unit : {'report', 'si'}
+        ``'report'``: degrees for shoulder and elbow, millimetres for z (the units of the
+        thesis' figures and of every report); ``'si'``: radians and metres.
+
+    Returns
+    -------
+    float
+        The span: 180 deg or pi rad for an angle, :data:`ZED_SPAN_M` in mm or m for z.
+
+    Raises
+    ------
+    ValueError
+        For an unknown joint or unit.
+
+    Examples
+    --------
+    >>> joint_span('elbow'), joint_span('z'), joint_span('z', 'si')
+    (180.0, 600.0, 0.6)
+    """
+    if joint not in COMMAND_JOINTS:
+        raise ValueError(f'joint must be one of {COMMAND_JOINTS}, got {joint!r}')
+    if unit == 'report':
+        return 1000.0 * ZED_SPAN_M if joint == 'z' else ANGLE_SPAN_DEG
+    if unit == 'si':
+        return ZED_SPAN_M if joint == 'z' else math.pi
+    raise ValueError(f"unit must be 'report' or 'si', got {unit!r}")
+
+
+def joint_unit(joint: str) -> str:
+    """The report unit of a command component: ``'mm'`` for z, ``'deg'`` for the angles.
+
+    Examples
+    --------
+    >>> joint_unit('shoulder'), joint_unit('z')
+    ('deg', 'mm')
+    """
+    if joint not in COMMAND_JOINTS:
+        raise ValueError(f'joint must be one of {COMMAND_JOINTS}, got {joint!r}')
+    return 'mm' if joint == 'z' else 'deg'
 
 
 def _check_kind(kind: str) -> None:

@@ -17,11 +17,12 @@ import numpy as np
 from eye_arm_nodes.cores.memory import ExampleMemory, atomic_write_json, load_json_object
 from fuzzy_core.eye_arm import MODEL_KINDS, cross_validate, make_model
 from fuzzy_core.persistence import load_model, save_model
-from rtx_sim import Eye
+from rtx_sim import Eye, commands
 
 _LOG = logging.getLogger(__name__)
-#: Normalised units -> SI: shoulder and elbow span 180 degrees (pi rad).
-JOINT_SPANS_SI = {'shoulder': math.pi, 'elbow': math.pi}
+#: Normalised units -> SI: shoulder and elbow span 180 degrees (pi rad); z spans the column
+#: stroke (:data:`rtx_sim.commands.ZED_SPAN_M`), the ``z_span_si`` of :class:`EyeArmBrain`.
+JOINT_SPANS_SI = {j: commands.joint_span(j, 'si') for j in ('shoulder', 'elbow')}
 BRAIN_FILE = 'brain.json'
 
 
@@ -131,11 +132,13 @@ class EyeArmBrain:
     soft_light_offset : float
         Background level subtracted by the eye (thesis' soft-light option).
     z_span_si : float
-        Metres spanned by the normalised z command (3D), for SI errors.
+        Metres spanned by the normalised z command (3D), for SI errors (default the
+        column stroke of the 3D commands, :data:`rtx_sim.commands.ZED_SPAN_M`).
     """
 
     def __init__(self, joints: tuple[str, ...], rows: int = 12, cols: int = 16,
-                 soft_light_offset: float = 0.0, z_span_si: float = 0.6) -> None:
+                 soft_light_offset: float = 0.0,
+                 z_span_si: float = commands.ZED_SPAN_M) -> None:
         self.joints = tuple(joints)
         self.eye = Eye(rows=rows, cols=cols, soft_light_offset=soft_light_offset)
         self.memory = ExampleMemory(len(self.joints))
