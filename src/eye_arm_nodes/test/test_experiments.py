@@ -15,27 +15,25 @@ import pytest
 
 from eye_arm_nodes.cores.tinman_core import split_poses
 from eye_arm_nodes.experiments import cli
-from eye_arm_nodes.experiments.common import (
-    EARLIER_MASTER_VIEW,
-    NO_FIGURE,
-    VERDICTS,
-    CameraView,
+from eye_arm_nodes.experiments.data import (
     DataSet,
     ExperimentConfig,
-    Result,
-    arm_reach,
     collect_2d,
     collect_3d,
-    cross_validate,
-    errors_si,
-    learning_curve,
     length_normalised,
-    scale_about,
-    shoulder_pixel_2d,
     split_mask,
     two_views,
 )
+from eye_arm_nodes.experiments.geometry import (
+    EARLIER_MASTER_VIEW,
+    CameraView,
+    arm_reach,
+    scale_about,
+    shoulder_pixel_2d,
+)
 from eye_arm_nodes.experiments.progress import Heartbeat, status
+from eye_arm_nodes.experiments.report import NO_FIGURE, VERDICTS, Result
+from eye_arm_nodes.experiments.scoring import cross_validate, errors_si, learning_curve
 from eye_arm_nodes.experiments.three_d import SIDE, eye_sensitivity
 
 try:
@@ -452,7 +450,7 @@ def test_arm2_decomposition_renders_between_skin_and_arm2():
 # ---------------------------------------------------------------- camera search
 def test_look_at_and_framing_hand_worked():
     from eye_arm_nodes.experiments.camera_search import cv_score, frame
-    from eye_arm_nodes.experiments.common import look_at_matrix
+    from eye_arm_nodes.experiments.geometry import look_at_matrix
     R = look_at_matrix(np.array([2.0, 0.0, 0.0]), np.zeros(3))   # looking along -x
     np.testing.assert_allclose(R, [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-12)
     # a 2 m wide, 1 m tall box 4 m away: the width decides, with aspect 2
@@ -489,7 +487,7 @@ def test_framed_placements_keep_the_sweep_in_the_image():
         assert min(uv[:, 1].min(), 192 - uv[:, 1].max(), uv[:, 0].min() * 0.75,
                    (256 - uv[:, 0].max()) * 0.75) < 20, cand.name   # tight in one direction
     # placing the fixed side camera where the scene has it changes nothing
-    from eye_arm_nodes.experiments.common import CameraView
+    from eye_arm_nodes.experiments.geometry import CameraView
     with World('scene_3d') as world:
         cid = world.model.camera(SIDE).id
         before = world.render(SIDE)
@@ -779,7 +777,8 @@ def test_eye_default_is_unchanged_and_gain_validated():
 
 
 @pytest.mark.parametrize('name', ['progress', 'summary', 'camera_search', 'resolution',
-                                  'classic_vs_fuzzy', 'appearance', 'live_follow', 'common'])
+                                  'classic_vs_fuzzy', 'appearance', 'live_follow', 'data',
+                                  'geometry', 'scoring'])
 def test_docstring_examples_run(name):
     import doctest
     import importlib

@@ -18,22 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from eye_arm_nodes.experiments.common import (
-    DataSet,
-    ExperimentConfig,
-    Result,
-    arm_reach,
-    collect_2d,
-    errors_si,
-    fit_and_score,
-    fmt,
-    length_normalised,
-    plot_bars,
-    plot_maps,
-    shoulder_pixel_2d,
-)
+from eye_arm_nodes.experiments.data import DataSet, ExperimentConfig, collect_2d, length_normalised
+from eye_arm_nodes.experiments.geometry import arm_reach, shoulder_pixel_2d
+from eye_arm_nodes.experiments.report import Result
+from eye_arm_nodes.experiments.scoring import errors_si, fit_and_score, fmt
+from eye_arm_nodes.report.plots import plot_bars, plot_maps
 from fuzzy_core.eye_arm import make_model
-from rtx_sim import SceneOptions
+from rtx_sim import SceneOptions, commands
 from rtx_sim import world as rtx_world
 
 NAME = 'appearance'
@@ -166,7 +157,7 @@ def _winners_dont_care(model, data: DataSet) -> dict:
     mins = np.minimum(X[:, :, None], W[None, :, :])
     win = mins.argmax(axis=1)                                   # (p, n)
     ones = np.take_along_axis(W, win, axis=0) >= 1.0 - 1e-12
-    signed = (model.predict(X) - data.Y[te]) * 180.0
+    signed = (model.predict(X) - data.Y[te]) * commands.ANGLE_SPAN_DEG
     return {'fraction': [round(float(v), 3) for v in ones.mean(axis=0)],
             'mean_signed_error_deg': [round(float(v), 3) for v in signed.mean(axis=0)]}
 

@@ -19,18 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from eye_arm_nodes.experiments.common import (
-    DEG,
-    Z_MM,
-    CameraView,
-    DataSet,
-    ExperimentConfig,
-    collect_3d,
-    cross_validate,
-    look_at_matrix,
-    two_views,
-)
+from eye_arm_nodes.experiments.data import DataSet, ExperimentConfig, collect_3d, two_views
+from eye_arm_nodes.experiments.geometry import CameraView, look_at_matrix
 from eye_arm_nodes.experiments.progress import status
+from eye_arm_nodes.experiments.scoring import cross_validate
 from rtx_sim import World, commands
 
 __all__ = [
@@ -48,7 +40,11 @@ __all__ = [
 ]
 
 #: The rule that picks ``master_oblique``: lowest :func:`cv_score` (all three joints).
-OBLIQUE_RULE = 'lowest CV score (shoulder / 180 deg + elbow / 180 deg + z / 600 mm)'
+#: The joints of the 3D commands (the CV errors' order).
+JOINTS_3D = ('shoulder', 'elbow', 'z')
+OBLIQUE_RULE = ('lowest CV score ('
+                + ' + '.join(f'{j} / {commands.joint_span(j):g} {commands.joint_unit(j)}'
+                             for j in JOINTS_3D) + ')')
 #: The rule that picks the second camera: lowest CV z on both views (its purpose is z).
 SIDE_RULE = 'lowest CV z reading both views'
 #: Person's eye height (m) of the oblique candidates.
@@ -205,7 +201,8 @@ def cv_score(cv: list[float]) -> float:
     """
     if len(cv) != 3:
         raise ValueError(f'cv must hold 3 errors (shoulder, elbow, z), got {len(cv)}')
-    return round(float(cv[0] / DEG + cv[1] / DEG + cv[2] / Z_MM), 4)
+    spans = [commands.joint_span(j) for j in JOINTS_3D]
+    return round(float(sum(e / s for e, s in zip(cv, spans, strict=True))), 4)
 
 
 def oblique_candidates(points: np.ndarray, azimuths: tuple[float, ...] = AZIMUTHS_DEG,
@@ -293,7 +290,7 @@ def search(cfg: ExperimentConfig, camera: str, candidates: list[Candidate],
         CV errors already computed (same protocol), by candidate name: not computed again.
     first_view : DataSet, optional
         When given, each candidate is the second view and the neuron reads both
-        (:func:`~eye_arm_nodes.experiments.common.two_views`).
+        (:func:`~eye_arm_nodes.experiments.data.two_views`).
 
     Returns
     -------

@@ -16,20 +16,17 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from eye_arm_nodes.experiments.common import (
-    DataSet,
-    ExperimentConfig,
-    Result,
-    collect_2d,
+from eye_arm_nodes.experiments.data import DataSet, ExperimentConfig, collect_2d
+from eye_arm_nodes.experiments.report import Result
+from eye_arm_nodes.experiments.scoring import (
     cross_validate,
     errors_si,
     fit_and_score,
     fmt,
     learning_curve,
-    plot_learning_curve,
-    plot_maps,
-    plot_outputs,
 )
+from eye_arm_nodes.report.plots import plot_learning_curve, plot_maps, plot_outputs, save
+from rtx_sim import commands
 
 NAME = 'classic_vs_fuzzy'
 KINDS = ('classic', 'maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'maxmin_mbms', 'mbms',
@@ -191,7 +188,7 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     ref = m1['maxmin_alpha'].predict(base.X)
     same = {}
     for kind in ('maxmin_alpha_m', 'maxmin_alpha_0', 'maxmin_mbms'):
-        diff = np.abs(m1[kind].predict(base.X) - ref) * 180.0
+        diff = np.abs(m1[kind].predict(base.X) - ref) * commands.ANGLE_SPAN_DEG
         same[kind] = {'max_abs_diff_deg': round(float(diff.max()), 4),
                       'fraction_identical': round(float(np.mean(diff < 1e-9)), 4)}
     fig['same_output_as_alpha'] = same
@@ -220,9 +217,7 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     ax.set_ylabel('training RMSE (normalised)')
     ax.set_title('Fig. 6.5: convergence of batch GD (classic)', fontsize=9)
     ax.legend(fontsize=8)
-    f.tight_layout()
-    f.savefig(out / 'fig6_5_classic_convergence.png', dpi=90)
-    plt.close(f)
+    save(f, out / 'fig6_5_classic_convergence.png')
     figs.append('fig6_5_classic_convergence.png')
     c = m1['classic']
     plot_outputs([('Fig. 6.6 classic, train', base.Y[tr], c.predict(base.X[tr])),

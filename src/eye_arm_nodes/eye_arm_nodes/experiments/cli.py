@@ -26,7 +26,7 @@ import time
 # user is kept.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-from eye_arm_nodes.experiments.common import ExperimentConfig  # noqa: E402
+from eye_arm_nodes.experiments.data import ExperimentConfig  # noqa: E402
 from eye_arm_nodes.experiments.progress import Heartbeat  # noqa: E402
 
 #: Experiment names in report order, with their modules.

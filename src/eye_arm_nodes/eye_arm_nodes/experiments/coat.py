@@ -13,14 +13,10 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from eye_arm_nodes.experiments.common import (
-    NO_FIGURE,
-    ExperimentConfig,
-    Result,
-    collect_2d,
-    fit_and_score,
-    fmt,
-)
+from eye_arm_nodes.experiments.data import ExperimentConfig, collect_2d
+from eye_arm_nodes.experiments.report import NO_FIGURE, Result
+from eye_arm_nodes.experiments.scoring import fit_and_score, fmt
+from eye_arm_nodes.report.plots import save
 from fuzzy_core.compositions import alpha, maxmin
 from fuzzy_core.fre import check_solvable, coat
 
@@ -104,9 +100,7 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     ax.set_ylabel('level')
     ax.set_title('Fig. 6.10: the output band that allows solvability', fontsize=9)
     ax.legend(fontsize=7)
-    f.tight_layout()
-    f.savefig(out / 'fig6_10_coat_band.png', dpi=90)
-    plt.close(f)
+    save(f, out / 'fig6_10_coat_band.png')
     res.images = ['fig6_10_coat_band.png']
     res.claim('With the raw targets the MAX-MIN system "does not have solutions" (eqs. 2.7, '
               '2.8, 6.1).',

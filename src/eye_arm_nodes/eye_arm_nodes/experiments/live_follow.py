@@ -20,7 +20,9 @@ import time
 import numpy as np
 
 from eye_arm_nodes.experiments import progress
-from eye_arm_nodes.experiments.common import NO_FIGURE, ExperimentConfig, Result, fmt
+from eye_arm_nodes.experiments.data import ExperimentConfig
+from eye_arm_nodes.experiments.report import NO_FIGURE, Result
+from eye_arm_nodes.experiments.scoring import fmt
 
 NAME = 'live_follow'
 #: Child process running the scenario's ``main``.

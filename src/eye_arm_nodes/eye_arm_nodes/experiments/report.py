@@ -1,19 +1,74 @@
-"""The experiments' report: ``report.md`` and ``figures.json`` (every number of the report).
+"""The experiments' report: claim rows, ``report.md`` and ``figures.json``.
 
-The Markdown is generated from the :class:`~eye_arm_nodes.experiments.common.Result`
-objects only; each measurement sentence is formatted from the same numbers that go to the
-JSON, so the JSON holds every figure of the report.
+Each experiment returns a :class:`Result`: its claim rows (the thesis' claim, our
+measurement, a verdict of the framework the thesis reproductions share,
+:mod:`fuzzy_core.reproduce.verdicts`) and every number it measured.  The Markdown is
+generated from the results only; each measurement sentence is formatted from the same
+numbers that go to the JSON, so the JSON holds every figure of the report.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import json
 from pathlib import Path
 import platform
 
-from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_json
-from eye_arm_nodes.experiments.common import NO_FIGURE, ExperimentConfig, Result
+from eye_arm_nodes.experiments.data import ExperimentConfig
+from fuzzy_core.reproduce.verdicts import (
+    EXPERIMENT_VERDICTS,
+    NO_FIGURE,
+    claim_row,
+    tally,
+    write_report_files,
+)
 
-__all__ = ['write_report']
+__all__ = ['NO_FIGURE', 'VERDICTS', 'Result', 'write_report']
+
+#: Verdicts of a claim row, in the report's order.
+VERDICTS = EXPERIMENT_VERDICTS
+
+
+@dataclass
+class Result:
+    """One experiment's outcome, for the report.
+
+    Attributes
+    ----------
+    name : str
+        Short identifier (``--only`` name).
+    title : str
+        Section title.
+    claims : list of dict
+        Each ``{'claim', 'measured', 'agree', 'why'}``: the thesis' claim, our measurement
+        (text generated from ``figures``), one of :data:`VERDICTS` (``'yes'``,
+        ``'partly'``, ``'no'``, or :data:`NO_FIGURE` where the thesis gives nothing to judge
+        the measurement by), and why.
+    figures : dict
+        Every number of the section (goes to ``figures.json``).
+    images : list of str
+        PNG file names written in the output folder.
+    seconds : float
+        Wall time of the experiment.
+    """
+
+    name: str
+    title: str
+    claims: list[dict] = field(default_factory=list)
+    figures: dict = field(default_factory=dict)
+    images: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def claim(self, claim: str, measured: str, agree: str, why: str = '') -> None:
+        """Add a claim / measurement / verdict row.
+
+        The row is made by :func:`fuzzy_core.reproduce.verdicts.claim_row`.
+
+        Raises
+        ------
+        ValueError
+            If ``agree`` is not one of :data:`VERDICTS`.
+        """
+        self.claims.append(claim_row(claim, measured, agree, why))
 
 
 def _jsonable(obj: object) -> object:
@@ -61,12 +116,11 @@ def write_report(results: list[Result], cfg: ExperimentConfig, out: Path, comman
         lines += ['**Quick mode**: few poses and epochs; the verdicts below are not '
                   'meaningful, only the machinery is exercised.', '']
     lines += ['| experiment | claims | agree | partly | no | no figure to compare | time (s) |',
-              '|---|---|---|---|---|---|---|']
+              '|---|---|---|---|---|---|---|']  # the columns of VERDICTS
     for r in results:
-        verdicts = [c['agree'] for c in r.claims]
-        lines.append(f'| {r.title} | {len(verdicts)} | {verdicts.count("yes")} | '
-                     f'{verdicts.count("partly")} | {verdicts.count("no")} | '
-                     f'{verdicts.count(NO_FIGURE)} | {r.seconds:.1f} |')
+        count = tally((c['agree'] for c in r.claims), VERDICTS)
+        lines.append(f'| {r.title} | {len(r.claims)} | '
+                     + ' | '.join(str(count[v]) for v in VERDICTS) + f' | {r.seconds:.1f} |')
     lines.append('')
     for r in results:
         lines += [f'## {r.title}', '', f'Wall time {r.seconds:.1f} s. Numbers: '
@@ -81,11 +135,7 @@ def write_report(results: list[Result], cfg: ExperimentConfig, out: Path, comman
             lines += [f'![{img}]({img})', '']
     lines += [f'Total wall time: {data["total_seconds"]:.1f} s on {data["machine"]["cpus"]} '
               'CPU(s).', '']
-    report = out / 'report.md'
-    figures = out / 'figures.json'
-    atomic_write_json(figures, data)
-    atomic_write_bytes(report, '\n'.join(lines).encode())
-    return report, figures
+    return write_report_files(out, data, '\n'.join(lines))
 
 
 def _cpus() -> int:

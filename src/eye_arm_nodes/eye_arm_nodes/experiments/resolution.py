@@ -15,18 +15,11 @@ import time
 
 import numpy as np
 
-from eye_arm_nodes.experiments.common import (
-    DataSet,
-    ExperimentConfig,
-    Result,
-    collect_2d,
-    errors_si,
-    fit_and_score,
-    fmt,
-    plot_bars,
-    plot_outputs,
-)
+from eye_arm_nodes.experiments.data import DataSet, ExperimentConfig, collect_2d
 from eye_arm_nodes.experiments.progress import status
+from eye_arm_nodes.experiments.report import Result
+from eye_arm_nodes.experiments.scoring import errors_si, fit_and_score, fmt
+from eye_arm_nodes.report.plots import plot_bars, plot_outputs
 from fuzzy_core.classic import ClassicLayer
 from fuzzy_core.eye_arm import ClassicModel
 

@@ -13,17 +13,10 @@ import time
 
 import numpy as np
 
-from eye_arm_nodes.experiments.common import (
-    NO_FIGURE,
-    ExperimentConfig,
-    Result,
-    collect_2d,
-    errors_si,
-    fit_and_score,
-    fmt,
-    plot_bars,
-    plot_maps,
-)
+from eye_arm_nodes.experiments.data import ExperimentConfig, collect_2d
+from eye_arm_nodes.experiments.report import NO_FIGURE, Result
+from eye_arm_nodes.experiments.scoring import errors_si, fit_and_score, fmt
+from eye_arm_nodes.report.plots import plot_bars, plot_maps
 from fuzzy_core.eye_arm import make_model
 from rtx_sim import Eye, SceneOptions
 

@@ -12,7 +12,7 @@ poses only give the final figures.
 
 Beyond the thesis (issue 7, goal z <= 10 mm): a second camera, ``master_side``, looks
 horizontally at the master's column, and the neurons read both eye vectors
-(:func:`~eye_arm_nodes.experiments.common.two_views`).  The report keeps the single-camera
+(:func:`~eye_arm_nodes.experiments.data.two_views`).  The report keeps the single-camera
 figures beside the two-camera ones.
 """
 from __future__ import annotations
@@ -34,26 +34,26 @@ from eye_arm_nodes.experiments.camera_search import (
     side_candidates,
     swept_points,
 )
-from eye_arm_nodes.experiments.common import (
-    EARLIER_MASTER_VIEW,
-    Z_MM,
+from eye_arm_nodes.experiments.data import (
     DataSet,
     ExperimentConfig,
-    Result,
     collect_2d,
     collect_3d,
+    render_3d,
+    split_mask,
+    two_views,
+)
+from eye_arm_nodes.experiments.geometry import EARLIER_MASTER_VIEW
+from eye_arm_nodes.experiments.report import Result
+from eye_arm_nodes.experiments.scoring import (
     cross_validate,
     errors_si,
     fit_and_score,
     fmt,
     learning_curve,
-    plot_learning_curve,
-    plot_maps,
-    plot_outputs,
-    render_3d,
-    split_mask,
-    two_views,
+    report_scale,
 )
+from eye_arm_nodes.report.plots import plot_learning_curve, plot_maps, plot_outputs
 from rtx_sim import Eye, World, commands
 
 NAME = 'three_d'
@@ -69,7 +69,8 @@ WEIGHT_DECAYS = (0.001, 0.01)
 RBF_WIDTHS = (0.5, 1.0, 2.0)
 #: Finite-difference steps of :func:`eye_sensitivity` in normalised commands:
 #: 1 deg of shoulder, 1 deg of elbow, 10 mm of z.
-SENSITIVITY_STEPS = (1.0 / 180.0, 1.0 / 180.0, 10.0 / 600.0)
+SENSITIVITY_STEPS = (1.0 / commands.ANGLE_SPAN_DEG, 1.0 / commands.ANGLE_SPAN_DEG,
+                     10.0 / commands.joint_span('z'))
 
 
 def _camera(name: str = 'master_oblique') -> dict:
@@ -183,7 +184,7 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
     -----
     Goal of the issue: z RMSE <= 10 mm on held-out poses.  Candidates: the kinds of
     :data:`KINDS` on ``master_oblique`` (the thesis' view), on ``master_side`` and on both
-    views (:func:`~eye_arm_nodes.experiments.common.two_views`) at 12 x 16, the classic
+    views (:func:`~eye_arm_nodes.experiments.data.two_views`) at 12 x 16, the classic
     model at 24 x 32 on one and on both views, the classic model with the weight decays
     of :data:`WEIGHT_DECAYS` on both views, and (beyond the thesis) the RBF network with the
     widths of :data:`RBF_WIDTHS` on one and on both views.  The configuration that answers
@@ -417,8 +418,9 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               'learning curve below shows its error with more poses of the same protocol.')
     enough = [r['train_pairs'] for r in curve if r['test'][2] <= GOAL_Z_MM]
     per_joint = curve[0]['train_pairs'] ** (1.0 / 3.0)
+    z_spacing = commands.joint_span('z') / per_joint
     fig['taught_postures_per_joint'] = {'per_joint': round(per_joint, 3),
-                                        'z_spacing_mm': round(Z_MM / per_joint, 3)}
+                                        'z_spacing_mm': round(z_spacing, 3)}
     labels = ('The labels are exact (the master copies), so' if cfg.copy_error_std_deg == 0
               else f'Besides the master\'s {cfg.copy_error_std_deg:g} deg copy error,')
     fig['learning_curve_goal_z_met'] = {r['train_pairs']: r['test'][2] <= GOAL_Z_MM
@@ -435,11 +437,11 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
               f'{labels} what is left at {curve[0]["train_pairs"]} examples is the '
               'interpolation between taught postures: over three joints they are about '
               f'{per_joint:.1f} a joint, some '
-              f'{Z_MM / per_joint:.0f} mm of z apart. More examples of the same protocol '
+              f'{z_spacing:.0f} mm of z apart. More examples of the same protocol '
               'close the gap.')
     # the thesis compares 3D with 2D: errors as a percentage of each joint's teaching range
-    span3 = np.ptp(np.asarray(commands.COMMAND_RANGE_3D), axis=1) * np.array([180, 180, 600])
-    span2 = np.ptp(np.asarray(commands.COMMAND_RANGE_2D), axis=1) * 180.0
+    span3 = np.ptp(np.asarray(commands.COMMAND_RANGE_3D), axis=1) * report_scale(JOINTS)
+    span2 = np.ptp(np.asarray(commands.COMMAND_RANGE_2D), axis=1) * commands.ANGLE_SPAN_DEG
     two_d = fit_and_score('classic', collect_2d(cfg), cfg)[1]
     pct3 = [round(100.0 * e / r, 2) for e, r in zip(cl, span3, strict=True)]
     pct2 = [round(100.0 * e / r, 2) for e, r in zip(two_d['test'], span2, strict=True)]

@@ -2,7 +2,9 @@
 
 Everything is computed from open files the run left behind: the memory generation (examples
 and models, npz and JSON) and the MCAP recording of the follow and the repeat. Figures are
-PNG (matplotlib, Agg); the text is Markdown; every number also goes to ``figures.json``.
+PNG (drawn by :mod:`eye_arm_nodes.report.plots`); the text is Markdown; every number also
+goes to ``figures.json``.  Errors are in the report units of
+:func:`rtx_sim.commands.joint_span` (degrees for shoulder and elbow, millimetres for z).
 """
 from __future__ import annotations
 
@@ -11,19 +13,14 @@ import json
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from eye_arm_nodes.cores.brain import EyeArmBrain  # noqa: E402
-from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_json  # noqa: E402
-from eye_arm_nodes.cores.scenarios import get_scenario  # noqa: E402
-from fuzzy_core.eye_arm import FUZZY_KINDS  # noqa: E402
-from rtx_sim import commands  # noqa: E402
-
-DEG = 180.0  # normalised command unit -> thesis degrees (shoulder, elbow)
+from eye_arm_nodes.cores.brain import EyeArmBrain
+from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_json
+from eye_arm_nodes.cores.scenarios import get_scenario
+from eye_arm_nodes.report import plots
+from fuzzy_core.eye_arm import FUZZY_KINDS
+from rtx_sim import commands
 
 
 @dataclass
@@ -145,114 +142,30 @@ def tracking_errors(master: Track, apprentice: Track, segment: Segment,
 
 def _to_units(values: np.ndarray, joints) -> list[float]:
     """Normalised errors -> degrees for shoulder/elbow, millimetres for z."""
-    out = []
-    for v, j in zip(values, joints, strict=True):
-        out.append(float(v) * (DEG if j != 'z' else
-                               1000.0 * (commands.ZED_STROKE_3D[1] - commands.ZED_STROKE_3D[0])))
-    return out
-
-
-def _unit(joint: str) -> str:
-    return 'mm' if joint == 'z' else 'deg'
+    return [float(v) * commands.joint_span(j) for v, j in zip(values, joints, strict=True)]
 
 
 def plot_weights(brain: EyeArmBrain, kinds, path: Path) -> None:
     """Weight maps (rows x cols per joint and model), like thesis Figs. 6.9, 6.11, 6.14."""
-    cols = brain.eye.cols
-    kinds = [k for k in kinds if k in brain.models]
-    n_j = len(brain.joints)
-    fig, axes = plt.subplots(len(kinds), n_j, figsize=(3.2 * n_j, 2.6 * len(kinds)),
-                             squeeze=False)
-    for r, kind in enumerate(kinds):
-        w = np.asarray(brain.models[kind].weights)
-        for c, joint in enumerate(brain.joints):
-            ax = axes[r][c]
-            image = w[:, c].reshape(-1, cols)   # two master views: stacked, 2 rows x cols
-            if kind not in FUZZY_KINDS:   # signed: classic weights, rbf mean gradients
-                im = ax.imshow(image, cmap='RdBu_r', vmin=-np.abs(image).max(),
-                               vmax=np.abs(image).max())
-            else:
-                im = ax.imshow(image, cmap='gray_r', vmin=0.0, vmax=1.0)
-            ax.set_title(f'{kind}: {joint}', fontsize=8)
-            ax.set_xticks([])
-            ax.set_yticks([])
-            fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
-    fig.suptitle('Weights of the eye-arm neurons (dark = high for fuzzy models)', fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    rows = [(kind, np.asarray(brain.models[kind].weights), kind in FUZZY_KINDS)
+            for kind in kinds if kind in brain.models]
+    plots.plot_weight_grid(rows, brain.joints, brain.eye.cols, path,
+                           'Weights of the eye-arm neurons (dark = high for fuzzy models)')
 
 
 def plot_outputs(evals: dict, joints, path: Path) -> None:
     """Outputs against targets per model and joint, train and test (Figs. 6.6, 6.7, 6.12)."""
-    kinds = list(evals)
-    fig, axes = plt.subplots(len(kinds), len(joints),
-                             figsize=(3.2 * len(joints), 2.6 * len(kinds)), squeeze=False)
-    for r, kind in enumerate(kinds):
-        for c, joint in enumerate(joints):
-            ax = axes[r][c]
-            for which, marker in (('train', '.'), ('test', 'o')):
-                res = evals[kind].get(which)
-                if res is None:
-                    continue
-                ax.plot(res.targets[:, c], res.predictions[:, c], marker, ms=3 if
-                        which == 'train' else 5, label=which, alpha=0.8)
-            ax.plot([0, 1], [0, 1], 'k-', lw=0.5)
-            ax.set_title(f'{kind}: {joint}', fontsize=8)
-            ax.set_xlabel('target', fontsize=7)
-            ax.set_ylabel('output', fontsize=7)
-            ax.tick_params(labelsize=6)
-            if r == 0 and c == 0:
-                ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def plot_history(histories: dict, path: Path) -> bool:
-    """Training curves of the models that iterate (Fig. 6.5); False when there is none."""
-    curves = {k: v for k, v in histories.items() if len(v) > 1}
-    if not curves:
-        return False
-    fig, ax = plt.subplots(figsize=(5, 3))
-    for kind, values in curves.items():
-        ax.semilogy(np.arange(1, len(values) + 1), values, label=kind)
-    ax.set_xlabel('epoch')
-    ax.set_ylabel('training RMSE (normalised)')
-    ax.legend(fontsize=7)
-    ax.grid(True, which='both', alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return True
+    panels = [(kind, {which: (res.targets, res.predictions)
+                      for which in ('train', 'test')
+                      if (res := evals[kind].get(which)) is not None})
+              for kind in evals]
+    plots.plot_outputs_against_targets(panels, joints, path)
 
 
 def plot_tracking(tracks: dict[str, Track], segments: list[Segment], joints, path: Path) -> None:
     """Master versus apprentice posture over the follow and repeat segments."""
-    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 2.2 * len(joints)), squeeze=False)
-    t0 = min((s.start for s in segments), default=0.0)
-    for c, joint in enumerate(joints):
-        ax = axes[c][0]
-        scale = DEG if joint != 'z' else 1.0
-        repeat = next((s for s in segments if s.name == 'repeat'), None)
-        for name, track in tracks.items():
-            keep = np.ones(len(track.t), bool)
-            if 'replayed' in name and repeat is not None:  # only where it is the reference
-                keep = (track.t >= repeat.start) & (track.t <= repeat.end)
-            ax.plot(track.t[keep] - t0, track.cmd[keep, c] * scale, label=name, lw=1)
-        for seg in segments:
-            ax.axvspan(seg.start - t0, seg.end - t0, alpha=0.08,
-                       color='tab:green' if seg.name == 'follow' else 'tab:orange')
-            ax.text(seg.start - t0, ax.get_ylim()[1], seg.name, fontsize=7, va='top')
-        ax.set_ylabel(f'{joint} ({"deg" if joint != "z" else "normalised"})', fontsize=8)
-        ax.set_xlim(min((s.start for s in segments), default=t0) - t0 - 1,
-                    max((s.end for s in segments), default=t0) - t0 + 1)
-        if c == 0:
-            ax.legend(fontsize=7, loc='lower right')
-    axes[-1][0].set_xlabel('time (s)')
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.plot_tracking({name: (tr.t, tr.cmd) for name, tr in tracks.items()},
+                        [(s.name, s.start, s.end) for s in segments], joints, path)
 
 
 def write_report(record: RunRecord) -> tuple[Path, dict]:
@@ -285,7 +198,7 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                                              'rmse': _to_units(np.array(cv), sc.joints)}
     plot_weights(brain, kinds, out / 'weights.png')
     plot_outputs(evals, sc.joints, out / 'outputs.png')
-    has_history = plot_history(brain.histories, out / 'training.png')
+    has_history = plots.plot_history(brain.histories, out / 'training.png')
 
     tracks = {}
     if record.recording is not None and Path(record.recording).is_file():
@@ -355,8 +268,8 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                   'the repeat. "still" is the error an apprentice standing at the mean '
                   'posture would make: the size of the movement.', '',
                   '| segment | duration (s) | lag (s) | ' + ' | '.join(
-                      f'RMSE {j} ({_unit(j)}) | aligned {j} | still {j}' for j in sc.joints)
-                  + ' |', '|---|---|---|' + '---|' * (3 * len(sc.joints))]
+                      f'RMSE {j} ({commands.joint_unit(j)}) | aligned {j} | still {j}'
+                      for j in sc.joints) + ' |', '|---|---|---|' + '---|' * (3 * len(sc.joints))]
         for name, err in figures['tracking'].items():
             if 'rmse' not in err:
                 lines.append(f'| {name} | - | - |' + ' - |' * (3 * len(sc.joints)))
