@@ -7,6 +7,7 @@ the usual umask 022), not the owner-only 0600 of :func:`tempfile.mkstemp`.
 from __future__ import annotations
 
 from collections.abc import Callable
+import errno
 import os
 from pathlib import Path
 import secrets
@@ -17,15 +18,20 @@ __all__ = ['atomic_write', 'atomic_write_bytes', 'atomic_write_text', 'create_te
 
 
 def fsync_dir(path: str | os.PathLike[str]) -> None:
-    """Fsync a directory so that renames inside it are durable (a no-op where unsupported)."""
+    """Fsync a directory so that renames inside it are durable.
+
+    Where the platform cannot open or fsync a directory (Windows; some file systems answer
+    EINVAL), this returns quietly; any other error is raised.
+    """
     try:
         fd = os.open(path, os.O_RDONLY)
-    except OSError:
+    except (PermissionError, IsADirectoryError):
         return
     try:
         os.fsync(fd)
-    except OSError:
-        pass
+    except OSError as exc:
+        if exc.errno not in (errno.EINVAL, errno.ENOTSUP):
+            raise
     finally:
         os.close(fd)
 

@@ -20,72 +20,10 @@ import zipfile
 
 import numpy as np
 
+from fuzzy_core.atomic import atomic_write, atomic_write_bytes, fsync_dir
+
 FORMAT_VERSION = 1
 EXAMPLES_FILE = 'examples.npz'
-
-
-def fsync_dir(path: Path) -> None:
-    """Fsync a directory so that renames inside it are durable."""
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fresh_name(directory: Path, name: str, suffix: str = '') -> Path:
-    return Path(directory) / f'.{name}.{secrets.token_hex(6)}{suffix}'
-
-
-def create_temporary(directory: Path, name: str, suffix: str = '') -> tuple[int, Path]:
-    """Create a new hidden file in ``directory`` for writing, with an ordinary file's mode.
-
-    ``tempfile.mkstemp`` makes files only their owner can read (0600), and a file replaced
-    into place keeps that mode. This one is created like ``open(path, 'w')`` would create
-    it: 0666 less the process' umask (0644 under the usual umask 022).
-
-    Parameters
-    ----------
-    directory : pathlib.Path
-        Where the file goes (the same directory as the file it will replace).
-    name : str
-        The name of that file; the temporary is ``.<name>.<random><suffix>``.
-    suffix : str, optional
-        Ending of the temporary's name.
-
-    Returns
-    -------
-    (int, pathlib.Path)
-        An open file descriptor (write only) and the path.
-    """
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, 'O_CLOEXEC', 0)
-    for _ in range(100):
-        tmp = _fresh_name(directory, name, suffix)
-        try:
-            return os.open(tmp, flags, 0o666), tmp
-        except FileExistsError:
-            continue
-    raise FileExistsError(f'no free temporary name for {name} in {directory}')
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file, fsync and ``os.replace``.
-
-    The file gets the mode a plain ``open`` would give it (the umask applies).
-    """
-    path = Path(path)
-    fd, tmp = create_temporary(path.parent, path.name)
-    try:
-        with os.fdopen(fd, 'wb') as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    fsync_dir(path.parent)
 
 
 def atomic_write_json(path: Path, obj: Any, sort_keys: bool = True) -> None:
@@ -109,18 +47,7 @@ def atomic_write_npz(path: Path, **arrays: np.ndarray) -> None:
     for name, value in arrays.items():
         if np.asarray(value).dtype == object:
             raise ValueError(f'array {name!r} has dtype object; only plain arrays are saved')
-    fd, tmp = create_temporary(path.parent, path.name, suffix='.npz')
-    try:
-        with os.fdopen(fd, 'wb') as handle:
-            np.savez(handle, **arrays)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    fsync_dir(path.parent)
+    atomic_write(path, lambda handle: np.savez(handle, **arrays))
 
 
 def load_npz(path: Path, required: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
