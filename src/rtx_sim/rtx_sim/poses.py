@@ -5,7 +5,13 @@ Teaching poses (thesis sec. 6.1.4): the image-command pairs "were selected to
 was easier to have minimal arm posture changes in consecutive examples, so that the human
 could track them". :func:`teaching_poses` lays a jittered grid over the teaching range and
 visits it in a serpentine (boustrophedon) order: neighbours in the list are neighbours in
-the workspace.
+the workspace (``plan='thesis'``).
+
+Beyond the thesis, ``plan='covering'`` chooses the poses uniformly in what the overhead camera
+sees rather than in joint space (:func:`image_features`: the elbow and the wrist seen from
+above), the extremes of every command included: the corners of the teaching range, then
+farthest-point sampling in image space over a dense set of candidate commands within the
+range, visited in a nearest-neighbour order.
 
 Demonstrations: :func:`demo_trajectory` gives smooth task movements for the master (a wave
 of the forearm, reaches to the front and to the back, a circle drawn by the hand), starting
@@ -18,14 +24,26 @@ import math
 
 import numpy as np
 
-from rtx_sim.commands import command_range
+from rtx_sim.commands import ZED_STROKE_3D, command_range
 
-__all__ = ['DEMOS', 'demo_trajectory', 'teaching_poses']
+__all__ = ['DEMOS', 'PLANS', 'covering_radius', 'demo_trajectory', 'image_features',
+           'teaching_poses']
 
 DEMOS = ('wave', 'reach', 'circle')
 _DEFAULT_N = {'2d': 97, '3d': 175}
 #: RTX link lengths (m) used to draw the circle demonstration.
 _LINK = 0.2535
+#: Pose plans of :func:`teaching_poses`.
+PLANS = ('thesis', 'covering')
+#: Person's upper arm (shoulder to elbow) and forearm (elbow to wrist) in the arm plane (m),
+#: as in ``models/human_arm/human_arm.xml``.
+_HUMAN_LINKS = (0.29, 0.25)
+#: Candidate commands of the covering plan: a full grid of ``_GRID_POINTS`` per command
+#: (its boundary holds the extremes) and ``max(_MIN_CANDIDATES, _CANDIDATES_PER_POSE * n)``
+#: uniform random points of the teaching range.
+_GRID_POINTS = {'2d': 41, '3d': 15}
+_CANDIDATES_PER_POSE = 40
+_MIN_CANDIDATES = 3000
 
 
 def _check_int(name: str, value: object, low: int) -> int:
@@ -64,8 +82,152 @@ def _serpentine(n: int, lo: np.ndarray, hi: np.ndarray, jitter: float,
     return np.clip(np.concatenate(pts, axis=0), lo, hi)
 
 
+def image_features(scenario: str, cmds: object) -> np.ndarray:
+    """Where the arm is seen from above: elbow and wrist positions for normalised commands.
+
+    Parameters
+    ----------
+    scenario : {'2d', '3d'}
+        2D: the person's right arm (upper arm 0.29 m, forearm 0.25 m), seen by the straight-down
+        ``human_overhead`` camera; 3D: the master RTX (links 0.2535 m) on its column.
+    cmds : array_like, shape (p, 2) or (p, 3)
+        Normalised (shoulder, elbow[, z]) commands.
+
+    Returns
+    -------
+    numpy.ndarray, shape (p, 4) or (p, 6)
+        2D: (elbow x, elbow y, wrist x, wrist y) relative to the shoulder, in metres of the
+        arm plane; 3D: (elbow x, y, z, wrist x, y, z), z the column height above the bottom
+        of the stroke.
+
+    Notes
+    -----
+    The upper arm points along ``pi/2 - pi c_s`` and the forearm along
+    ``pi/2 - pi c_s + pi - pi c_e`` (:mod:`rtx_sim.commands`). An overhead camera looking
+    straight down images the arm plane by a similarity (pixel = scale x metres + offset), so
+    Euclidean distances between these features are, up to one factor, distances between the
+    elbow and wrist pixels: the elbow and the forearm's direction, what the eye sees of the
+    arm. The hand beyond the wrist follows the wrist joint, which the commands do not set.
+
+    Examples
+    --------
+    >>> image_features('2d', [[0.5, 1.0]]).round(3).tolist()   # arm straight to the side
+    [[0.29, 0.0, 0.54, 0.0]]
+    """
+    limits = command_range(scenario)
+    c = np.atleast_2d(np.asarray(cmds, dtype=float))
+    if c.ndim != 2 or c.shape[1] != len(limits):
+        raise ValueError(f'cmds must have shape (p, {len(limits)}) for {scenario!r}, got '
+                         f'{np.shape(cmds)}')
+    if not np.all(np.isfinite(c)):
+        raise ValueError('cmds must be finite')
+    upper, fore = _HUMAN_LINKS if scenario == '2d' else (_LINK, _LINK)
+    a1 = 0.5 * np.pi - np.pi * c[:, 0]
+    a2 = a1 + np.pi - np.pi * c[:, 1]
+    ex, ey = upper * np.cos(a1), upper * np.sin(a1)
+    wx, wy = ex + fore * np.cos(a2), ey + fore * np.sin(a2)
+    if scenario == '2d':
+        return np.column_stack([ex, ey, wx, wy])
+    z = c[:, 2] * (ZED_STROKE_3D[1] - ZED_STROKE_3D[0])
+    return np.column_stack([ex, ey, z, wx, wy, z])
+
+
+def covering_radius(points: np.ndarray, probe: np.ndarray) -> float:
+    """Largest distance from a probe point to its nearest point: the largest empty gap.
+
+    Parameters
+    ----------
+    points : numpy.ndarray, shape (n, d)
+        The set (e.g. :func:`image_features` of a plan).
+    probe : numpy.ndarray, shape (m, d)
+        Dense sample of the region to cover.
+
+    Returns
+    -------
+    float
+        ``max_i min_j |probe_i - points_j|``.
+
+    Examples
+    --------
+    >>> covering_radius(np.array([[0.0], [1.0]]), np.linspace(0, 1, 5)[:, None])
+    0.5
+    """
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    probe = np.atleast_2d(np.asarray(probe, dtype=float))
+    if points.shape[1] != probe.shape[1] or len(points) == 0:
+        raise ValueError(f'points and probe must be non-empty with the same number of columns, '
+                         f'got {points.shape} and {probe.shape}')
+    near = np.full(len(probe), np.inf)
+    for start in range(0, len(points), 256):
+        block = points[start:start + 256]
+        d2 = ((probe[:, None, :] - block[None, :, :]) ** 2).sum(axis=-1)
+        near = np.minimum(near, d2.min(axis=1))
+    return float(np.sqrt(near.max()))
+
+
+def _candidates(scenario: str, n: int, rng: np.random.Generator) -> np.ndarray:
+    """Candidate commands of the covering plan: a full grid and uniform random points."""
+    limits = command_range(scenario)
+    axes = [np.linspace(lo, hi, _GRID_POINTS[scenario]) for lo, hi in limits]
+    grid = np.stack(np.meshgrid(*axes, indexing='ij'), axis=-1).reshape(-1, len(limits))
+    m = max(_MIN_CANDIDATES, _CANDIDATES_PER_POSE * n)
+    inside = rng.uniform(limits[:, 0], limits[:, 1], (m, len(limits)))
+    return np.concatenate([grid, inside], axis=0)
+
+
+def _corners(limits: np.ndarray) -> np.ndarray:
+    """The 2^d corners of a box, shape (2^d, d)."""
+    d = len(limits)
+    bits = (np.arange(2 ** d)[:, None] >> np.arange(d)[None, :]) & 1
+    return np.where(bits == 1, limits[:, 1], limits[:, 0])
+
+
+def _farthest_points(features: np.ndarray, first: list[int], n: int) -> list[int]:
+    """Greedy farthest-point sampling: ``first``, then each next the farthest from the chosen."""
+    chosen = list(first[:n])
+    near = np.full(len(features), np.inf)
+    for i in chosen:
+        near = np.minimum(near, ((features - features[i]) ** 2).sum(axis=1))
+    while len(chosen) < n:
+        i = int(np.argmax(near))
+        chosen.append(i)
+        near = np.minimum(near, ((features - features[i]) ** 2).sum(axis=1))
+    return chosen
+
+
+def _nearest_neighbour_order(points: np.ndarray, start: int) -> np.ndarray:
+    """Visit order: from ``start``, always the nearest pose not yet visited."""
+    left = np.ones(len(points), dtype=bool)
+    order = [start]
+    left[start] = False
+    while left.any():
+        d = np.linalg.norm(points - points[order[-1]], axis=1)
+        d[~left] = np.inf
+        order.append(int(np.argmin(d)))
+        left[order[-1]] = False
+    return np.array(order)
+
+
+def _covering(scenario: str, n: int, rng: np.random.Generator) -> np.ndarray:
+    """The covering plan: corners, then farthest points in image space, in an easy order."""
+    limits = command_range(scenario)
+    corners = _corners(limits)
+    cand = np.concatenate([corners, _candidates(scenario, n, rng)], axis=0)
+    feats = image_features(scenario, cand)
+    # the corners first (every command at both ends of its range), in farthest-point order
+    # from a corner chosen by the seed; then farthest-point sampling over all candidates
+    start = int(rng.integers(len(corners)))
+    corner_order = _farthest_points(feats[:len(corners)], [start], len(corners))
+    chosen = _farthest_points(feats, corner_order, n)
+    pts = cand[chosen]
+    # visit from the pose nearest the lower corner of the range (as the serpentine starts)
+    first = int(np.argmin(np.linalg.norm((pts - limits[:, 0]) / np.ptp(limits, axis=1),
+                                         axis=1)))
+    return pts[_nearest_neighbour_order(pts / np.ptp(limits, axis=1), first)]
+
+
 def teaching_poses(scenario: str = '2d', n: int | None = None, seed: int = 0,
-                   jitter: float = 0.5) -> np.ndarray:
+                   jitter: float = 0.5, plan: str = 'thesis') -> np.ndarray:
     """Return teaching poses that cover the workspace, ordered for easy imitation.
 
     Parameters
@@ -76,9 +238,14 @@ def teaching_poses(scenario: str = '2d', n: int | None = None, seed: int = 0,
     n : int, optional
         Number of poses; default 97 in 2D and 175 in 3D (thesis secs. 6.1.4 and 6.7).
     seed : int, optional
-        Seed of the jitter.
+        Seed of the jitter (thesis plan) or of the candidates (covering plan).
     jitter : float, optional
-        Random displacement of each grid point, as a fraction of the grid spacing, in [0, 1).
+        Random displacement of each grid point, as a fraction of the grid spacing, in [0, 1)
+        (thesis plan only).
+    plan : {'thesis', 'covering'}
+        ``'thesis'``: a jittered grid in joint space, visited in a serpentine;
+        ``'covering'`` (beyond the thesis): uniform in what the camera sees, extremes
+        included (Notes).
 
     Returns
     -------
@@ -87,18 +254,34 @@ def teaching_poses(scenario: str = '2d', n: int | None = None, seed: int = 0,
 
     Notes
     -----
-    A grid of about ``sqrt(n h / w)`` rows over the (shoulder, elbow) rectangle of width
-    ``w`` and height ``h``, the points of each row evenly spaced and jittered, visited row by
-    row in alternating directions. In 3D, ``round((n dz^2 / (w h))^(1/3))`` layers in z each
-    hold such a serpentine, consecutive layers run in opposite directions so that each starts
-    where the previous ended.
+    Thesis plan: a grid of about ``sqrt(n h / w)`` rows over the (shoulder, elbow) rectangle
+    of width ``w`` and height ``h``, the points of each row evenly spaced and jittered,
+    visited row by row in alternating directions. In 3D, ``round((n dz^2 / (w h))^(1/3))``
+    layers in z each hold such a serpentine, consecutive layers run in opposite directions so
+    that each starts where the previous ended.
+
+    Covering plan: the candidates are a full grid over the range (41 points per command in
+    2D, 15 in 3D; its boundary holds the extremes) and ``max(3000, 40 n)`` uniform random
+    commands within the range, drawn with ``seed``. The plan takes the ``2^d`` corners of the
+    range first (each command at both ends of its range, jointly), then greedy farthest-point
+    sampling in the space of :func:`image_features` (elbow and wrist as seen from above):
+    each next pose is the candidate farthest from every pose taken, which keeps the largest
+    empty gap of the image space small. With ``n < 2^d`` only ``n`` corners are taken, in
+    farthest-point order from a corner chosen by ``seed``. The poses are then visited in a
+    nearest-neighbour order in command space from the one nearest the lower corner, so that
+    consecutive poses are near each other, as the thesis asks.
 
     Examples
     --------
     >>> p = teaching_poses('2d')
     >>> p.shape
     (97, 2)
+    >>> c = teaching_poses('2d', 22, plan='covering')
+    >>> float(c[:, 0].min()), float(c[:, 0].max())
+    (0.05, 0.7)
     """
+    if plan not in PLANS:
+        raise ValueError(f'plan must be one of {PLANS}, got {plan!r}')
     rng_range = command_range(scenario)
     if n is None:
         n = _DEFAULT_N[scenario]
@@ -108,6 +291,8 @@ def teaching_poses(scenario: str = '2d', n: int | None = None, seed: int = 0,
     if not 0.0 <= jitter < 1.0:
         raise ValueError(f'jitter must be in [0, 1), got {jitter}')
     rng = np.random.default_rng(seed)
+    if plan == 'covering':
+        return _covering(scenario, n, rng)
     lo, hi = rng_range[:, 0], rng_range[:, 1]
     if scenario == '2d':
         return _serpentine(n, lo, hi, jitter, rng)
