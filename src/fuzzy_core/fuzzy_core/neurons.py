@@ -96,7 +96,9 @@ class STTrainConfig:
     window : int
         Convergence rule (0: none, run all ``epochs``): stop when, over the last
         ``window`` steps, the SSE stayed within ``rtol`` times its largest value (neither
-        falling nor oscillating) and each ``ln s`` within a range of ``log_s_tol``.
+        falling nor oscillating) and each ``ln s`` within a range of ``log_s_tol``.  An SSE
+        range below the round-off of the targets (machine epsilon times ``sum(B**2)``)
+        also counts as steady: a fit that reached the data exactly only jitters there.
     rtol : float
         Relative SSE range of the convergence rule.
     log_s_tol : float
@@ -452,11 +454,12 @@ class STLayer:
         sse, dW, ds_T, ds_S = self._gradients(X, B, W, s_T, s_S)
         hist = STHistory(sse=[sse], s_T=[s_T], s_S=[s_S])
         ln_hist = [list(u)]
+        floor = float(np.finfo(float).eps * np.sum(np.square(B)))   # SSE round-off
         for _ in range(cfg.epochs):
             if sse <= cfg.tol:
                 hist.stopped = 'tol'
                 break
-            if cfg.window and self._converged(hist.sse, ln_hist, cfg):
+            if cfg.window and self._converged(hist.sse, ln_hist, cfg, floor):
                 hist.stopped = 'converged'
                 break
             g_ln_s = (s_T * ds_T, s_S * ds_S)                 # dSSE / d ln s
@@ -486,7 +489,7 @@ class STLayer:
         else:
             if cfg.epochs and sse <= cfg.tol:
                 hist.stopped = 'tol'
-            elif cfg.window and self._converged(hist.sse, ln_hist, cfg):
+            elif cfg.window and self._converged(hist.sse, ln_hist, cfg, floor):
                 hist.stopped = 'converged'
         self.weights, self.s_T, self.s_S = W, s_T, s_S
         _LOG.debug('ST fit: %d epochs (%s), SSE %.6g -> %.6g, s_T %.4g, s_S %.4g',
@@ -512,13 +515,14 @@ class STLayer:
                        for v, gv in zip(u, g, strict=True)]
 
     @staticmethod
-    def _converged(sse: list[float], ln_s: list[list[float]], cfg: STTrainConfig) -> bool:
+    def _converged(sse: list[float], ln_s: list[list[float]], cfg: STTrainConfig,
+                   floor: float = 0.0) -> bool:
         k = cfg.window
         if len(sse) <= k:
             return False
         recent = sse[-1 - k:]
         top = max(recent)
-        if top - min(recent) > cfg.rtol * top:         # still falling, or oscillating
+        if top - min(recent) > max(cfg.rtol * top, floor):   # still falling, or oscillating
             return False
         moved = max(max(v[i] for v in ln_s[-1 - k:]) - min(v[i] for v in ln_s[-1 - k:])
                     for i in range(2))

@@ -1,5 +1,7 @@
 """Tests of the fundamental fuzzy neuron layer: forward values, gradients, learning."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -157,9 +159,11 @@ def test_convergence_rule_stops_at_the_first_window_that_meets_it():
     assert hist.stopped == 'converged'
     sse = np.array(hist.sse)
 
+    floor = np.finfo(float).eps * np.sum(B ** 2)     # the SSE's round-off
+
     def met(end):                      # the rule on the window ending at step `end`
         w = sse[end - k:end + 1]
-        return w.max() - w.min() <= rtol * w.max()
+        return w.max() - w.min() <= max(rtol * w.max(), floor)
 
     assert met(len(sse) - 1)
     assert not any(met(e) for e in range(k, len(sse) - 1))
@@ -260,3 +264,16 @@ def test_bad_inputs():
         STTrainConfig(s_min=5.0, s_max=2.0)
     with pytest.raises(TypeError, match='window must be an int, got float'):
         STTrainConfig(window=2.0)
+
+
+def test_convergence_rule_counts_round_off_jitter_as_steady():
+    # an SSE at the data's round-off that jitters by 1e-5 of itself is steady once the
+    # floor (eps * sum(B**2)) is given; without the floor the relative rule calls it moving
+    cfg = STTrainConfig(epochs=10, window=4, rtol=1e-6)
+    sse = [8e-23, 8e-23 * (1 + 1e-5), 8e-23, 8e-23 * (1 - 1e-5), 8e-23]
+    ln_s = [[math.log(10.0)] * 2] * 5
+    assert not STLayer._converged(sse, ln_s, cfg)
+    assert STLayer._converged(sse, ln_s, cfg, floor=np.finfo(float).eps * 2.0)
+    # a floor never hides a real fall
+    falling = [1e-3, 5e-4, 2e-4, 1e-4, 5e-5]
+    assert not STLayer._converged(falling, ln_s, cfg, floor=np.finfo(float).eps * 2.0)
