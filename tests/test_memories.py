@@ -61,7 +61,7 @@ def disk_state(memory: Path) -> tuple[int, int]:
     """(age, training examples) of the committed generation, after loading all its files."""
     from eye_arm_nodes.cores.brain import EyeArmBrain
     from eye_arm_nodes.cores.memory import MemoryStore
-    from eye_arm_nodes.cores.tinman_core import (
+    from eye_arm_nodes.cores.tinman import (
         REPEAT_FILE,
         TINMAN_FILE,
         RepeatBuffer,

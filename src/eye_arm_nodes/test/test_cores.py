@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import Image, JointState
 
-from eye_arm_nodes.cores.tinman_core import (
+from eye_arm_nodes.cores.tinman import (
     RepeatBuffer,
     TinmanMemory,
     arm_settled,
@@ -391,7 +391,7 @@ def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_
 
 # ---------------------------------------------------------------------- live test, messages
 def test_live_test_poses_are_the_held_out_teaching_poses_or_a_test_plan():
-    from eye_arm_nodes.cores.tinman_core import live_test_poses
+    from eye_arm_nodes.cores.tinman import live_test_poses
     teaching = np.arange(24.0).reshape(12, 2)
     # split_poses holds out round(linspace(12/6, 12 - 12/6, 3)) = poses 2, 6 and 10
     assert live_test_poses(teaching, 3, 0).tolist() == teaching[[2, 6, 10]].tolist()
@@ -406,7 +406,7 @@ def test_live_test_poses_are_the_held_out_teaching_poses_or_a_test_plan():
 
 
 def test_reading_errors_per_joint_in_si_units():
-    from eye_arm_nodes.cores.tinman_core import reading_errors
+    from eye_arm_nodes.cores.tinman import reading_errors
     readings = [[0.5, 0.5, 0.5], [0.6, 0.5, 0.25]]
     actual = [[0.5, 0.4, 0.5], [0.5, 0.5, 0.5]]
     e = reading_errors(['shoulder', 'elbow', 'z'], readings, actual)
@@ -507,7 +507,7 @@ def test_bringup_refuses_unknown_options_but_leaves_ros_args_to_ros(capsys):
                                   'eye_arm_nodes.supervision.bringup',
                                   'eye_arm_nodes.supervision.graph_spec',
                                   'eye_arm_nodes.cores.memory',
-                                  'eye_arm_nodes.cores.tinman_core'])
+                                  'eye_arm_nodes.cores.tinman.plans'])
 def test_docstring_examples_run(name):
     import doctest
     import importlib

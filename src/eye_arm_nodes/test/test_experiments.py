@@ -13,7 +13,7 @@ import re
 import numpy as np
 import pytest
 
-from eye_arm_nodes.cores.tinman_core import split_poses
+from eye_arm_nodes.cores.tinman import split_poses
 from eye_arm_nodes.experiments import cli
 from eye_arm_nodes.experiments.data import (
     DataSet,

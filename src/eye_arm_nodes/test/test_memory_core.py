@@ -27,7 +27,7 @@ from eye_arm_nodes.cores.memory import (
     atomic_write_json,
     read_version,
 )
-from eye_arm_nodes.cores.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
+from eye_arm_nodes.cores.tinman import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
 
 KILLS = int(os.environ.get('APPRENTICE_MEMORY_KILLS', '25'))
 
@@ -35,7 +35,7 @@ WRITER = textwrap.dedent('''
     import sys, numpy as np
     from eye_arm_nodes.cores.brain import EyeArmBrain
     from eye_arm_nodes.cores.memory import MemoryStore
-    from eye_arm_nodes.cores.tinman_core import RepeatBuffer, TinmanMemory
+    from eye_arm_nodes.cores.tinman import RepeatBuffer, TinmanMemory
     store = MemoryStore(sys.argv[1])
     cur = store.current()
     age = TinmanMemory.load(cur / 'tinman.json').age if cur else 0

@@ -204,7 +204,7 @@ def test_tinman_unanswered_wake_keeps_the_memories_on_disk_and_wakes_again_later
     from rclpy.parameter import Parameter
 
     from eye_arm_nodes.cores.memory import MemoryStore
-    from eye_arm_nodes.cores.tinman_core import (
+    from eye_arm_nodes.cores.tinman import (
         REPEAT_FILE,
         TINMAN_FILE,
         RepeatBuffer,
@@ -438,7 +438,7 @@ def test_tinman_watch_looks_at_the_master_at_rest_and_moves_on_while_the_example
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from eye_arm_nodes.cores.tinman_machine import TeachPhase
+    from eye_arm_nodes.cores.tinman import TeachPhase
     from eye_arm_nodes.nodes.conversions import array_to_eye, seconds_to_stamp, stamp_to_seconds
     from eye_arm_nodes.nodes.tinman import Tinman
     from rtx_sim import commands

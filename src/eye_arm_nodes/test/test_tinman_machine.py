@@ -16,8 +16,9 @@ import pytest
 
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.scenarios import get_scenario
-from eye_arm_nodes.cores.tinman_core import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
-from eye_arm_nodes.cores.tinman_machine import (
+from eye_arm_nodes.cores.tinman import (
+    REPEAT_FILE,
+    TINMAN_FILE,
     Add,
     Behaviour,
     Call,
@@ -32,12 +33,14 @@ from eye_arm_nodes.cores.tinman_machine import (
     MasterCommand,
     MasterMode,
     PublishState,
+    RepeatBuffer,
     Reply,
     Save,
     Service,
     SleepPhase,
     TeachPhase,
     TinmanMachine,
+    TinmanMemory,
     TinmanSettings,
     Train,
 )
@@ -62,7 +65,7 @@ def texts(actions, warn=None):
 
 
 def test_importing_the_machine_does_not_import_rclpy():
-    code = ('import sys, eye_arm_nodes.cores.tinman_machine, eye_arm_nodes.cores.demonstration;'
+    code = ('import sys, eye_arm_nodes.cores.tinman, eye_arm_nodes.cores.demonstration;'
             'sys.exit(1 if any(m.split(".")[0] == "rclpy" for m in sys.modules) else 0)')
     assert subprocess.run([sys.executable, '-c', code], check=False).returncode == 0
 
@@ -564,6 +567,6 @@ def test_the_state_says_the_behaviour_and_counts():
 def test_the_docstring_examples_run():
     import doctest
 
-    from eye_arm_nodes.cores import tinman_machine
-    result = doctest.testmod(tinman_machine)
+    from eye_arm_nodes.cores.tinman import machine
+    result = doctest.testmod(machine)
     assert result.failed == 0 and result.attempted > 0

@@ -2,7 +2,7 @@
 
 ``brain`` (the neuron's models and examples), ``memory`` (atomic files and memory
 generations), ``safety`` (the driver's command gate, motion shaping and watchdog),
-``tinman_core`` (TINMAN's teaching plan and repeat buffer), ``camera_backends`` (simulated
+``tinman`` (TINMAN's behaviour machine, plans and memories), ``camera_backends`` (simulated
 and OpenCV cameras), ``sim_clock`` (real-time stepping of the simulation) and ``scenarios``
 (the 2D and 3D scenario table). Nothing here imports rclpy.
 """

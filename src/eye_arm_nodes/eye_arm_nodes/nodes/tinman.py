@@ -27,7 +27,7 @@ once when the behaviour changes); ``state.model_kind`` is the neuron's active mo
 on ``/parameter_events``. All work is asynchronous: service calls to the neuron, the driver
 and the master are answered into the machine, which a timer ticks.
 
-The behaviours and their phases are :class:`~eye_arm_nodes.cores.tinman_machine.TinmanMachine`
+The behaviours and their phases are :class:`~eye_arm_nodes.cores.tinman.TinmanMachine`
 (no ROS); this node declares the parameters, turns each message, answer and timer tick into an
 event of the machine, and each action it returns into a publish, a call or a log line.
 """
@@ -52,10 +52,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_parameter_events
 from sensor_msgs.msg import JointState
 
-from eye_arm_nodes.cores import tinman_machine as tm
+from eye_arm_nodes.cores import tinman as tm
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.cores.tinman_core import FOLLOW_MODES
+from eye_arm_nodes.cores.tinman import FOLLOW_MODES
 from eye_arm_nodes.nodes.conversions import (
     array_to_command,
     command_to_array,
@@ -81,7 +81,7 @@ CHANGEABLE = ('model_kind', 'train_epochs', 'n_poses', 'n_test', 'pose_seed', 'a
 
 
 class Tinman(Node):
-    """The TINMAN node: ROS around :class:`~eye_arm_nodes.cores.tinman_machine.TinmanMachine`."""
+    """The TINMAN node: ROS around :class:`~eye_arm_nodes.cores.tinman.TinmanMachine`."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__('tinman', **kwargs)

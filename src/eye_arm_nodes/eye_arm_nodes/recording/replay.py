@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eye_arm_nodes.cores.tinman_core import RepeatBuffer
+from eye_arm_nodes.cores.tinman import RepeatBuffer
 from eye_arm_nodes.nodes.conversions import command_to_array, stamp_to_seconds
 
 COMMAND_TOPIC = '/apprentice/command'

@@ -24,7 +24,7 @@ import numpy as np
 from eye_arm_nodes.cores.brain import counted, si_text
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.scenarios import Scenario
-from eye_arm_nodes.cores.tinman_core import (
+from eye_arm_nodes.cores.tinman.plans import (
     FOLLOW_MODES,
     REPEAT_FILE,
     TEST_MODES,
@@ -467,7 +467,7 @@ class TinmanMachine:
         self.progress = 0.0
         self.counts = (0, 0)
         self.task: Task | None = None
-        #: errors of the last live test (:func:`~eye_arm_nodes.cores.tinman_core.reading_errors`)
+        #: errors of the last live test (:func:`~eye_arm_nodes.cores.tinman.plans.reading_errors`)
         self.last_live: dict | None = None
         self.last_eval: Reply | None = None
         self.current_cmd: np.ndarray | None = None
