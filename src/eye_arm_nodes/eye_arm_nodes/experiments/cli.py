@@ -38,6 +38,7 @@ EXPERIMENTS = {
     'structured_noise': 'eye_arm_nodes.experiments.structured_noise',
     'three_d': 'eye_arm_nodes.experiments.three_d',
     'live_follow': 'eye_arm_nodes.experiments.live_follow',
+    'pose_plans': 'eye_arm_nodes.experiments.pose_plans',
 }
 
 
