@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TrainingExample.msg"
   "msg/TinmanState.msg"
   "msg/ImitationDone.msg"
+  "msg/LearningProgress.msg"
   "srv/SetBehaviour.srv"
   "srv/AddExample.srv"
   "srv/ClearExamples.srv"

@@ -79,3 +79,38 @@ def test_plots_write_pngs(tmp_path):
     assert all((tmp_path / n).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n' for n in written)
     with pytest.raises(ValueError, match='at least one map'):
         plots.plot_maps([], (2, 3), tmp_path / 'h.png')
+
+
+def test_the_report_plots_and_tabulates_the_live_learning_curve_it_recorded(tmp_path):
+    """The progress messages of a run (normalised CV RMSE) become figures in report units,
+    one point per count of examples (the newest message's), and live_learning.png."""
+    from eye_arm_nodes.report.run_report import RunRecord, load_record, save_record, write_report
+    rng = np.random.default_rng(2)
+    brain = EyeArmBrain(('shoulder', 'elbow'))
+    for i in range(6):
+        brain.add_example('train' if i < 5 else 'test', rng.uniform(0, 1, (12, 16)),
+                          [0.1 * i + 0.1, 0.5])
+    brain.train('mbms')
+    brain.save(tmp_path / 'memory' / 'gen-000001')
+    nan = float('nan')
+
+    def message(n, mbms, rbf_n, rbf):
+        return {'n_examples': n, 'cv_folds': 2, 'joints': ['shoulder', 'elbow'],
+                'kinds': ['mbms', 'rbf'], 'n_fitted': [n, rbf_n],
+                'current': [True, rbf_n == n], 'cv_rmse': [mbms, rbf], 'serving': 'mbms'}
+
+    learning = [message(1, [nan, nan], 0, [nan, nan]), message(2, [0.1, 0.2], 0, [nan, nan]),
+                message(3, [0.05, 0.1], 2, [0.5, 0.25]), message(3, [0.05, 0.1], 3, [0.2, 0.1])]
+    record = RunRecord('2d', tmp_path, tmp_path / 'memory' / 'gen-000001', None,
+                       learning=learning)
+    save_record(record)
+    report, figures = write_report(load_record(tmp_path))
+    live = figures['live_learning']
+    assert live['cv_folds'] == 2
+    assert live['models']['mbms']['n'] == [2, 3]
+    np.testing.assert_allclose(live['models']['mbms']['cv_rmse'], [[18.0, 36.0], [9.0, 18.0]])
+    assert live['models']['rbf']['n'] == [2, 3]
+    np.testing.assert_allclose(live['models']['rbf']['cv_rmse'], [[90.0, 45.0], [36.0, 18.0]])
+    text = report.read_text()
+    assert '| rbf | 3 | 36.00 | 18.00 |' in text and '(live_learning.png)' in text
+    assert (tmp_path / 'live_learning.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'

@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from eye_arm_nodes.cores.memory import ExampleMemory, atomic_write_json, load_json_object
+from eye_arm_nodes.cores.online import OnlineLearner
 from fuzzy_core.eye_arm import MODEL_KINDS, cross_validate, make_model
 from fuzzy_core.persistence import load_model, save_model
 from rtx_sim import Eye, commands
@@ -24,6 +25,9 @@ _LOG = logging.getLogger(__name__)
 #: stroke (:data:`rtx_sim.commands.ZED_SPAN_M`), the ``z_span_si`` of :class:`EyeArmBrain`.
 JOINT_SPANS_SI = {j: commands.joint_span(j, 'si') for j in ('shoulder', 'elbow')}
 BRAIN_FILE = 'brain.json'
+#: Longest wait of a training for the background refit of the same kind and examples (s);
+#: after it the training fits on its own.
+REFIT_WAIT_S = 600.0
 
 
 @dataclass
@@ -134,11 +138,25 @@ class EyeArmBrain:
     z_span_si : float
         Metres spanned by the normalised z command (3D), for SI errors (default the
         column stroke of the 3D commands, :data:`rtx_sim.commands.ZED_SPAN_M`).
+    online : dict or None
+        Keyword arguments of the :class:`~eye_arm_nodes.cores.online.OnlineLearner` that
+        learns each training example as it is added (``{}``: its defaults); None
+        (the default) turns online learning off: models learn only when trained.
+
+    Notes
+    -----
+    With online learning, the brain serves a command before any training: that of the
+    learner's :attr:`~eye_arm_nodes.cores.online.OnlineLearner.serving` kind. Training a
+    kind the learner keeps, with its options, on the examples it has learned takes the
+    learner's model (the same one ``fit`` gives, without fitting again; for a refit kind
+    after waiting for its refit of those examples, up to :data:`REFIT_WAIT_S`); that model
+    then keeps learning the examples added later (a refit kind: when its refit lands).
     """
 
     def __init__(self, joints: tuple[str, ...], rows: int = 12, cols: int = 16,
                  soft_light_offset: float = 0.0,
-                 z_span_si: float = commands.ZED_SPAN_M) -> None:
+                 z_span_si: float = commands.ZED_SPAN_M,
+                 online: dict | None = None) -> None:
         self.joints = tuple(joints)
         self.eye = Eye(rows=rows, cols=cols, soft_light_offset=soft_light_offset)
         self.memory = ExampleMemory(len(self.joints))
@@ -147,6 +165,25 @@ class EyeArmBrain:
         self.epochs_total = 0
         self.histories: dict[str, list[float]] = {}
         self.spans_si = np.array([JOINT_SPANS_SI.get(j, z_span_si) for j in self.joints])
+        self.learner = OnlineLearner(len(self.joints), **online) if online is not None \
+            else None
+        #: trained kinds served by the learner's (live) model
+        self.tracking: set[str] = set()
+
+    def model(self, kind: str | None = None):
+        """The model of ``kind`` (default the serving one) that predictions use; None if none."""
+        kind = kind or self.serving_kind()
+        if self.learner is not None and (kind in self.tracking or kind not in self.models):
+            live = self.learner.models.get(kind)
+            if live is not None:
+                return live
+        return self.models.get(kind)
+
+    def serving_kind(self) -> str:
+        """The active model once one is trained; before, the online learner's choice."""
+        if self.active in self.models:
+            return self.active
+        return self.learner.serving if self.learner is not None else ''
 
     # ------------------------------------------------------------------ eye and prediction
     def see(self, grey: np.ndarray) -> np.ndarray:
@@ -158,12 +195,12 @@ class EyeArmBrain:
 
         An eye of two stacked camera views does not fit a model trained on one view.
         """
-        model = self.models.get(self.active)
+        model = self.model()
         return model is None or model.n_inputs in (None, np.size(eye))
 
     def predict(self, eye: np.ndarray, kind: str | None = None) -> np.ndarray | None:
-        """Command the active (or named) model gives for an eye; None before training."""
-        model = self.models.get(kind or self.active)
+        """Command the serving (or named) model gives for an eye; None before any model."""
+        model = self.model(kind)
         if model is None:
             return None
         out = np.asarray(model.predict(np.asarray(eye, dtype=np.float64).ravel()))
@@ -171,8 +208,17 @@ class EyeArmBrain:
 
     # ------------------------------------------------------------------ learning
     def add_example(self, which: str, eye: np.ndarray, command, source: str = '') -> None:
-        """Store an example in the train or test set (models learn when trained)."""
+        """Store an example in the train or test set; the online learner learns a train one."""
         self.memory.add(which, eye, command, source)
+        if which == 'train' and self.learner is not None:
+            X, Y = self.memory.eyes['train'][-1], self.memory.commands['train'][-1]
+            self.learner.add(X, Y)
+
+    def clear_examples(self, which: str) -> None:
+        """Forget a set of examples (``train``, ``test`` or ``all``); the learner's with train."""
+        self.memory.clear(which)
+        if which in ('train', 'all') and self.learner is not None:
+            self.learner.reset()
 
     def train(self, kind: str, options: dict | None = None, cv_folds: int = 0) -> TrainResult:
         """Train a model of ``kind`` on the train set and make it the active one.
@@ -203,10 +249,25 @@ class EyeArmBrain:
             raise ValueError(f'cv_folds must be 0 or in [2, {len(X)}] for {len(X)} training '
                              f'examples, got {cv_folds}')
         model = make_model(kind, **(options or {}))   # bad options fail before any CV
-        cv_rmse = cross_validate(kind, X, Y, k=int(cv_folds), **(options or {})) \
-            if cv_folds else None
+        if self.learner is not None and kind in self.learner.refit_kinds and \
+                self.learner.learns_with(kind, options):
+            # the background refit of these examples is the fit asked for: wait for it
+            self.learner.wait_refit(kind, REFIT_WAIT_S)
+        online = self.learner.fitted(kind, X, Y, options) if self.learner is not None \
+            else None
+        if online is not None and cv_folds == self.learner.cv_folds and \
+                np.all(np.isfinite(self.learner.cv[kind])):
+            cv_rmse = self.learner.cv[kind].copy()   # the same k-fold CV, already run
+        else:
+            cv_rmse = cross_validate(kind, X, Y, k=int(cv_folds), **(options or {})) \
+                if cv_folds else None
         start = time.perf_counter()
-        summary = model.fit(X, Y)
+        if online is not None:
+            model, summary = online
+            self.tracking.add(kind)
+        else:
+            summary = model.fit(X, Y)
+            self.tracking.discard(kind)
         duration = time.perf_counter() - start
         self.models[kind] = model
         self.active = kind
@@ -229,7 +290,7 @@ class EyeArmBrain:
     def evaluate(self, which: str = 'test', kind: str | None = None) -> EvalResult:
         """Errors of the active (or named) model on a set, per joint."""
         kind = kind or self.active
-        model = self.models.get(kind)
+        model = self.model(kind) if kind in self.models else None
         if model is None:
             raise ValueError('no trained model to evaluate; train one first')
         X, Y = self.memory.arrays(which)
@@ -250,8 +311,9 @@ class EyeArmBrain:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         self.memory.save(directory / 'examples.npz')
-        for kind, model in self.models.items():
-            save_model(directory / f'model_{kind}.npz', model, {'joints': list(self.joints)})
+        for kind in self.models:
+            save_model(directory / f'model_{kind}.npz', self.model(kind),
+                       {'joints': list(self.joints)})
         atomic_write_json(directory / BRAIN_FILE, {
             'format_version': 1, 'joints': list(self.joints), 'active': self.active,
             'models': sorted(self.models), 'epochs_total': self.epochs_total,
@@ -296,3 +358,8 @@ class EyeArmBrain:
         self.active = state.get('active', '') if state.get('active') in models else ''
         self.epochs_total = epochs_total
         self.histories = histories
+        self.tracking = set()
+        if self.learner is not None:     # the learner learns the loaded examples again
+            self.learner.reset()
+            X, Y = memory.arrays('train')
+            self.learner.learn_all(X, Y)

@@ -139,6 +139,10 @@ def run(args) -> int:
     overrides = {'tinman': {'n_poses': n_poses, 'n_test': n_test, 'model_kind': 'maxmin_mbms',
                             'auto_train': False, 'follow_mode': args.follow_mode,
                             'wake_on_start': False}}
+    # the neuron's background refits of the classic model use the epochs trained here, and
+    # its running CV the folds used here, so the training takes the online models
+    overrides['eye_arm_neuron'] = {'online_classic_epochs': args.epochs,
+                                   'online_cv_folds': args.cv_folds or 5}
     if args.scenario == '2d':
         overrides['master_arm'] = {'appearance': args.appearance}
         overrides['human_overhead'] = {'appearance': args.appearance}
@@ -171,8 +175,10 @@ def run(args) -> int:
         client.wait_for(lambda: client.state is not None, 60.0, 'TINMAN state')
         timings['start-up'] = time.monotonic() - step
 
-        # 1. watch: the human imitates the robot over the teaching poses
+        # 1. watch: the human imitates the robot over the teaching poses (the neuron learns
+        # each example online; its progress is recorded until the trainings are done)
         step = time.monotonic()
+        client.record_learning = True
         response = client.set_behaviour('watch')
         if not response.success:
             raise RuntimeError(f'watch refused: {response.message}')
@@ -224,6 +230,9 @@ def run(args) -> int:
                 if len(trained.cv_rmse_si) else ''
             say(f'{kind}: {trained.message}{cv_text}; test RMSE '
                 f'{si_text(test.joints, test.rmse_si)}')
+        client.spin_for(0.5)    # the last progress messages
+        client.record_learning = False
+        record.learning = client.learning
         if not results:
             raise RuntimeError('no model could be trained')
         # choose by the training examples alone: the test set only reports

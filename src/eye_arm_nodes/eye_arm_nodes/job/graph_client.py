@@ -9,7 +9,7 @@ from collections.abc import Callable
 import json
 import time
 
-from apprentice_msgs.msg import TinmanState
+from apprentice_msgs.msg import LearningProgress, TinmanState
 from apprentice_msgs.srv import Evaluate, SetBehaviour, TrainModel
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -18,6 +18,19 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import String
+
+
+def progress_dict(msg: LearningProgress) -> dict:
+    """A LearningProgress message as plain JSON data (CV RMSE rows in normalised units)."""
+    width = max(len(msg.joints), 1)
+    rmse = list(msg.cv_rmse)
+    return {'n_examples': int(msg.n_examples), 'cv_folds': int(msg.cv_folds),
+            'joints': list(msg.joints), 'kinds': list(msg.model_kinds),
+            'n_fitted': [int(v) for v in msg.n_fitted],
+            'current': [bool(v) for v in msg.current],
+            'cv_rmse': [[float(v) for v in rmse[i:i + width]]
+                        for i in range(0, len(rmse), width)],
+            'serving': msg.serving}
 
 
 class GraphTimeout(RuntimeError):
@@ -45,6 +58,11 @@ class GraphClient:
         self.node.create_subscription(TinmanState, '/tinman/state', self._on_state, 10)
         self.node.create_subscription(String, '/master/status', self._on_master, 10)
         self.node.create_subscription(String, '/apprentice/driver_status', self._on_driver, 10)
+        #: the eye-arm neuron's learning progress messages, as dicts, while recording
+        self.learning: list[dict] = []
+        self.record_learning = False
+        self.node.create_subscription(LearningProgress, '/eye_arm/learning_progress',
+                                      self._on_learning, 100)
         self._clients: dict = {}
 
     def _on_state(self, msg: TinmanState) -> None:
@@ -52,6 +70,10 @@ class GraphClient:
 
     def _on_master(self, msg: String) -> None:
         self.master_status = json.loads(msg.data)
+
+    def _on_learning(self, msg: LearningProgress) -> None:
+        if self.record_learning:
+            self.learning.append(progress_dict(msg))
 
     def _on_driver(self, msg: String) -> None:
         self.driver_status = json.loads(msg.data)

@@ -12,6 +12,15 @@ thesis, e.g. ``master_side`` in 3D): the eye of its newest frame, taken within
 ``view_sync_tolerance`` of the first camera's, is stacked under the first camera's eye, and
 the pair is stamped with the older of the two stamps. Run it in the ``/eye_arm`` namespace.
 
+Online learning (``online_learning``, on by default; issue 18): every training example
+added is learned at once by the one-pass fuzzy models, and the classic and RBF models
+(``online_refit_kinds``) are refitted by a background worker on the newest examples, so the
+neuron publishes commands before any training (the online model with the lowest
+cross-validated error) and the models keep learning after it. ``learning_progress``
+(apprentice_msgs/LearningProgress) publishes the running ``online_cv_folds``-fold
+cross-validated RMSE per kind and joint after each example and each refit
+(:mod:`eye_arm_nodes.cores.online` defines it).
+
 One thread spins the node (rclpy's multi-threaded executor cost four times the CPU for the
 same images). A training runs in a worker thread while images keep flowing; the services are
 one mutually exclusive callback group, so they answer one at a time, each after the training
@@ -22,7 +31,7 @@ from __future__ import annotations
 
 import threading
 
-from apprentice_msgs.msg import ArmCommand, EyeImage
+from apprentice_msgs.msg import ArmCommand, EyeImage, LearningProgress
 from apprentice_msgs.srv import (
     AddExample,
     ClearExamples,
@@ -42,6 +51,7 @@ from sensor_msgs.msg import Image
 
 from eye_arm_nodes.cores.brain import EyeArmBrain, counted, describe_known, parse_options
 from eye_arm_nodes.cores.memory import MemoryStore
+from eye_arm_nodes.cores.online import ONLINE_CLASSIC_EPOCHS, REFIT_KINDS, Progress
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.nodes.conversions import (
     array_to_command,
@@ -129,8 +139,31 @@ class EyeArmNeuron(Node):
                              'TINMAN\'s memory directory: a (re)started neuron loads its '
                              'newest complete generation; empty = start empty.',
                              read_only=True)
+        online = declare(self, 'online_learning', True,
+                         'Learn each training example at once (one-pass fuzzy models) and '
+                         'refit the online_refit_kinds in the background; false: models learn '
+                         'only when trained.', read_only=True)
+        refit_kinds = declare(self, 'online_refit_kinds', ','.join(REFIT_KINDS),
+                              'Comma-separated batch kinds refitted in the background as '
+                              'examples arrive (of: ' + ', '.join(REFIT_KINDS) + '; \'\' = '
+                              'none).', read_only=True)
+        cv_folds = declare(self, 'online_cv_folds', 5,
+                           'Folds of the running cross-validation published on '
+                           'learning_progress.', (2, 100), read_only=True)
+        classic_epochs = declare(self, 'online_classic_epochs', ONLINE_CLASSIC_EPOCHS,
+                                 'Epochs of the background refits of the classic model.',
+                                 (1, 10**7), read_only=True)
         self.image_shape = (height, width)
-        self.brain = EyeArmBrain(self.scenario.joints, rows, cols, offset)
+        kinds = tuple(k.strip() for k in refit_kinds.split(',') if k.strip())
+        unknown = [k for k in kinds if k not in REFIT_KINDS]
+        if unknown:
+            raise ValueError(f'online_refit_kinds: {", ".join(unknown)} cannot be refitted in '
+                             'the background; accepted: ' + ', '.join(REFIT_KINDS))
+        self.brain = EyeArmBrain(
+            self.scenario.joints, rows, cols, offset,
+            online={'refit_kinds': kinds, 'cv_folds': cv_folds,
+                    'options': {'classic': {'epochs': classic_epochs}},
+                    'on_refit': lambda *_: self._refitted.trigger()} if online else None)
         self.dropped = 0
         self.unpaired = 0
         self._second: tuple[float, np.ndarray, object] | None = None   # stamp s, eye, stamp
@@ -150,6 +183,9 @@ class EyeArmNeuron(Node):
         self._training: Future | None = None
         # wakes the executor when a training ends, so its service call answers at once
         self._trained = self.create_guard_condition(lambda: None)
+        # a background refit landed (worker thread): publish the progress from the node's
+        self._refitted = self.create_guard_condition(self.publish_progress)
+        self.progress_pub = self.create_publisher(LearningProgress, 'learning_progress', 10)
         self.create_subscription(Image, master_topic, lambda m: self.on_image('master', m),
                                  qos_profile_sensor_data)
         self.create_subscription(Image, own_topic, lambda m: self.on_image('own', m),
@@ -195,6 +231,14 @@ class EyeArmNeuron(Node):
             return
         if candidates:
             self.get_logger().warning('no memory generation loads completely; starting empty')
+
+    def publish_progress(self) -> None:
+        """Publish the online learner's progress (nothing with online learning off)."""
+        if self.brain.learner is None:
+            return
+        self.progress_pub.publish(progress_to_msg(
+            self.brain.learner.progress(), self.brain.joints, self.brain.spans_si,
+            self.get_clock().now().to_msg(), self.brain.serving_kind()))
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         """Refuse an active model that is unknown or not trained (saying which it is)."""
@@ -259,9 +303,9 @@ class EyeArmNeuron(Node):
             if which not in self._size_warned:   # e.g. one own camera, two master views
                 self._size_warned.add(which)
                 self.get_logger().warning(
-                    f'{which} eye has {eye.size} cells, the {self.brain.active} model reads '
-                    f'{self.brain.models[self.brain.active].n_inputs}: no {which}_command '
-                    'from these images')
+                    f'{which} eye has {eye.size} cells, the {self.brain.serving_kind()} model '
+                    f'reads {self.brain.model().n_inputs}: no {which}_command from these '
+                    'images')
             return
         command = self.brain.predict(eye)
         if command is not None:
@@ -273,9 +317,12 @@ class EyeArmNeuron(Node):
             eye = eye_to_array(request.example.eye)
             command = command_to_array(request.example.command,
                                        use_z=self.scenario.n_commands == 3)
-            self.brain.add_example(request.set or 'train', eye, command,
+            which = request.set or 'train'
+            self.brain.add_example(which, eye, command,
                                    f'{request.example.arm}/{request.example.camera}')
             response.success, response.message = True, 'example stored'
+            if which == 'train':
+                self.publish_progress()
         except ValueError as exc:
             response.success, response.message = False, str(exc)
         response.n_train = self.brain.memory.count('train')
@@ -285,8 +332,9 @@ class EyeArmNeuron(Node):
     def on_clear(self, request, response):
         """Forget examples."""
         try:
-            self.brain.memory.clear(request.set or 'all')
+            self.brain.clear_examples(request.set or 'all')
             response.success, response.message = True, f'cleared {request.set or "all"}'
+            self.publish_progress()
         except ValueError as exc:
             response.success, response.message = False, str(exc)
         response.n_train = self.brain.memory.count('train')
@@ -383,6 +431,7 @@ class EyeArmNeuron(Node):
         try:
             self.brain.load(request.path)
             self._show_active()
+            self.publish_progress()
             response.success, response.path = True, request.path
             response.message = (f'loaded models {", ".join(sorted(self.brain.models)) or "none"}'
                                 f', active {self.brain.active or "none"}')
@@ -391,6 +440,23 @@ class EyeArmNeuron(Node):
         response.n_train = self.brain.memory.count('train')
         response.n_test = self.brain.memory.count('test')
         return response
+
+
+def progress_to_msg(progress: Progress, joints, spans_si, stamp,
+                    serving: str) -> LearningProgress:
+    """A LearningProgress message of the learner's progress (CV RMSE in normalised and SI)."""
+    msg = LearningProgress()
+    msg.header.stamp = stamp
+    msg.n_examples = int(progress.n_examples)
+    msg.cv_folds = int(progress.cv_folds)
+    msg.joints = list(joints)
+    msg.model_kinds = list(progress.kinds)
+    msg.n_fitted = [int(v) for v in progress.n_fitted]
+    msg.current = [bool(v) for v in progress.current]
+    msg.cv_rmse = [float(v) for v in progress.cv_rmse.ravel()]
+    msg.cv_rmse_si = [float(v) for v in (progress.cv_rmse * np.asarray(spans_si)).ravel()]
+    msg.serving = serving
+    return msg
 
 
 def main(args=None) -> None:

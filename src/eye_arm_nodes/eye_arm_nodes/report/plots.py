@@ -299,6 +299,38 @@ def plot_learning_curve(rows: list[dict], goals: dict[str, float], path: str | P
     save(fig, path)
 
 
+def plot_live_learning(curves: dict[str, tuple[np.ndarray, np.ndarray]],
+                       joints: Sequence[str], folds: int, path: str | Path) -> None:
+    """The live learning curve: running CV RMSE per joint against the examples learned.
+
+    Parameters
+    ----------
+    curves : dict
+        ``{model kind: (n, rmse)}``: examples learned, shape (p,), and the cross-validated
+        RMSE in report units (deg, z in mm), shape (p, joints).
+    joints : sequence of str
+        Joint names (one panel each).
+    folds : int
+        Folds of the cross-validation (for the axis label).
+    path : str or pathlib.Path
+        PNG file.
+    """
+    fig, axes = plt.subplots(1, len(joints), figsize=(3.6 * len(joints), 3.0), squeeze=False)
+    for j, (ax, name) in enumerate(zip(axes[0], joints, strict=True)):
+        for kind, (n, rmse) in curves.items():
+            ax.plot(n, np.asarray(rmse)[:, j], '.-' if len(n) < 30 else '-', ms=3, lw=1,
+                    label=kind)
+        ax.set_xlabel('training examples learned')
+        ax.set_ylabel(f'{folds}-fold CV RMSE ({commands.joint_unit(name)})')
+        ax.set_title(name, fontsize=9)
+        ax.set_ylim(bottom=0)
+        ax.grid(True, alpha=0.3)
+        if j == 0:
+            ax.legend(fontsize=6)
+    fig.suptitle('Learning online during the watch', fontsize=9)
+    save(fig, path)
+
+
 def plot_history(histories: dict[str, list[float]], path: str | Path) -> bool:
     """Training curves of the models that iterate (Fig. 6.5); False when there is none.
 

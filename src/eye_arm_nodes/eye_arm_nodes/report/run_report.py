@@ -54,6 +54,9 @@ class RunRecord:
     demo: str = ''
     timings: dict = field(default_factory=dict)
     follow_by_cv: bool = False   # the follow model was the one of lowest CV RMSE
+    #: the neuron's learning progress messages (dicts of
+    #: :func:`eye_arm_nodes.job.graph_client.progress_dict`) during the watch and training
+    learning: list = field(default_factory=list)
 
 
 def save_record(record: RunRecord) -> Path:
@@ -67,7 +70,8 @@ def save_record(record: RunRecord) -> Path:
         'recording': Path(record.recording).name if record.recording else '',
         'segments': [[s.name, s.start, s.end] for s in record.segments],
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
-        'timings': record.timings, 'follow_by_cv': record.follow_by_cv}, sort_keys=False)
+        'timings': record.timings, 'follow_by_cv': record.follow_by_cv,
+        'learning': record.learning}, sort_keys=False)
     return path
 
 
@@ -84,7 +88,42 @@ def load_record(run_dir: Path) -> RunRecord:
         run_dir / data['recording'] if data.get('recording') else None,
         [Segment(n, float(a), float(b)) for n, a, b in data.get('segments', [])],
         data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
-        data.get('timings', {}), bool(data.get('follow_by_cv', False)))
+        data.get('timings', {}), bool(data.get('follow_by_cv', False)),
+        list(data.get('learning', [])))
+
+
+def live_curves(learning: list[dict]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per model kind, the running CV RMSE (normalised) against the examples it learned.
+
+    Each progress message gives, per kind, the examples its model was fitted on and the CV
+    RMSE on them; a point is kept per distinct count (the newest message's, in arrival
+    order), and counts without a figure yet (NaN) are left out. Points are sorted by count.
+
+    Parameters
+    ----------
+    learning : list of dict
+        Progress messages as :func:`eye_arm_nodes.job.graph_client.progress_dict` gives.
+
+    Returns
+    -------
+    dict
+        ``{kind: (n, rmse)}``, ``n`` shape (p,), ``rmse`` shape (p, joints).
+
+    Examples
+    --------
+    >>> msgs = [{'kinds': ['mbms'], 'n_fitted': [n], 'cv_rmse': [[v, 2 * v]]}
+    ...         for n, v in ((1, float('nan')), (2, 0.5), (2, 0.25), (3, 0.125))]
+    >>> n, rmse = live_curves(msgs)['mbms']
+    >>> n.tolist(), rmse.tolist()
+    ([2, 3], [[0.25, 0.5], [0.125, 0.25]])
+    """
+    points: dict[str, dict[int, list[float]]] = {}
+    for msg in learning:
+        for kind, n, row in zip(msg['kinds'], msg['n_fitted'], msg['cv_rmse'], strict=True):
+            if row and all(math.isfinite(v) for v in row):
+                points.setdefault(kind, {})[int(n)] = [float(v) for v in row]
+    return {kind: (np.array(sorted(p)), np.array([p[n] for n in sorted(p)]))
+            for kind, p in points.items() if p}
 
 
 def joint_tracks(recording: Path, scenario: str) -> dict[str, Track]:
@@ -199,6 +238,18 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
     plot_weights(brain, kinds, out / 'weights.png')
     plot_outputs(evals, sc.joints, out / 'outputs.png')
     has_history = plots.plot_history(brain.histories, out / 'training.png')
+    curves = live_curves(record.learning)
+    folds = record.learning[-1]['cv_folds'] if record.learning else 0
+    if curves:
+        figures['live_learning'] = {
+            'cv_folds': folds,
+            'models': {kind: {'n': n.tolist(),
+                              'cv_rmse': [_to_units(row, sc.joints) for row in rmse]}
+                       for kind, (n, rmse) in curves.items()}}
+        plots.plot_live_learning(
+            {kind: (n, np.array([_to_units(row, sc.joints) for row in rmse]))
+             for kind, (n, rmse) in curves.items()}, sc.joints, folds,
+            out / 'live_learning.png')
 
     tracks = {}
     if record.recording is not None and Path(record.recording).is_file():
@@ -255,6 +306,21 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
               '(beyond the thesis) the map is the mean gradient of each output over the '
               'training images.', '',
               '![weights](weights.png)', '']
+    if curves:
+        live = figures['live_learning']['models']
+        lines += ['## Learning online, during the watch', '',
+                  'The eye-arm neuron learned each training example as it arrived: the '
+                  'one-pass fuzzy models at once, the classic and RBF models by refits in '
+                  'the background. Each point is the '
+                  f'{folds}-fold cross-validated RMSE of a model on the training examples it '
+                  'had learned (degrees for shoulder and elbow, millimetres for z), as the '
+                  'neuron published it; the table gives the last point of each model.', '',
+                  '| model | examples | ' + ' | '.join(f'CV RMSE {j}' for j in sc.joints)
+                  + ' |', '|---|---|' + '---|' * len(sc.joints)]
+        for kind, curve in live.items():
+            lines.append(f'| {kind} | {curve["n"][-1]} | ' + ' | '.join(
+                f'{v:.2f}' for v in curve['cv_rmse'][-1]) + ' |')
+        lines += ['', '![live learning curve](live_learning.png)', '']
     if has_history:
         lines += ['## Training', '', '![training curves](training.png)', '']
     if tracks:
