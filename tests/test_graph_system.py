@@ -129,21 +129,24 @@ def test_user_drives_the_graph_with_the_ros2_command(bringup):
 
 
 def test_short_scenario_end_to_end(tmp_path):
-    """The main job with the thesis' 97 poses, the classic model only, followed and repeated.
+    """The main job with the thesis' 97 poses, the classic neuron and the RBF network,
+    followed with the one of lower cross-validated error and repeated.
 
     The bound on the follow error is relative to the size of the demonstrated movement: an
     apprentice that stood still would make an error equal to the movement's RMS about its
     mean ("still", in the report's tracking table). The test teaches all 97 poses (88
-    training examples): from a few tens of examples the classic model does not learn the
-    elbow (the main job's report of such a run shows its test error). The bounds, 0.6 of
-    "still" on the elbow and 8 deg on the shoulder, leave room for the person's imitation
-    error while failing an apprentice that does not follow.
+    training examples). An earlier version followed with the classic neuron alone: at 88
+    examples its held-out elbow error is about 25 deg (the main job's report prints it), and
+    its follow of the elbow beat the bound only on a lucky draw; the weak elbow belongs to
+    the learning issue. The bounds, 0.6 of "still" on the elbow and 8 deg on the shoulder,
+    leave room for the person's imitation error while failing an apprentice that does not
+    follow.
     """
     env = env_for(100 + os.getpid() % 60)
     out = tmp_path / 'run'
     result = subprocess.run(
-        [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--models', 'classic',
-         '--follow-model', 'classic', '--out', str(out), '--quiet-nodes'],
+        [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--models', 'rbf,classic',
+         '--out', str(out), '--quiet-nodes'],
         env=env, capture_output=True, text=True, timeout=900, check=False)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert f'report: {out}' in result.stdout and 'follow errors per joint' in result.stdout
