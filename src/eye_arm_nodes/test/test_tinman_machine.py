@@ -17,6 +17,7 @@ import pytest
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.scenarios import get_scenario
 from eye_arm_nodes.cores.tinman import (
+    CHANGEABLE,
     REPEAT_FILE,
     TINMAN_FILE,
     Add,
@@ -43,6 +44,8 @@ from eye_arm_nodes.cores.tinman import (
     TinmanMemory,
     TinmanSettings,
     Train,
+    parameters,
+    settings_from,
 )
 from rtx_sim import commands, poses
 
@@ -564,9 +567,35 @@ def test_the_state_says_the_behaviour_and_counts():
     assert len(_sent(machine.tick(0.2))) == 1 and len(machine.task.plan[0][0]) == 3
 
 
-def test_the_docstring_examples_run():
+@pytest.mark.parametrize('module', ['machine', 'settings', 'plans', 'memories'])
+def test_the_docstring_examples_run(module):
     import doctest
+    import importlib
 
-    from eye_arm_nodes.cores.tinman import machine
-    result = doctest.testmod(machine)
+    result = doctest.testmod(importlib.import_module(f'eye_arm_nodes.cores.tinman.{module}'))
     assert result.failed == 0 and result.attempted > 0
+
+
+# ------------------------------------------------------------------------------ settings
+def test_the_default_parameters_give_the_default_settings():
+    # command_rate 10 Hz is a held command repeated every 0.1 s, the settings' default
+    values = {p.name: p.default for p in parameters('2d')}
+    assert settings_from(values) == TinmanSettings()
+    assert settings_from({**values, 'command_rate': 4.0}).command_period == 0.25
+    assert [p.default for p in parameters('3d') if p.name == 'n_poses'] == [175]
+
+
+def test_settings_need_every_parameter_and_no_other():
+    values = {p.name: p.default for p in parameters('2d')}
+    del values['n_test']
+    with pytest.raises(ValueError, match=r"missing \['n_test'\], unknown \['speed'\]"):
+        settings_from({**values, 'speed': 1.0})
+
+
+def test_every_changeable_parameter_sets_a_setting_of_its_name():
+    fields = set(TinmanSettings.__dataclass_fields__)
+    writable = {p.name for p in parameters('2d') if not p.read_only}
+    # follow_mode changes through set_follow_mode (it is remembered too), not setattr
+    assert set(CHANGEABLE) == writable - {'follow_mode'}
+    assert set(CHANGEABLE) <= fields
+    assert {p.name for p in parameters('2d') if p.choices} == {'model_kind', 'follow_mode'}

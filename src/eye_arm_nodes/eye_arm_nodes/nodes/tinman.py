@@ -28,8 +28,10 @@ on ``/parameter_events``. All work is asynchronous: service calls to the neuron,
 and the master are answered into the machine, which a timer ticks.
 
 The behaviours and their phases are :class:`~eye_arm_nodes.cores.tinman.TinmanMachine`
-(no ROS); this node declares the parameters, turns each message, answer and timer tick into an
-event of the machine, and each action it returns into a publish, a call or a log line.
+(no ROS); this node declares the parameters (those of the machine's settings are listed, with
+their ranges, by :func:`~eye_arm_nodes.cores.tinman.settings.parameters`), turns each message,
+answer and timer tick into an event of the machine, and each action it returns into a
+publish, a call or a log line.
 """
 from __future__ import annotations
 
@@ -55,7 +57,6 @@ from sensor_msgs.msg import JointState
 from eye_arm_nodes.cores import tinman as tm
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.cores.tinman import FOLLOW_MODES
 from eye_arm_nodes.nodes.conversions import (
     array_to_command,
     command_to_array,
@@ -64,7 +65,6 @@ from eye_arm_nodes.nodes.conversions import (
 )
 from eye_arm_nodes.nodes.params import apply_changes, declare, enforce_choices
 from eye_arm_nodes.nodes.spin import run_node
-from fuzzy_core.eye_arm import MODEL_KINDS
 
 #: The eye-arm neuron, whose ``active_model`` parameter TINMAN reports as ``model_kind``.
 NEURON_NODE = '/eye_arm/eye_arm_neuron'
@@ -73,11 +73,6 @@ SERVICE_TYPES = {tm.Service.ADD: AddExample, tm.Service.TRAIN: TrainModel,
                  tm.Service.EVALUATE: Evaluate, tm.Service.SAVE: SaveMemory,
                  tm.Service.LOAD: LoadMemory, tm.Service.HOME: MoveHome,
                  tm.Service.MASTER_MODE: SetBehaviour}
-#: Parameters changeable at run time that set the machine's setting of the same name.
-CHANGEABLE = ('model_kind', 'train_epochs', 'n_poses', 'n_test', 'pose_seed', 'auto_train',
-              'follow_gain', 'settle_tolerance', 'settle_speed', 'settle_time',
-              'imitation_match_tolerance', 'phase_timeout', 'repeat_max', 'service_wait',
-              'live_test_poses')
 
 
 class Tinman(Node):
@@ -106,8 +101,9 @@ class Tinman(Node):
         self.machine = tm.TinmanMachine(
             self.scenario, settings, lambda s: self.srv_clients[s].service_is_ready(),
             MemoryStore(memory_dir) if memory_dir else None)
-        enforce_choices(self, {'model_kind': MODEL_KINDS, 'follow_mode': FOLLOW_MODES})
-        apply_changes(self, {**{name: partial(setattr, settings, name) for name in CHANGEABLE},
+        enforce_choices(self, {p.name: p.choices for p in tm.parameters(self.scenario.name)
+                               if p.choices})
+        apply_changes(self, {**{name: partial(setattr, settings, name) for name in tm.CHANGEABLE},
                              'follow_mode': self.machine.set_follow_mode})
 
         self.cmd_pub = self.create_publisher(ArmCommand, '/apprentice/command', 10)
@@ -138,53 +134,9 @@ class Tinman(Node):
 
     def _declare_settings(self) -> tm.TinmanSettings:
         """Declare the parameters the machine acts on; their values at start-up."""
-        return tm.TinmanSettings(
-            model_kind=declare(self, 'model_kind', 'maxmin_mbms',
-                               'Model trained after watch/learn and used to follow.',
-                               choices=MODEL_KINDS),
-            train_epochs=declare(self, 'train_epochs', 3000,
-                                 'Epochs for the classic model (the thesis ran 8000).',
-                                 (1, 100000)),
-            n_poses=declare(self, 'n_poses', 97 if self.scenario.name == '2d' else 175,
-                            'Teaching poses (97 in 2D, 175 in 3D in the thesis).', (2, 10000)),
-            n_test=declare(self, 'n_test', 9, 'Teaching poses held out for test.', (0, 9999)),
-            pose_seed=declare(self, 'pose_seed', 0, 'Seed of the teaching poses\' jitter.',
-                              (0, 2**31 - 1)),
-            auto_train=declare(self, 'auto_train', True,
-                               'Train model_kind when learn/watch ends.'),
-            follow_mode=declare(self, 'follow_mode', 'open_loop', 'Follow mode.',
-                                choices=FOLLOW_MODES),
-            follow_gain=declare(self, 'follow_gain', 0.5,
-                                'Closed-loop gain on the command difference.', (0.01, 1.0)),
-            settle_tolerance=declare(self, 'settle_tolerance', 0.01,
-                                     'Joint error under which a pose is reached (rad, m).',
-                                     (1e-4, 0.5)),
-            settle_speed=declare(self, 'settle_speed', 0.03,
-                                 'Joint speed under which the arm is at rest (rad/s).',
-                                 (1e-4, 1.0)),
-            settle_time=declare(self, 'settle_time', 0.1,
-                                'Time at rest before a pose counts as reached (s).',
-                                (0.0, 5.0)),
-            imitation_match_tolerance=declare(
-                self, 'imitation_match_tolerance', 0.01,
-                'Watch: a ready from the master counts for a pose only when the posture it '
-                'copied is this close to the pose (normalised command units; 0.01 = 1.8 deg).',
-                (1e-4, 0.2)),
-            phase_timeout=declare(self, 'phase_timeout', 15.0,
-                                  'Give up a pose step after this long (s).', (0.5, 600.0)),
-            live_test_poses=declare(self, 'live_test_poses', 0,
-                                    'Live test: poses the master takes; 0 = the held-out '
-                                    'poses of the teaching plan, N = N poses of a test plan '
-                                    '(seed pose_seed + 1).', (0, 10000)),
-            repeat_max=declare(self, 'repeat_max', 12000,
-                               'Most commands the repeat buffer keeps (the newest; 10 min at '
-                               '20 Hz).', (1, 10**7)),
-            service_wait=declare(self, 'service_wait', 30.0,
-                                 'How long wake waits for the neuron\'s load service to '
-                                 'appear (a restarted TINMAN or graph) (s).', (0.0, 600.0)),
-            command_period=1.0 / declare(self, 'command_rate', 10.0,
-                                         'Rate at which a held command is repeated (Hz).',
-                                         (1.0, 100.0), read_only=True))
+        return tm.settings_from({p.name: declare(self, p.name, p.default, p.description,
+                                                 p.value_range, p.choices, p.read_only)
+                                 for p in tm.parameters(self.scenario.name)})
 
     # ------------------------------------------------------------------ actions
     def _now(self) -> float:
