@@ -567,13 +567,24 @@ def test_the_state_says_the_behaviour_and_counts():
     assert len(_sent(machine.tick(0.2))) == 1 and len(machine.task.plan[0][0]) == 3
 
 
-@pytest.mark.parametrize('module', ['machine', 'settings', 'plans', 'memories'])
+@pytest.mark.parametrize('module', ['machine', 'settings', 'plans', 'memories', 'events'])
 def test_the_docstring_examples_run(module):
     import doctest
     import importlib
 
     result = doctest.testmod(importlib.import_module(f'eye_arm_nodes.cores.tinman.{module}'))
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_a_reply_reads_the_fields_a_response_has_and_keeps_defaults_for_the_others():
+    from types import SimpleNamespace
+    assert Reply.of(None) is None
+    # an Evaluate response: joints and errors, no counts; a set_mode response: previous
+    evaluate = Reply.of(SimpleNamespace(success=1, message='ok', joints=['shoulder'],
+                                        rmse_si=[0.25]))
+    assert evaluate == Reply(True, 'ok', joints=('shoulder',), rmse_si=(0.25,))
+    assert Reply.of(SimpleNamespace(success=False, previous='teleop')) == \
+        Reply(False, previous='teleop')
 
 
 # ------------------------------------------------------------------------------ settings

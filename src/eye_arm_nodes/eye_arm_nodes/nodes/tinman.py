@@ -189,7 +189,7 @@ class Tinman(Node):
             request = srv.Request(behaviour=r.behaviour)
         future = self.srv_clients[r.SERVICE].call_async(request)
         future.add_done_callback(lambda f: self._apply(self.machine.reply(
-            self._now(), call.call_id, _reply(f.result()))))
+            self._now(), call.call_id, tm.Reply.of(f.result()))))
 
     def publish_state(self) -> None:
         """Publish TINMAN's state."""
@@ -317,19 +317,6 @@ def _speeds(msg: JointState, names: tuple[str, ...]) -> np.ndarray:
         return np.zeros(0)
     index = {name: k for k, name in enumerate(msg.name)}
     return np.array([msg.velocity[index[n]] for n in names], dtype=float)
-
-
-def _reply(result) -> tm.Reply | None:
-    """A service response as the machine reads it; None for no answer."""
-    if result is None:
-        return None
-    return tm.Reply(success=bool(result.success), message=str(getattr(result, 'message', '')),
-                    n_train=int(getattr(result, 'n_train', 0)),
-                    n_test=int(getattr(result, 'n_test', 0)),
-                    epochs=int(getattr(result, 'epochs', 0)),
-                    joints=tuple(getattr(result, 'joints', ())),
-                    rmse_si=tuple(getattr(result, 'rmse_si', ())),
-                    previous=str(getattr(result, 'previous', '')))
 
 
 def main(args=None) -> None:

@@ -138,6 +138,33 @@ class Reply:
     rmse_si: tuple[float, ...] = ()
     previous: str = ''
 
+    @classmethod
+    def of(cls, response: object) -> Reply | None:
+        """The fields TINMAN reads of a service response (any object with ``success``).
+
+        Parameters
+        ----------
+        response : object or None
+            A service's response; None for no answer (None is returned).
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace
+        >>> Reply.of(SimpleNamespace(success=True, n_train=3, rmse_si=[0.5]))
+        Reply(success=True, message='', n_train=3, n_test=0, epochs=0, joints=(), \
+rmse_si=(0.5,), previous='')
+        """
+        if response is None:
+            return None
+        return cls(success=bool(response.success),
+                   message=str(getattr(response, 'message', '')),
+                   n_train=int(getattr(response, 'n_train', 0)),
+                   n_test=int(getattr(response, 'n_test', 0)),
+                   epochs=int(getattr(response, 'epochs', 0)),
+                   joints=tuple(getattr(response, 'joints', ())),
+                   rmse_si=tuple(getattr(response, 'rmse_si', ())),
+                   previous=str(getattr(response, 'previous', '')))
+
 
 # ---------------------------------------------------------------------------- actions
 @dataclass(frozen=True)
