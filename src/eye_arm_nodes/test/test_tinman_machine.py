@@ -229,7 +229,7 @@ def test_a_ready_must_name_two_or_three_finite_values():
 
 def test_a_pose_without_progress_is_skipped_and_unacknowledged_examples_are_given_up():
     machine, _ = make(n_poses=2, n_test=0, settle_time=0.0, phase_timeout=2.0,
-                      auto_train=False)
+                      pose_retries=0, auto_train=False)
     machine.request(0.0, 'learn')
     machine.tick(0.0)
     actions = machine.tick(2.5)                    # the arm never came
@@ -244,6 +244,33 @@ def test_a_pose_without_progress_is_skipped_and_unacknowledged_examples_are_give
     assert '1 example(s) not acknowledged in 2 s' in texts(actions, warn=True)
     assert 'learn done: 0 examples stored' in texts(actions)
     assert machine.behaviour is Behaviour.IDLE and machine.progress == 1.0
+
+
+def test_a_slow_pose_is_waited_for_again_with_its_command_resent_before_it_is_skipped():
+    machine, _ = make(n_poses=2, n_test=0, settle_time=0.0, phase_timeout=2.0,
+                      pose_retries=2, auto_train=False)
+    machine.request(0.0, 'watch')
+    first = machine.task.plan[0][0]
+    sent = of(Command, machine.tick(0.0))
+    assert len(sent) == 1 and np.array_equal(sent[0].values, first)
+    actions = machine.tick(2.5)                    # no progress in move: wait again
+    assert texts(actions, warn=True) == ['pose 1: no progress in move for 2 s, waiting '
+                                         'again (1 of 2)']
+    assert [np.array_equal(c.values, first) for c in of(Command, actions)] == [True]
+    machine.joints(3.0, commands.to_joint('rtx', first), np.zeros(2))
+    machine.tick(3.1)
+    assert machine.task.phase is TeachPhase.IMITATE and machine.task.i == 0
+    # the master's ready comes late, after a second timeout, and still counts for the pose
+    assert 'waiting again (2 of 2)' in texts(machine.tick(5.2), warn=True)[0]
+    machine.ready(6.0, 5.9, first, 5.8)
+    assert machine.task.phase is TeachPhase.LOOK
+    assert of(Call, machine.eye(6.1, Eye.MASTER, 5.95, 'master at rest'))
+    assert machine.task.i == 1 and machine.task.waits == 0
+    # the second pose never comes: skipped after 1 + 2 timeouts, not before
+    assert not any('skipped' in s for s in texts(machine.tick(8.2), warn=True))
+    assert not any('skipped' in s for s in texts(machine.tick(10.3), warn=True))
+    assert texts(machine.tick(12.4), warn=True) == [
+        'pose 2: no progress in move for 2 s, 3 times; skipped']
 
 
 def test_a_missing_service_stops_the_behaviour_without_a_crash():

@@ -32,6 +32,8 @@ class TinmanSettings:
     settle_time: float = 0.1
     imitation_match_tolerance: float = 0.01
     phase_timeout: float = 15.0
+    #: times a teaching pose that made no progress in ``phase_timeout`` is waited for again
+    pose_retries: int = 3
     live_test_poses: int = 0
     repeat_max: int = 12000
     service_wait: float = 30.0
@@ -58,8 +60,8 @@ class Parameter:
 #: (``follow_mode`` too, through :meth:`TinmanMachine.set_follow_mode`, which also remembers it).
 CHANGEABLE = ('model_kind', 'train_epochs', 'n_poses', 'n_test', 'pose_seed', 'auto_train',
               'follow_gain', 'settle_tolerance', 'settle_speed', 'settle_time',
-              'imitation_match_tolerance', 'phase_timeout', 'repeat_max', 'service_wait',
-              'live_test_poses')
+              'imitation_match_tolerance', 'phase_timeout', 'pose_retries', 'repeat_max',
+              'service_wait', 'live_test_poses')
 
 
 def parameters(scenario: str) -> tuple[Parameter, ...]:
@@ -101,6 +103,10 @@ def parameters(scenario: str) -> tuple[Parameter, ...]:
                   'deg).', (1e-4, 0.2)),
         Parameter('phase_timeout', 15.0, 'Give up a pose step after this long (s).',
                   (0.5, 600.0)),
+        Parameter('pose_retries', 3,
+                  'Teaching: times a pose step without progress for phase_timeout is given '
+                  'again (its command re-sent) before the pose is skipped, so that a slow '
+                  'machine delays an example rather than losing it.', (0, 100)),
         Parameter('live_test_poses', 0,
                   'Live test: poses the master takes; 0 = the held-out poses of the teaching '
                   'plan, N = N poses of a test plan (seed pose_seed + 1).', (0, 10000)),

@@ -51,6 +51,7 @@ class TeachTask:
     settled_at: float | None = None
     look_from: float | None = None
     mismatch: float | None = None
+    waits: int = 0                   # timeouts of the present pose so far
     pending: Pending | None = None   # the training
 
 

@@ -29,11 +29,12 @@ class TeachBehaviour(MachineBase):
         self._collect_added(task)
         plan, i = task.plan, task.i
         if i >= len(plan):
-            if task.adding and now - task.t <= s.phase_timeout:
+            ack_wait = s.phase_timeout * (1 + s.pose_retries)
+            if task.adding and now - task.t <= ack_wait:
                 return          # the last examples are still being stored
             if task.adding:
                 self._log(f'{len(task.adding)} example(s) not acknowledged in '
-                          f'{s.phase_timeout:.0f} s', warn=True)
+                          f'{ack_wait:.0f} s', warn=True)
             self.progress = 1.0
             self._log(f'{self.behaviour} done: {task.added} examples stored')
             if s.auto_train:
@@ -44,8 +45,20 @@ class TeachBehaviour(MachineBase):
         pose, which = plan[i]
         self.progress = i / len(plan)
         if now - task.t > s.phase_timeout:
+            if task.waits < s.pose_retries:
+                # slow, not lost: wait again, the command sent again in case it was lost (the
+                # times the move and the master's ready are judged by stay those of the pose)
+                task.waits += 1
+                task.t = now
+                self._log(f'pose {i + 1}: no progress in {task.phase.value} for '
+                          f'{s.phase_timeout:.0f} s, waiting again ({task.waits} of '
+                          f'{s.pose_retries})', warn=True)
+                if task.phase is TeachPhase.MOVE:
+                    self._send(now, pose)
+                return
+            times = f', {1 + s.pose_retries} times;' if s.pose_retries else ','
             self._log(f'pose {i + 1}: no progress in {task.phase.value} for '
-                      f'{s.phase_timeout:.0f} s, skipped', warn=True)
+                      f'{s.phase_timeout:.0f} s{times} skipped', warn=True)
             self._next_pose(now, task)
             return
         if task.phase is TeachPhase.MOVE:
@@ -129,6 +142,7 @@ class TeachBehaviour(MachineBase):
         task.i += 1
         task.phase, task.t = TeachPhase.MOVE, now
         task.look_from = task.moved_at = None
+        task.waits = 0
 
     def _tick_train(self, now: float, task: TeachTask) -> None:
         s = self.settings
