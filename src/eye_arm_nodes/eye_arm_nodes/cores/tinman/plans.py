@@ -7,14 +7,13 @@ readings of a live test in SI units.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from rtx_sim.commands import ZED_STROKE_3D
+from rtx_sim.commands import COMMAND_JOINTS, joint_span
 
-#: Normalised command unit -> SI: shoulder and elbow span 180 degrees, z the column stroke.
-SI_SPANS = {'shoulder': math.pi, 'elbow': math.pi, 'z': ZED_STROKE_3D[1] - ZED_STROKE_3D[0]}
+#: Normalised command unit -> SI: shoulder and elbow span 180 degrees, z the column stroke
+#: (from :func:`rtx_sim.commands.joint_span`, the one source of spans).
+SI_SPANS = {j: joint_span(j, 'si') for j in COMMAND_JOINTS}
 
 
 def split_poses(poses: np.ndarray, n_test: int) -> list[tuple[np.ndarray, str]]:
@@ -103,6 +102,7 @@ def reading_errors(joints, readings, actual) -> dict[str, list[float]]:
 
     Examples
     --------
+    >>> import math
     >>> e = reading_errors(['shoulder'], [[0.5], [0.5]], [[0.5], [0.25]])
     >>> round(e['rmse'][0] / math.pi, 4), round(e['max'][0] / math.pi, 4), e['n']
     (0.1768, 0.25, 2)
