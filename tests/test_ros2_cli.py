@@ -6,6 +6,12 @@ prefix made at test time holds a small node of our own (``tests/fixtures/ros2cli
 ``topic``, ``service``, ``param``, ``node``, ``pkg`` and ``interface`` verbs are exercised
 against it, and bad inputs are checked for their one-line messages and exit codes.
 
+A second, hidden node (``_hidden_fixture``, written out at test time) checks how hidden
+nodes, topics and services are treated. Expectations come from ros2cli Jazzy's documented
+behaviour (its verbs' help and tests): signal exit codes 2 / 15, silent ``type`` misses,
+"Unknown package" / "Package not found", exit 0 after a refused ``param set`` or an echo
+``--timeout`` without message, the ``default`` QoS profile of ``pub``.
+
 The same cases run against a real ros2cli where one is installed (``/opt/ros/<distro>``
 sourced or sourceable, or a ``ros2`` on PATH that is not ros2cli_lite and can import
 ``ros2cli``); elsewhere that parametrisation is skipped with the reason. Cases that check a
@@ -418,8 +424,9 @@ def test_param_describe_shows_type_description_and_range(ros2, talker):
 def test_param_set_out_of_range_is_refused(ros2, talker):
     result = ros2.run('param', 'set', '/fixture_talker', 'rate_hz', '500.0')
     assert 'Setting parameter failed' in result.stderr, result.stdout + result.stderr
-    if ros2.lite:
-        assert result.returncode != 0
+    # ros2cli reports the refusal but the command itself succeeded: exit code 0
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == ''
     assert ros2.run('param', 'get', '/fixture_talker', 'rate_hz').stdout.strip() == \
         'Double value is: 20.0'
 
@@ -547,3 +554,285 @@ def test_help(ros2):
         assert command in result.stdout
     topic_help = ros2.run('topic', 'echo', '--help')
     assert topic_help.returncode == 0 and '--once' in topic_help.stdout
+
+
+# ----------------------------------------------------------------------------- ros2cli parity
+
+HIDDEN_NODE = '''
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+
+def main():
+    rclpy.init()
+    node = rclpy.create_node('_hidden_fixture')
+    hidden = node.create_publisher(String, '/_hidden_chatter', 10)
+    visible = node.create_publisher(String, '/from_hidden', 10)
+
+    def tick():
+        hidden.publish(String(data='psst'))
+        visible.publish(String(data='hello'))
+
+    def answer(request, response):
+        response.success = True
+        return response
+
+    node.create_timer(0.1, tick)
+    node.create_service(Trigger, '/_hidden_service', answer)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+main()
+'''
+
+
+@pytest.fixture(scope='module')
+def hidden_node(ros2: Ros2, tmp_path_factory) -> subprocess.Popen:
+    """A hidden node with a hidden topic, a visible topic and a hidden service."""
+    folder = tmp_path_factory.mktemp('hidden')
+    script = folder / 'hidden_fixture.py'
+    script.write_text(HIDDEN_NODE)
+    with open(folder / 'hidden.log', 'w') as out:
+        proc = subprocess.Popen([ros2.python, str(script)], env=ros2.child_env(), text=True,
+                                stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    ros2.procs.append(proc)
+    wait_until(lambda: proc.poll() is not None or '/_hidden_fixture' in
+               ros2.run('node', 'list', '-a').stdout.split(), 'the hidden node in `node list -a`')
+    assert proc.poll() is None, (folder / 'hidden.log').read_text()
+    yield proc
+    stop(proc)
+
+
+def run_with_input(ros2: Ros2, text: str, *args: str) -> subprocess.CompletedProcess:
+    """Run ``ros2 <args>`` with ``text`` on its standard input."""
+    return subprocess.run([ros2.executable, *args], env=ros2.child_env(), input=text,
+                          capture_output=True, text=True, timeout=CALL_TIMEOUT, check=False)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_signal_exit_code_is_the_signal_number(ros2, talker, sig):
+    proc = ros2.start('topic', 'echo', '/talk')
+    try:
+        lines = read_lines_until(proc, lambda lines: '---' in lines)
+        assert '---' in lines, lines
+        interrupt(proc, sig)
+        # ros2cli returns signal.SIGINT (2) on Ctrl-C and signal.SIGTERM (15) on SIGTERM
+        assert proc.wait(timeout=30) == int(sig)
+    finally:
+        stop(proc)
+
+
+def test_hidden_topic_type_needs_the_flag(ros2, hidden_node):
+    wait_until(lambda: ros2.run('topic', '--include-hidden-topics', 'type',
+                                '/_hidden_chatter').stdout.strip() == 'std_msgs/msg/String',
+               'the hidden topic with --include-hidden-topics')
+    hidden = ros2.run('topic', 'type', '/_hidden_chatter')
+    assert (hidden.returncode, hidden.stdout) == (1, ''), hidden.stderr
+    missing = ros2.run('topic', 'type', '/no_such_topic')
+    assert (missing.returncode, missing.stdout) == (1, ''), missing.stderr
+    assert 'Traceback' not in missing.stderr
+    found = ros2.run('topic', 'find', 'std_msgs/msg/String', '--include-hidden-topics')
+    assert '/_hidden_chatter' in found.stdout.splitlines(), found.stdout
+    assert '/_hidden_chatter' not in ros2.run('topic', 'find',
+                                              'std_msgs/msg/String').stdout.splitlines()
+
+
+def test_hidden_node_info_needs_include_hidden(ros2, hidden_node):
+    assert '/_hidden_fixture' not in ros2.run('node', 'list').stdout.splitlines()
+    assert_clean_error(ros2.run('node', 'info', '/_hidden_fixture'),
+                       "Unable to find node '/_hidden_fixture'")
+    info = ros2.run('node', 'info', '/_hidden_fixture', '--include-hidden')
+    assert info.returncode == 0, info.stderr
+    lines = info.stdout.splitlines()
+    assert lines[0] == '/_hidden_fixture'
+    assert '    /_hidden_chatter: std_msgs/msg/String' in lines
+    assert '    /from_hidden: std_msgs/msg/String' in lines
+    assert '    /_hidden_service: std_srvs/srv/Trigger' in lines
+
+
+def test_hidden_services_flag_after_the_verb(ros2, hidden_node):
+    wait_until(lambda: '/_hidden_service' in ros2.run(
+        'service', 'list', '--include-hidden-services').stdout.splitlines(),
+        'the hidden service in `service list --include-hidden-services`')
+    assert '/_hidden_service' not in ros2.run('service', 'list').stdout.splitlines()
+    if ros2.lite:
+        # (ros2cli's `list` resets the command-level flag with its own default)
+        assert '/_hidden_service' in ros2.run(
+            'service', '--include-hidden-services', 'list').stdout.splitlines()
+    found = ros2.run('service', 'find', 'std_srvs/srv/Trigger', '--include-hidden-services')
+    assert {'/_hidden_service', '/fixture_talker/last_received'} <= set(
+        found.stdout.splitlines()), found.stdout
+    plain = ros2.run('service', 'find', 'std_srvs/srv/Trigger').stdout.splitlines()
+    assert '/_hidden_service' not in plain and '/fixture_talker/last_received' in plain
+    hidden = ros2.run('service', 'type', '/_hidden_service')
+    assert (hidden.returncode, hidden.stdout) == (1, '')
+    assert ros2.run('service', '--include-hidden-services', 'type',
+                    '/_hidden_service').stdout.strip() == 'std_srvs/srv/Trigger'
+
+
+def test_service_find_unknown_type_and_type_of_missing_service(ros2, talker):
+    for type_name in ('no_such_pkg/srv/Nothing', 'nonsense'):
+        found = ros2.run('service', 'find', type_name)
+        assert (found.returncode, found.stdout) == (0, ''), found.stderr
+        assert 'Traceback' not in found.stderr
+    missing = ros2.run('service', 'type', '/no_such_service')
+    assert (missing.returncode, missing.stdout) == (1, '')
+    assert 'Unknown' not in missing.stderr and 'Traceback' not in missing.stderr
+
+
+def test_service_info(ros2, talker):
+    info = ros2.run('service', 'info', '/fixture_talker/set_flag')
+    assert info.returncode == 0, info.stderr
+    # the fixture serves it and nobody calls it
+    assert info.stdout.splitlines() == [
+        'Type: std_srvs/srv/SetBool', 'Clients count: 0', 'Services count: 1']
+    assert_clean_error(ros2.run('service', 'info', '/no_such_service'),
+                       "Unknown service '/no_such_service'")
+
+
+def test_unknown_package_messages(ros2):
+    for args in (('interface', 'package', 'no_such_pkg'),
+                 ('interface', 'show', 'no_such_pkg/msg/Foo'),
+                 ('interface', 'proto', 'no_such_pkg/msg/Foo')):
+        assert_clean_error(ros2.run(*args), "Unknown package 'no_such_pkg'")
+    for args in (('pkg', 'prefix', 'no_such_pkg'), ('pkg', 'prefix', 'no_such_pkg', '--share'),
+                 ('pkg', 'xml', 'no_such_pkg')):
+        result = ros2.run(*args)
+        assert_clean_error(result, 'Package not found')
+        assert result.stderr.strip().splitlines()[-1] == 'Package not found'
+    assert_clean_error(ros2.run('pkg', 'executables', 'no_such_pkg'),
+                       "Package 'no_such_pkg' not found")
+
+
+def test_echo_timeout_without_message_exits_0(ros2, talker):
+    # /fixture_in has the fixture's subscription and no publisher: nothing ever arrives
+    result = ros2.run('topic', 'echo', '/fixture_in', 'std_msgs/msg/String', '--timeout', '2')
+    assert (result.returncode, result.stdout) == (0, ''), result.stderr
+
+
+def test_pub_qos_profile_default(ros2, talker):
+    result = ros2.run('topic', 'pub', '--once', '--qos-profile', 'default', '/fixture_in',
+                      'std_msgs/msg/String', '{data: with_default_qos}')
+    assert result.returncode == 0, result.stdout + result.stderr
+    call = ros2.run('service', 'call', '/fixture_talker/last_received',
+                    'std_srvs/srv/Trigger')
+    assert "message='with_default_qos'" in call.stdout, call.stdout + call.stderr
+    assert_clean_error(ros2.run('topic', 'pub', '--qos-profile', 'no_such_profile', '/x',
+                                'std_msgs/msg/String'), 'invalid choice')
+
+
+def test_echo_field_of_an_array_prints_the_array(ros2, talker):
+    result = ros2.run('topic', 'echo', '/numbers', '--once', '--field', 'data')
+    assert result.returncode == 0, result.stderr
+    # ros2cli prints the field's Python value: an array('d') of all 200 values
+    expected = "array('d', [" + ', '.join(f'{float(i)}' for i in range(200)) + '])'
+    assert result.stdout == expected + '\n---\n'
+
+
+def test_interface_proto(ros2):
+    assert ros2.run('interface', 'proto', 'std_msgs/msg/String').stdout == '"data: \'\'\n"\n'
+    assert ros2.run('interface', 'proto', 'geometry_msgs/msg/Point',
+                    '--no-quotes').stdout == 'x: 0.0\ny: 0.0\nz: 0.0\n\n'
+    # a service's prototype is its request
+    assert ros2.run('interface', 'proto', 'std_srvs/srv/SetBool').stdout == '"data: false\n"\n'
+
+
+def test_pkg_xml(ros2):
+    result = ros2.run('pkg', 'xml', 'std_msgs')
+    assert result.returncode == 0, result.stderr
+    import xml.etree.ElementTree as ET
+    root = ET.fromstring(result.stdout)
+    assert root.tag == 'package' and root.find('name').text == 'std_msgs'
+    assert ros2.run('pkg', 'xml', 'std_msgs', '-t', 'name').stdout == 'std_msgs\n'
+    assert_clean_error(ros2.run('pkg', 'xml', 'std_msgs', '-t', 'no_such_tag'),
+                       'XML tag not found')
+    # the throw-away package has no manifest
+    assert_clean_error(ros2.run('pkg', 'xml', PACKAGE), 'Package XML manifest not found')
+
+
+def test_echo_filter_and_raw(ros2, talker):
+    result = ros2.run('topic', 'echo', '/talk', '--once', '--filter', "m.data.endswith('5')")
+    assert result.returncode == 0, result.stderr
+    assert re.fullmatch(r'data: howdy \d*5\n---\n', result.stdout), result.stdout
+    field = ros2.run('topic', 'echo', '/talk', '--once', '--field', 'data',
+                     '--filter', "m.endswith('7')")
+    assert re.fullmatch(r'howdy \d*7\n---\n', field.stdout), field.stdout + field.stderr
+    info = ros2.run('topic', 'echo', '/talk', '--once', '--include-message-info')
+    assert info.returncode == 0, info.stderr
+    head, body = info.stdout.split('---\n')[:2]
+    assert set(yaml.safe_load(head)) == {'source_timestamp', 'received_timestamp',
+                                         'publication_sequence_number',
+                                         'reception_sequence_number'}
+    assert re.fullmatch(r'data: howdy \d+\n', body), info.stdout
+    raw = ros2.run('topic', 'echo', '/talk', '--once', '--raw')
+    assert raw.returncode == 0, raw.stderr
+    # the serialised message, printed as Python bytes: the CDR header, then the string
+    assert re.fullmatch(r"b'\\x00\\x01\\x00\\x00.*howdy \d+\\x00.*'\n---\n", raw.stdout), \
+        raw.stdout
+
+
+def test_hz_filter(ros2, talker):
+    proc = ros2.start('topic', 'hz', '/talk', '--filter', "'howdy' in m.data")
+    try:
+        lines = read_lines_until(proc, lambda lines: any(
+            x.startswith('average rate:') for x in lines))
+    finally:
+        stop(proc)
+    assert any(x.startswith('average rate:') for x in lines), lines
+    proc = ros2.start('topic', 'hz', '/talk', '--filter', "m.data == 'never sent'")
+    try:
+        # a filter that keeps nothing: no rate however long it runs
+        lines = read_lines_until(proc, lambda lines: False, timeout=6)
+    finally:
+        stop(proc)
+    assert not any(x.startswith('average rate:') for x in lines), lines
+
+
+def test_pub_and_call_read_stdin(ros2, talker):
+    pub = run_with_input(ros2, 'data: from_stdin\n', 'topic', 'pub', '--once', '--stdin',
+                         '/fixture_in', 'std_msgs/msg/String')
+    assert pub.returncode == 0, pub.stdout + pub.stderr
+    call = ros2.run('service', 'call', '/fixture_talker/last_received',
+                    'std_srvs/srv/Trigger')
+    assert "message='from_stdin'" in call.stdout, call.stdout + call.stderr
+    flag = run_with_input(ros2, '{data: true}', 'service', 'call', '--stdin',
+                          '/fixture_talker/set_flag', 'std_srvs/srv/SetBool')
+    assert flag.returncode == 0, flag.stderr
+    assert "message='flag is True'" in flag.stdout, flag.stdout
+    assert_clean_error(ros2.run('topic', 'pub', '--stdin', '/x', 'std_msgs/msg/String',
+                                '{data: both}'), 'not allowed with')
+
+
+def test_param_load(ros2, talker, tmp_path):
+    params = tmp_path / 'load.yaml'
+    params.write_text(yaml.safe_dump({
+        '/**': {'ros__parameters': {'count_start': 7}},
+        '/fixture_talker': {'ros__parameters': {'label': 'loaded', 'rate_hz': 500.0}}}))
+    result = ros2.run('param', 'load', '/fixture_talker', str(params))
+    # every parameter is set on its own; a refused one is reported, the command succeeds
+    assert result.returncode == 0, result.stderr
+    out = result.stdout.splitlines()
+    assert 'Set parameter count_start successful' in out
+    assert 'Set parameter label successful' in out
+    assert 'Set parameter rate_hz failed' in result.stderr
+    assert ros2.run('param', 'get', '/fixture_talker', 'label').stdout.strip() == \
+        'String value is: loaded'
+    assert ros2.run('param', 'get', '/fixture_talker', 'count_start').stdout.strip() == \
+        'Integer value is: 7'
+    assert ros2.run('param', 'get', '/fixture_talker', 'rate_hz').stdout.strip() == \
+        'Double value is: 20.0'
+    wildcard_only = tmp_path / 'wildcard.yaml'
+    wildcard_only.write_text(yaml.safe_dump({'/**': {'ros__parameters': {'label': 'x'}}}))
+    assert_clean_error(ros2.run('param', 'load', '/fixture_talker', str(wildcard_only),
+                                '--no-use-wildcard'),
+                       'Param file does not contain selected parameters')
+    assert_clean_error(ros2.run('param', 'load', '/no_such_node', str(params)),
+                       'Node not found')

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import signal
 import sys
 
 from ros2cli_lite import __version__
@@ -20,6 +21,14 @@ DESCRIPTION = (
     'ros2 is an extensible command-line tool for ROS 2.\n\n'
     'This is ros2cli_lite, a small rclpy implementation of the ros2cli verbs run, pkg,\n'
     'topic, service, node, interface and param for ROS 2 installed from PyPI wheels.')
+
+
+class Terminated(Exception):
+    """Raised in the main thread when the process receives SIGTERM."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(signum)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -62,8 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit code: 0 on success, 1 on a reported error, 2 on a usage error, 130 on
-        Ctrl-C; ``ros2 run`` replaces the process with the node and exits with its code.
+        The exit code: 0 on success, 1 on a reported error, 2 on a usage error; as
+        ros2cli, the signal number on Ctrl-C (``SIGINT``, 2) and on ``SIGTERM`` (15).
+        ``ros2 run`` replaces the process with the node and exits with its code.
     """
     try:
         sys.stdout.reconfigure(line_buffering=True)
@@ -79,6 +89,10 @@ def main(argv: list[str] | None = None) -> int:
         args._help_parser.print_help()
         return 0
     try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        previous = None
+    try:
         result = func(args)
     except CliError as exc:
         if debug:
@@ -86,7 +100,9 @@ def main(argv: list[str] | None = None) -> int:
         print(exc.message, file=sys.stderr)
         return exc.returncode
     except KeyboardInterrupt:
-        return 130
+        return int(signal.SIGINT)
+    except Terminated:
+        return int(signal.SIGTERM)
     except BrokenPipeError:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
@@ -97,6 +113,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f'Error: {type(exc).__name__}: {exc} (run with --debug for a traceback)',
               file=sys.stderr)
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return int(result or 0)
 
 

@@ -289,13 +289,17 @@ class RosSession:
                 if include_hidden or not is_hidden(n)}
 
     def nodes(self, include_hidden: bool = False) -> list[tuple[str, str, str]]:
-        """Return ``(full_name, name, namespace)`` of the nodes, sorted, without this one."""
+        """Return ``(full_name, name, namespace)`` of the nodes, sorted, without this one.
+
+        Hidden nodes (a name starting with ``_``) are left out unless ``include_hidden``.
+        """
         out = []
         for name, namespace in self.node.get_node_names_and_namespaces():
             fqn = full_name(name, namespace)
             if fqn == full_name(self.node.get_name(), self.node.get_namespace()):
                 continue
-            if include_hidden or not is_hidden(fqn):
+            # As ros2cli: a node is hidden by its own name, not by its namespace.
+            if include_hidden or not name.startswith('_'):
                 out.append((fqn, name, namespace))
         return sorted(set(out))
 

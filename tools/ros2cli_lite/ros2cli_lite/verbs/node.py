@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ros2cli_lite.argtypes import add_discovery_arguments, discovery_from_args
 from ros2cli_lite.errors import CliError
@@ -76,12 +77,14 @@ def info_main(args: argparse.Namespace) -> int:
     from ros2cli_lite.session import is_hidden
     fqn = absolute(args.node_name)
     with RosSession(discovery_from_args(args)) as session:
-        matches = session.find_node(fqn)
+        # As ros2cli, a hidden node is only found with --include-hidden.
+        matches = session.find_node(fqn, include_hidden=args.include_hidden)
         if not matches:
             raise CliError(f"Unable to find node '{args.node_name}'")
         if len(matches) > 1:
             print(f'There are {len(matches)} nodes in the graph with the exact name '
-                  f'"{fqn}". You are seeing information about only one of them.')
+                  f'"{fqn}". You are seeing information about only one of them.',
+                  file=sys.stderr)
         _fqn, name, namespace = matches[0]
         node = session.node
         session.wait_stable(lambda: (

@@ -1,4 +1,4 @@
-"""``ros2 param list | get | set | describe | dump | delete`` (rcl_interfaces services)."""
+"""``ros2 param list | get | set | describe | dump | load | delete`` (rcl_interfaces services)."""
 
 from __future__ import annotations
 
@@ -64,6 +64,14 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('parameter_name', help='Name of the parameter')
     common(p)
     p.set_defaults(func=delete_main, _help_parser=p)
+
+    p = verbs.add_parser('load', help='Load parameter file for a node')
+    p.add_argument('node_name', help='Name of the ROS node')
+    p.add_argument('parameter_file', help='Parameter file')
+    p.add_argument('--no-use-wildcard', action='store_true',
+                   help="Do not load parameters in the '/**' namespace into the node")
+    common(p)
+    p.set_defaults(func=load_main, _help_parser=p)
 
     p = verbs.add_parser('dump', help='Show all of the parameters of a node in a YAML file '
                                        'format')
@@ -187,7 +195,10 @@ def get_main(args: argparse.Namespace) -> int:
 
 
 def set_main(args: argparse.Namespace) -> int:
-    """Set one parameter; print ``Set parameter successful`` or fail with the reason."""
+    """Set one parameter; print ``Set parameter successful``, or the failure on stderr.
+
+    As ros2cli, a refused value is not an error of the command: exit code 0.
+    """
     from rcl_interfaces.msg import Parameter
     value = paramvalues.from_text(args.value)
     with RosSession(discovery_from_args(args)) as session:
@@ -198,8 +209,45 @@ def set_main(args: argparse.Namespace) -> int:
     result = response.results[0]
     reason = f': {result.reason}' if result.reason else ''
     if not result.successful:
-        raise CliError(f'Setting parameter failed{reason}')
+        print(f'Setting parameter failed{reason}', file=sys.stderr)
+        return 0
     print(f'Set parameter successful{reason}')
+    return 0
+
+
+def load_main(args: argparse.Namespace) -> int:
+    """Set the parameters of a ``ros__parameters`` YAML file on a node, one by one.
+
+    As ros2cli (rclpy's ``parameter_dict_from_yaml_file``): the ``/**`` section (unless
+    ``--no-use-wildcard``) and every node section of the file are merged, nested keys
+    joined with ``.``; each result is printed, ``Set parameter <name> successful`` on
+    stdout or ``Set parameter <name> failed: <reason>`` on stderr (exit 0 either way).
+    """
+    from rclpy.parameter import parameter_dict_from_yaml_file
+    try:
+        parameters = list(parameter_dict_from_yaml_file(
+            args.parameter_file, not args.no_use_wildcard).values())
+    except OSError as exc:
+        raise CliError(f'Cannot read parameter file {args.parameter_file}: '
+                       f'{exc.strerror}') from exc
+    except (RuntimeError, TypeError, AttributeError) as exc:
+        raise CliError(f'Invalid parameter file {args.parameter_file}: {exc}') from exc
+    except Exception as exc:  # noqa: BLE001 - yaml errors and the like
+        raise CliError(f'Invalid parameter file {args.parameter_file}: '
+                       f'{type(exc).__name__}: {exc}') from exc
+    with RosSession(discovery_from_args(args)) as session:
+        client = _open(session, args, args.node_name)
+        response = client.call('set_parameters', 'rcl_interfaces/srv/SetParameters',
+                               {'parameters': parameters})
+    if len(response.results) != len(parameters):
+        raise CliError(f'Not all parameters set: {len(response.results)} results for '
+                       f'{len(parameters)} parameters')
+    for parameter, result in zip(parameters, response.results, strict=True):
+        reason = f': {result.reason}' if result.reason else ''
+        if result.successful:
+            print(f'Set parameter {parameter.name} successful{reason}')
+        else:
+            print(f'Set parameter {parameter.name} failed{reason}', file=sys.stderr)
     return 0
 
 

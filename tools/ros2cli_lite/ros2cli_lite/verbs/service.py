@@ -1,8 +1,9 @@
-"""``ros2 service list | type | find | call``."""
+"""``ros2 service list | type | info | find | call``."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from typing import Any
 
@@ -24,6 +25,8 @@ def register(commands: argparse._SubParsersAction) -> None:
                    help='Additionally show the service type')
     p.add_argument('-c', '--count-services', action='store_true',
                    help='Only display the number of services discovered')
+    p.add_argument('--include-hidden-services', action='store_true',
+                   default=argparse.SUPPRESS, help='Consider hidden services as well')
     add_discovery_arguments(p)
     p.set_defaults(func=list_main, _help_parser=p)
 
@@ -33,11 +36,19 @@ def register(commands: argparse._SubParsersAction) -> None:
     add_discovery_arguments(p)
     p.set_defaults(func=type_main, _help_parser=p)
 
+    p = verbs.add_parser('info', help='Print information about a service')
+    p.add_argument('service_name', help="Name of the ROS service to get info (e.g. "
+                                        "'/add_two_ints')")
+    add_discovery_arguments(p)
+    p.set_defaults(func=info_main, _help_parser=p)
+
     p = verbs.add_parser('find', help='Output a list of available services of a given type')
     p.add_argument('service_type', help="Name of the ROS service type (e.g. "
                                         "'rcl_interfaces/srv/ListParameters')")
     p.add_argument('-c', '--count-services', action='store_true',
                    help='Only display the number of services discovered')
+    p.add_argument('--include-hidden-services', action='store_true',
+                   default=argparse.SUPPRESS, help='Consider hidden services as well')
     add_discovery_arguments(p)
     p.set_defaults(func=find_main, _help_parser=p)
 
@@ -45,10 +56,12 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('service_name', help="Name of the ROS service to call to (e.g. "
                                         "'/add_two_ints')")
     p.add_argument('service_type', help="Type of the ROS service (e.g. 'std_srvs/srv/Empty')")
-    p.add_argument('values', nargs='?', default='{}',
-                   help="Values to fill the service request with in YAML format (e.g. "
-                        "'{a: 1, b: 2}'), otherwise the service request will be published with "
-                        'default values')
+    values = p.add_mutually_exclusive_group()
+    values.add_argument('values', nargs='?', default='{}',
+                        help="Values to fill the service request with in YAML format (e.g. "
+                             "'{a: 1, b: 2}'), otherwise the service request will be published "
+                             'with default values')
+    values.add_argument('--stdin', action='store_true', help='Read values from standard input')
     p.add_argument('-r', '--rate', metavar='N', type=positive_float,
                    help='Repeat the call at a specific rate in Hz')
     p.add_argument('--timeout', metavar='SECONDS', type=positive_float, default=None,
@@ -74,21 +87,44 @@ def list_main(args: argparse.Namespace) -> int:
     return 0
 
 
+def _lookup_service(session: RosSession, args: argparse.Namespace) -> list[str] | None:
+    name = absolute(args.service_name)
+    return session.lookup(lambda: session.services(_include_hidden(args)).get(name))
+
+
 def type_main(args: argparse.Namespace) -> int:
-    """Print the type of a service."""
+    """Print the type of a service; as ros2cli, nothing and exit 1 when it is not there.
+
+    A hidden service counts only with ``ros2 service --include-hidden-services type``.
+    """
     with RosSession(discovery_from_args(args)) as session:
-        types = session.find_service_types(args.service_name)
+        types = _lookup_service(session, args)
     if not types:
-        raise CliError(f"Unknown service '{absolute(args.service_name)}'")
+        return 1
     for type_name in types:
         print(type_name)
     return 0
 
 
+def info_main(args: argparse.Namespace) -> int:
+    """Print the type and the numbers of clients and servers of a service."""
+    name = absolute(args.service_name)
+    with RosSession(discovery_from_args(args)) as session:
+        types = _lookup_service(session, args)
+        if not types:
+            raise CliError(f"Unknown service '{args.service_name}'")
+        node = session.node
+        session.wait_stable(lambda: (node.count_clients(name), node.count_services(name)))
+        print(f"Type: {types[0] if len(types) == 1 else types}")
+        print(f'Clients count: {node.count_clients(name)}')
+        print(f'Services count: {node.count_services(name)}')
+    return 0
+
+
 def find_main(args: argparse.Namespace) -> int:
-    """Print the services of one type."""
-    from ros2cli_lite import msgconv
-    wanted = '/'.join(msgconv.split_type_name(args.service_type, 'srv'))
+    """Print the services of one type (none, exit 0, for an unknown type)."""
+    from ros2cli_lite.verbs.topic import wanted_type
+    wanted = wanted_type(args.service_type, 'srv')
     with RosSession(discovery_from_args(args)) as session:
         session.settle()
         names = [n for n, t in session.services(_include_hidden(args)).items() if wanted in t]
@@ -104,7 +140,7 @@ def call_main(args: argparse.Namespace) -> int:
     """Call a service once (or at ``--rate``) and print request and response."""
     from ros2cli_lite import msgconv
     srv_class = msgconv.import_type(args.service_type, 'srv')
-    values = msgconv.parse_yaml_values(args.values)
+    values = msgconv.parse_yaml_values(sys.stdin.read() if args.stdin else args.values)
     try:
         request = msgconv.fill_message(srv_class.Request(), values)
     except ValueError as exc:

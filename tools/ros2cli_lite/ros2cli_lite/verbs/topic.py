@@ -21,8 +21,16 @@ from ros2cli_lite.session import RosSession, absolute
 if TYPE_CHECKING:
     from ros2cli_lite import msgconv
 
-QOS_PROFILES = ('system_default', 'sensor_data', 'services_default', 'parameters',
-                'parameter_events', 'action_status_default', 'best_available')
+# The short keys of rclpy's QoSPresetProfiles and policies (Jazzy), as ros2cli offers them;
+# written out so that building the parser does not import rclpy.
+QOS_PROFILES = ('unknown', 'default', 'system_default', 'sensor_data', 'services_default',
+                'parameters', 'parameter_events', 'action_status_default', 'best_available')
+QOS_HISTORIES = ('system_default', 'keep_last', 'keep_all', 'unknown')
+QOS_RELIABILITIES = ('system_default', 'reliable', 'best_effort', 'unknown', 'best_available')
+QOS_DURABILITIES = ('system_default', 'transient_local', 'volatile', 'unknown',
+                    'best_available')
+QOS_LIVELINESSES = ('system_default', 'automatic', 'manual_by_topic', 'unknown',
+                    'best_available')
 DEFAULT_TRUNCATE_LENGTH = 128
 DEFAULT_WINDOW_SIZE = 10000
 
@@ -64,6 +72,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('topic_type', help="Name of the ROS topic type (e.g. 'std_msgs/msg/String')")
     p.add_argument('-c', '--count-topics', action='store_true',
                    help='Only display the number of topics discovered')
+    p.add_argument('--include-hidden-topics', action='store_true', default=argparse.SUPPRESS,
+                   help='Consider hidden topics as well')
     add_discovery_arguments(p)
     p.set_defaults(func=find_main, _help_parser=p)
 
@@ -89,20 +99,31 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('--no-str', action='store_true', help="Don't print string fields of messages")
     p.add_argument('--flow-style', action='store_true',
                    help='Print collections in the block style (not available with csv format)')
+    p.add_argument('--no-lost-messages', action='store_true',
+                   help="Don't report when a message is lost")
+    p.add_argument('--raw', action='store_true', help='Echo the raw binary representation')
+    p.add_argument('--filter', dest='filter_expr',
+                   help='Python expression to filter messages that are printed. Expression can '
+                        'use Python builtins as well as m (the message, or the --field value)')
     p.add_argument('--once', action='store_true',
                    help='Print the first message received and then exit')
     p.add_argument('--timeout', metavar='N', type=positive_float, default=None,
                    help='Stop after N seconds; without a message type, also the longest wait '
-                        'for the topic to appear. Exits 1 if no message arrived')
+                        'for the topic to appear')
+    p.add_argument('--include-message-info', '-i', action='store_true',
+                   help='Shows the associated message info')
     add_discovery_arguments(p)
     p.set_defaults(func=echo_main, _help_parser=p)
 
     p = verbs.add_parser('pub', help='Publish a message to a topic')
     p.add_argument('topic_name', help="Name of the ROS topic to publish to (e.g. '/chatter')")
     p.add_argument('message_type', help="Type of the ROS message (e.g. 'std_msgs/String')")
-    p.add_argument('values', nargs='?', default='{}',
-                   help="Values to fill the message with in YAML format (e.g. 'data: Hello "
-                        "World'), otherwise the message will be published with default values")
+    values = p.add_mutually_exclusive_group()
+    values.add_argument('values', nargs='?', default='{}',
+                        help="Values to fill the message with in YAML format (e.g. 'data: "
+                             "Hello World'), otherwise the message will be published with "
+                             'default values')
+    values.add_argument('--stdin', action='store_true', help='Read values from standard input')
     p.add_argument('-r', '--rate', metavar='N', type=positive_float, default=1.0,
                    help='Publishing rate in Hz (default: 1)')
     p.add_argument('-p', '--print', metavar='N', type=nonnegative_int, default=1,
@@ -122,7 +143,7 @@ def register(commands: argparse._SubParsersAction) -> None:
                    help='Keep publishing node alive for N seconds after the last msg '
                         '(default: 0.1)')
     p.add_argument('-n', '--node-name', help='Name of the created publishing node')
-    _add_qos_arguments(p, 'publish', 'system_default')
+    _add_qos_arguments(p, 'publish', 'default')
     p.set_defaults(func=pub_main, _help_parser=p)
 
     p = verbs.add_parser('hz', help='Print the average receiving rate to screen')
@@ -131,6 +152,8 @@ def register(commands: argparse._SubParsersAction) -> None:
                    default=DEFAULT_WINDOW_SIZE, metavar='WINDOW',
                    help='window size, in # of messages, for calculating rate '
                         f'(default: {DEFAULT_WINDOW_SIZE})')
+    p.add_argument('--filter', dest='filter_expr', default=None, metavar='EXPR',
+                   help='only measure messages matching the specified Python expression')
     p.add_argument('--wall-time', dest='use_wtime', action='store_true',
                    help='Accepted for compatibility: rates always use the wall clock here')
     p.add_argument('--timeout', metavar='N', type=positive_float, default=None,
@@ -142,75 +165,107 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def _add_qos_arguments(parser: argparse.ArgumentParser, entity: str, default: str) -> None:
     parser.add_argument(
-        '--qos-profile', choices=QOS_PROFILES, default=None,
-        help=f'Quality of service preset profile to {entity} with (default: {default}'
-             + ('; reliability and durability adapted to the publishers' if entity ==
-                'subscribe' else '') + ')')
+        '--qos-profile', choices=QOS_PROFILES, default=default,
+        help=f'Quality of service preset profile to {entity} with (default: {default})')
     parser.add_argument('--qos-depth', metavar='N', type=nonnegative_int, default=None,
-                        help='Queue size setting to override the preset')
-    parser.add_argument('--qos-history', choices=('system_default', 'keep_last', 'keep_all'),
-                        default=None, help='History of samples setting to override the preset')
-    parser.add_argument('--qos-reliability', choices=('system_default', 'reliable',
-                                                      'best_effort'),
-                        default=None, help='Quality of service reliability setting')
-    parser.add_argument('--qos-durability', choices=('system_default', 'transient_local',
-                                                     'volatile'),
-                        default=None, help='Quality of service durability setting')
-    parser.set_defaults(_qos_default=default)
+                        help=f'Queue size setting to {entity} with (overrides depth value of '
+                             '--qos-profile option)')
+    parser.add_argument('--qos-history', choices=QOS_HISTORIES, default=None,
+                        help=f'History of samples setting to {entity} with (overrides history '
+                             'value of --qos-profile option)')
+    adapted = (', default: compatible profile with running endpoints'
+               if entity == 'subscribe' else '')
+    parser.add_argument('--qos-reliability', choices=QOS_RELIABILITIES, default=None,
+                        help=f'Quality of service reliability setting to {entity} with '
+                             f'(overrides reliability value of --qos-profile option{adapted})')
+    parser.add_argument('--qos-durability', choices=QOS_DURABILITIES, default=None,
+                        help=f'Quality of service durability setting to {entity} with '
+                             f'(overrides durability value of --qos-profile option{adapted})')
+    parser.add_argument('--qos-liveliness', choices=QOS_LIVELINESSES, default=None,
+                        help=f'Quality of service liveliness setting to {entity} with '
+                             '(overrides liveliness value of --qos-profile option)')
+    parser.add_argument('--qos-liveliness-lease-duration-seconds', metavar='S',
+                        type=nonnegative_float, default=None,
+                        help=f'Quality of service liveliness lease duration setting to {entity} '
+                             'with (overrides liveliness lease duration value of --qos-profile '
+                             'option)')
 
 
 def qos_from_args(args: argparse.Namespace, session: RosSession | None = None,
                   topic: str | None = None) -> Any:
-    """Build the QoS profile of a command.
+    """Build the QoS profile of a command as ros2cli does.
 
     Parameters
     ----------
     args : argparse.Namespace
         Parsed arguments with the ``--qos-*`` options.
     session : RosSession, optional
-        When given with ``topic`` and no explicit ``--qos-profile``, the reliability and
-        durability follow the topic's publishers (reliable / transient local only if all of
-        them offer it), as ros2cli's echo does.
+        When given with ``topic`` and no ``--qos-depth/-history/-reliability/-durability/
+        -liveliness/-liveliness-lease-duration-seconds`` override, the reliability and
+        durability of the preset follow the topic's publishers (reliable / transient local
+        only if all of them offer it, with a note when only some do), as ros2cli's echo does.
     topic : str, optional
         The topic name.
 
     Returns
     -------
     rclpy.qos.QoSProfile
-        The profile.
+        A copy of the ``--qos-profile`` preset, adapted or overridden. As ros2cli, a depth of
+        0 is no override, and a transient-local profile of depth 0 gets depth 1.
     """
+    from rclpy.duration import Duration
     from rclpy.qos import (
         QoSDurabilityPolicy,
         QoSHistoryPolicy,
+        QoSLivelinessPolicy,
         QoSPresetProfiles,
         QoSProfile,
         QoSReliabilityPolicy,
     )
-    name = args.qos_profile or args._qos_default
-    base = QoSPresetProfiles.get_from_short_key(name)
+    base = QoSPresetProfiles.get_from_short_key(args.qos_profile)
     profile = QoSProfile(history=base.history, depth=base.depth, reliability=base.reliability,
                          durability=base.durability, lifespan=base.lifespan,
                          deadline=base.deadline, liveliness=base.liveliness,
-                         liveliness_lease_duration=base.liveliness_lease_duration)
-    if session is not None and topic is not None and args.qos_profile is None:
+                         liveliness_lease_duration=base.liveliness_lease_duration,
+                         avoid_ros_namespace_conventions=base.avoid_ros_namespace_conventions)
+    lease = args.qos_liveliness_lease_duration_seconds
+    overridden = any(v is not None for v in (
+        args.qos_depth, args.qos_history, args.qos_reliability, args.qos_durability,
+        args.qos_liveliness, lease))
+    if session is not None and topic is not None and not overridden:
         infos = session.node.get_publishers_info_by_topic(absolute(topic))
         if infos:
-            reliable = all(i.qos_profile.reliability == QoSReliabilityPolicy.RELIABLE
-                           for i in infos)
-            latched = all(i.qos_profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL
-                          for i in infos)
-            profile.reliability = (QoSReliabilityPolicy.RELIABLE if reliable
+            reliable = [i.qos_profile.reliability == QoSReliabilityPolicy.RELIABLE
+                        for i in infos]
+            latched = [i.qos_profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL
+                       for i in infos]
+            if any(reliable) and not all(reliable):
+                print('Some, but not all, publishers are offering '
+                      'QoSReliabilityPolicy.RELIABLE. Falling back to '
+                      'QoSReliabilityPolicy.BEST_EFFORT as it will connect to all publishers')
+            if any(latched) and not all(latched):
+                print('Some, but not all, publishers are offering '
+                      'QoSDurabilityPolicy.TRANSIENT_LOCAL. Falling back to '
+                      'QoSDurabilityPolicy.VOLATILE as it will connect to all publishers')
+            profile.reliability = (QoSReliabilityPolicy.RELIABLE if all(reliable)
                                    else QoSReliabilityPolicy.BEST_EFFORT)
-            profile.durability = (QoSDurabilityPolicy.TRANSIENT_LOCAL if latched
+            profile.durability = (QoSDurabilityPolicy.TRANSIENT_LOCAL if all(latched)
                                   else QoSDurabilityPolicy.VOLATILE)
-    if args.qos_depth is not None:
-        profile.depth = args.qos_depth
+        return profile
     if args.qos_history is not None:
         profile.history = QoSHistoryPolicy.get_from_short_key(args.qos_history)
-    if args.qos_reliability is not None:
-        profile.reliability = QoSReliabilityPolicy.get_from_short_key(args.qos_reliability)
     if args.qos_durability is not None:
         profile.durability = QoSDurabilityPolicy.get_from_short_key(args.qos_durability)
+    if args.qos_reliability is not None:
+        profile.reliability = QoSReliabilityPolicy.get_from_short_key(args.qos_reliability)
+    if args.qos_liveliness is not None:
+        profile.liveliness = QoSLivelinessPolicy.get_from_short_key(args.qos_liveliness)
+    if lease:
+        profile.liveliness_lease_duration = Duration(seconds=lease)
+    if args.qos_depth:
+        profile.depth = args.qos_depth
+    elif profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL and profile.depth == 0:
+        profile.depth = 1
     return profile
 
 
@@ -278,17 +333,51 @@ def info_main(args: argparse.Namespace) -> int:
 
 
 def type_main(args: argparse.Namespace) -> int:
-    """Print the type(s) of a topic."""
+    """Print the type(s) of a topic; as ros2cli, nothing and exit 1 when it is not there.
+
+    A hidden topic counts only with ``ros2 topic --include-hidden-topics type``.
+    """
+    name = absolute(args.topic_name)
     with RosSession(discovery_from_args(args)) as session:
-        for type_name in _lookup_topic(session, args.topic_name):
-            print(type_name)
+        types = session.lookup(lambda: session.topics(_include_hidden(args)).get(name))
+    if not types:
+        return 1
+    for type_name in types:
+        print(type_name)
     return 0
+
+
+def wanted_type(type_name: str, kind: str) -> str:
+    """The ``pkg/kind/Name`` form of a type to find, or the text as given if it is not one.
+
+    Parameters
+    ----------
+    type_name : str
+        ``pkg/kind/Name`` or ``pkg/Name``.
+    kind : {'msg', 'srv'}
+        The kind of the two-part form.
+
+    Returns
+    -------
+    str
+        The three-part name; any other text unchanged (it then matches nothing, and
+        ``find`` prints nothing and exits 0, as ros2cli).
+
+    Examples
+    --------
+    >>> wanted_type('std_msgs/String', 'msg'), wanted_type('nonsense', 'msg')
+    ('std_msgs/msg/String', 'nonsense')
+    """
+    from ros2cli_lite import msgconv
+    try:
+        return '/'.join(msgconv.split_type_name(type_name, kind))
+    except CliError:
+        return type_name
 
 
 def find_main(args: argparse.Namespace) -> int:
     """Print the topics of one type."""
-    from ros2cli_lite import msgconv
-    wanted = '/'.join(msgconv.split_type_name(args.topic_type, 'msg'))
+    wanted = wanted_type(args.topic_type, 'msg')
     with RosSession(discovery_from_args(args)) as session:
         session.settle()
         names = [n for n, t in session.topics(_include_hidden(args)).items() if wanted in t]
@@ -344,7 +433,7 @@ def format_echo(value: Any, options: msgconv.YamlOptions, csv: bool = False) -> 
     Parameters
     ----------
     value : Any
-        A message, or the value of the ``--field`` sub-field.
+        A message, the value of the ``--field`` sub-field, or the bytes of ``--raw``.
     options : msgconv.YamlOptions
         Truncation, abbreviation and style.
     csv : bool
@@ -353,7 +442,10 @@ def format_echo(value: Any, options: msgconv.YamlOptions, csv: bool = False) -> 
     Returns
     -------
     str
-        YAML text followed by ``---`` (with ``csv``, the line alone), ending with a newline.
+        A message: YAML text followed by ``---`` (with ``csv``, the line alone). Anything
+        else (a field that is not a message, raw bytes): ``str(value)`` and ``---``, as
+        ros2cli prints it (an array field is the Python array, not truncated). Ends with a
+        newline.
 
     Examples
     --------
@@ -361,24 +453,78 @@ def format_echo(value: Any, options: msgconv.YamlOptions, csv: bool = False) -> 
     >>> from ros2cli_lite.msgconv import YamlOptions
     >>> format_echo(String(data='hi'), YamlOptions())
     'data: hi\n---\n'
+    >>> format_echo([1.5, 2.0], YamlOptions())
+    '[1.5, 2.0]\n---\n'
     """
     from ros2cli_lite import msgconv
+    if not hasattr(value, 'get_fields_and_field_types'):
+        return f'{value}\n---\n'
     if csv:
         return _csv_line(msgconv.value_to_plain(value, None, options)) + '\n'
-    if hasattr(value, 'get_fields_and_field_types'):
-        return msgconv.message_to_yaml(value, options) + '---\n'
-    plain = msgconv.value_to_plain(value, None, options)
-    if isinstance(plain, list):
-        return msgconv.dump_yaml(plain, options.flow_style) + '---\n'
-    return f'{plain}\n---\n'
+    return msgconv.message_to_yaml(value, options) + '---\n'
+
+
+def compile_filter(expr: str | None) -> Any:
+    """Compile a ``--filter`` expression into a predicate of ``m``.
+
+    Parameters
+    ----------
+    expr : str or None
+        A Python expression using ``m`` and the builtins, e.g. ``"'5' in m.data"``.
+
+    Returns
+    -------
+    callable or None
+        ``predicate(m) -> bool``; None without an expression.
+
+    Raises
+    ------
+    CliError
+        When the expression is not valid Python.
+
+    Examples
+    --------
+    >>> compile_filter('m > 2')(3), compile_filter('m > 2')(1)
+    (True, False)
+    """
+    if not expr:
+        return None
+    try:
+        code = compile(expr, '<--filter>', 'eval')
+    except SyntaxError as exc:
+        raise CliError(f'Invalid --filter expression {expr!r}: {exc.msg}') from exc
+
+    def predicate(m: Any) -> bool:
+        try:
+            return bool(eval(code, {}, {'m': m}))  # noqa: S307 - the user's own expression
+        except Exception as exc:  # noqa: BLE001 - reported as the user's error
+            raise CliError(f'The --filter expression {expr!r} failed: '
+                           f'{type(exc).__name__}: {exc}') from exc
+    return predicate
+
+
+def _message_info_text(info: dict[str, int], csv: bool) -> str:
+    import yaml
+    if csv:
+        return ','.join(str(v) for v in info.values())
+    return yaml.safe_dump(dict(info)) + '---\n'
 
 
 def echo_main(args: argparse.Namespace) -> int:
-    """Subscribe and print messages until Ctrl-C, ``--once`` or ``--timeout``."""
+    """Subscribe and print messages until Ctrl-C, ``--once`` or ``--timeout``.
+
+    As ros2cli, the end of ``--timeout`` is a normal end (exit 0) even without a message;
+    ``--filter`` sees ``m``, the message or its ``--field`` value.
+    """
+    from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventTypeError
+
     from ros2cli_lite import msgconv
     options = msgconv.YamlOptions(
         truncate_length=None if args.full_length else args.truncate_length,
         no_arr=args.no_arr, no_str=args.no_str, flow_style=args.flow_style)
+    if args.raw and args.field:
+        raise CliError('--field cannot be used with --raw (the raw message is bytes)')
+    keep = compile_filter(args.filter_expr)
     topic = absolute(args.topic_name)
     start = time.monotonic()
     given = msgconv.import_type(args.message_type, 'msg') if args.message_type else None
@@ -395,22 +541,42 @@ def echo_main(args: argparse.Namespace) -> int:
         qos = qos_from_args(args, session, topic)
         received = 0
 
-        def callback(msg: Any) -> None:
+        def callback(msg: Any, info: dict[str, int]) -> None:
             nonlocal received
             if args.once and received:
                 return
-            received += 1
             value = msgconv.get_field(msg, parts) if parts else msg
-            sys.stdout.write(format_echo(value, options, args.csv))
+            if keep is not None and not keep(value):
+                return
+            received += 1
+            text = format_echo(value, options, args.csv)
+            if args.include_message_info:
+                if args.csv and hasattr(value, 'get_fields_and_field_types'):
+                    text = f'{_message_info_text(info, True)},{text}'
+                elif not hasattr(value, 'get_fields_and_field_types'):
+                    text = ('---Got new message, message info:---\n'
+                            f'{info}\n---Message data:---\n{text}')
+                else:
+                    text = _message_info_text(info, False) + text
+            sys.stdout.write(text)
             sys.stdout.flush()
 
-        session.node.create_subscription(msg_class, topic, callback, qos)
+        def lost(status: Any) -> None:
+            sys.stdout.write('A message was lost!!!\n\ttotal count change:'
+                             f'{status.total_count_change}\n\ttotal count: '
+                             f'{status.total_count}---\n')
+
+        events = None if args.no_lost_messages else SubscriptionEventCallbacks(
+            message_lost=lost)
+        try:
+            session.node.create_subscription(msg_class, topic, callback, qos,
+                                             event_callbacks=events, raw=args.raw)
+        except UnsupportedEventTypeError:  # an RMW without the message-lost event
+            session.node.create_subscription(msg_class, topic, callback, qos, raw=args.raw)
         while not (args.once and received):
             if args.timeout is not None and time.monotonic() - start >= args.timeout:
                 break
             session.spin_once(0.05)
-    if not received and args.timeout is not None:
-        raise CliError(f'No message received on [{topic}] within {args.timeout:g} s')
     return 0
 
 
@@ -420,7 +586,8 @@ def pub_main(args: argparse.Namespace) -> int:
     """Publish a message once, N times or at a rate until Ctrl-C."""
     from ros2cli_lite import msgconv
     msg_class = msgconv.import_type(args.message_type, 'msg')
-    values = msgconv.parse_yaml_values(args.values)
+    text = read_stdin() if args.stdin else args.values
+    values = msgconv.parse_yaml_values(text)
 
     def make() -> Any:
         try:
@@ -429,7 +596,7 @@ def pub_main(args: argparse.Namespace) -> int:
             raise CliError(f'Failed to populate field: {exc}') from exc
 
     msg = make()
-    refresh = any(word in str(args.values) for word in ('now', 'auto'))
+    refresh = any(word in str(text) for word in ('now', 'auto'))
     times = 1 if args.once else args.times
     wait_subs = args.wait_matching_subscriptions
     if wait_subs is None:
@@ -466,6 +633,17 @@ def pub_main(args: argparse.Namespace) -> int:
     return 0
 
 
+def read_stdin() -> str:
+    """Read all of standard input (the values of ``--stdin``) as text.
+
+    Returns
+    -------
+    str
+        Everything up to end of file.
+    """
+    return sys.stdin.read()
+
+
 def _wait_for_acks(publisher: Any, timeout: float = 2.0) -> None:
     """Give a reliable publisher up to ``timeout`` s for its subscribers to acknowledge."""
     from rclpy.duration import Duration
@@ -478,25 +656,29 @@ def _wait_for_acks(publisher: Any, timeout: float = 2.0) -> None:
 
 def hz_main(args: argparse.Namespace) -> int:
     """Print the receive rate about once a second until Ctrl-C (or ``--timeout``)."""
+    from rclpy.qos import qos_profile_sensor_data
+
     from ros2cli_lite.stats import RateWindow
+    keep = compile_filter(args.filter_expr)
     topic = absolute(args.topic_name)
     start = time.monotonic()
     window = RateWindow(args.window_size)
     printed = False
     with RosSession(discovery_from_args(args)) as session:
         msg_class = _resolve_message_class(session, topic, None, args.timeout, blocking=True)
-        args.qos_profile = None
-        args.qos_depth = args.qos_history = args.qos_reliability = args.qos_durability = None
-        args._qos_default = 'sensor_data'
-        qos = qos_from_args(args, session, topic)
         fresh = False
 
-        def callback(_raw: bytes) -> None:
+        def callback(msg: Any) -> None:
             nonlocal fresh
+            if keep is not None and not keep(msg):
+                return
             window.add(time.monotonic_ns())
             fresh = True
 
-        session.node.create_subscription(msg_class, topic, callback, qos, raw=True)
+        # As ros2cli: the sensor-data profile (best effort matches every publisher); the
+        # messages are only deserialised when a --filter needs them.
+        session.node.create_subscription(msg_class, topic, callback, qos_profile_sensor_data,
+                                         raw=keep is None)
         last_print = time.monotonic()
         while args.timeout is None or time.monotonic() - start < args.timeout:
             session.spin_once(0.05)
