@@ -636,4 +636,5 @@ def test_every_changeable_parameter_sets_a_setting_of_its_name():
     # follow_mode changes through set_follow_mode (it is remembered too), not setattr
     assert set(CHANGEABLE) == writable - {'follow_mode'}
     assert set(CHANGEABLE) <= fields
-    assert {p.name for p in parameters('2d') if p.choices} == {'model_kind', 'follow_mode'}
+    assert {p.name for p in parameters('2d') if p.choices} == {'model_kind', 'follow_mode',
+                                                               'pose_plan'}

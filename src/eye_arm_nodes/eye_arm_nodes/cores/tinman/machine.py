@@ -35,7 +35,7 @@ from eye_arm_nodes.cores.tinman.events import (
 )
 from eye_arm_nodes.cores.tinman.follow import FollowBehaviour
 from eye_arm_nodes.cores.tinman.memories import RepeatBuffer
-from eye_arm_nodes.cores.tinman.plans import split_poses
+from eye_arm_nodes.cores.tinman.plans import POSE_PLANS, ActivePlanner, teaching_plan
 from eye_arm_nodes.cores.tinman.sleep_wake import SleepWakeBehaviour
 from eye_arm_nodes.cores.tinman.tasks import (
     LiveTestTask,
@@ -48,7 +48,6 @@ from eye_arm_nodes.cores.tinman.tasks import (
     WakeTask,
 )
 from eye_arm_nodes.cores.tinman.teach import TeachBehaviour
-from rtx_sim import poses
 
 __all__ = ['TinmanMachine']
 
@@ -231,7 +230,9 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
                              'never loaded (the neuron did not answer the wake); saving now '
                              'would put these newborn memories over them. Wake first '
                              '(behaviour wake); the memories on disk are kept')
-        live = None
+        live = teach = None
+        if behaviour in (Behaviour.LEARN, Behaviour.WATCH):
+            teach = self._teach_task(now)   # refuses an unknown plan before anything changes
         if behaviour is Behaviour.TEST and test_mode == 'live':
             live = self._live_test_plan()   # refuses before anything changes
         if behaviour is Behaviour.REPEAT and not len(self.repeat):
@@ -245,10 +246,9 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
         self.progress = 0.0
         self.behaviour = behaviour
         if behaviour in (Behaviour.LEARN, Behaviour.WATCH):
-            pose_list = poses.teaching_poses(self.scenario.name, s.n_poses, seed=s.pose_seed)
-            self.task = TeachTask(plan=split_poses(pose_list, min(s.n_test, s.n_poses - 2)),
-                                  t=now)
-            self._log(f'{behaviour}: {s.n_poses} poses, {s.n_test} held out')
+            self.task = teach
+            plan = '' if s.pose_plan == 'thesis' else f' ({s.pose_plan} plan)'
+            self._log(f'{behaviour}: {s.n_poses} poses, {s.n_test} held out{plan}')
         elif behaviour is Behaviour.FOLLOW:
             self.repeat.clear()
             self._follow_since = now
@@ -271,6 +271,22 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             self._log('waking up')
         else:
             self._log('idle')
+
+    def _teach_task(self, now: float) -> TeachTask:
+        """The task of ``learn``/``watch`` for the ``pose_plan`` setting.
+
+        The held-out poses are the same for every plan (those of the thesis plan's split,
+        :func:`~eye_arm_nodes.cores.tinman.plans.held_out_poses`, which a live test takes too).
+        """
+        s = self.settings
+        if s.pose_plan not in POSE_PLANS:
+            raise ValueError(f'unknown pose_plan {s.pose_plan!r}; accepted: '
+                             + ', '.join(POSE_PLANS))
+        n_test = min(s.n_test, s.n_poses - 2)
+        plan = teaching_plan(self.scenario.name, s.pose_plan, s.n_poses, n_test, s.pose_seed)
+        active = ActivePlanner(self.scenario.name, s.n_poses - n_test, seed=s.pose_seed) \
+            if s.pose_plan == 'active' else None
+        return TeachTask(plan=plan, t=now, active=active)
 
     # ------------------------------------------------------------------ the tick
     def tick(self, now: float) -> list[Action]:

@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from eye_arm_nodes.cores.tinman.events import FOLLOW_MODES
+from eye_arm_nodes.cores.tinman.plans import POSE_PLANS
 from fuzzy_core.eye_arm import MODEL_KINDS
 
 
@@ -24,6 +25,8 @@ class TinmanSettings:
     n_poses: int = 97
     n_test: int = 9
     pose_seed: int = 0
+    #: the teaching plan of learn and watch (:data:`~eye_arm_nodes.cores.tinman.plans.POSE_PLANS`)
+    pose_plan: str = 'thesis'
     auto_train: bool = True
     follow_mode: str = 'open_loop'
     follow_gain: float = 0.5
@@ -58,7 +61,8 @@ class Parameter:
 
 #: Parameters changeable at run time that set the machine's setting of the same name
 #: (``follow_mode`` too, through :meth:`TinmanMachine.set_follow_mode`, which also remembers it).
-CHANGEABLE = ('model_kind', 'train_epochs', 'n_poses', 'n_test', 'pose_seed', 'auto_train',
+CHANGEABLE = ('model_kind', 'train_epochs', 'n_poses', 'n_test', 'pose_seed', 'pose_plan',
+              'auto_train',
               'follow_gain', 'settle_tolerance', 'settle_speed', 'settle_time',
               'imitation_match_tolerance', 'phase_timeout', 'pose_retries', 'repeat_max',
               'service_wait', 'live_test_poses')
@@ -87,6 +91,13 @@ def parameters(scenario: str) -> tuple[Parameter, ...]:
                   'Teaching poses (97 in 2D, 175 in 3D in the thesis).', (2, 10000)),
         Parameter('n_test', 9, 'Teaching poses held out for test.', (0, 9999)),
         Parameter('pose_seed', 0, 'Seed of the teaching poses\' jitter.', (0, 2**31 - 1)),
+        Parameter('pose_plan', 'thesis',
+                  'Teaching plan of learn/watch: thesis = the thesis\' jittered serpentine in '
+                  'joint space; covering = uniform in what the camera sees, the corners of the '
+                  'range included; active = each next pose the candidate where an ensemble '
+                  'over what the camera sees disagrees most and which is farthest from the '
+                  'poses taught. The held-out poses are the same for every plan.',
+                  choices=POSE_PLANS),
         Parameter('auto_train', True, 'Train model_kind when learn/watch ends.'),
         Parameter('follow_mode', 'open_loop', 'Follow mode.', choices=FOLLOW_MODES),
         Parameter('follow_gain', 0.5, 'Closed-loop gain on the command difference.',

@@ -15,6 +15,7 @@ import numpy as np
 
 from eye_arm_nodes.cores.tinman.events import Reply
 from eye_arm_nodes.cores.tinman.memories import RepeatBuffer, TinmanMemory
+from eye_arm_nodes.cores.tinman.plans import ActivePlanner
 
 
 @dataclass
@@ -38,9 +39,13 @@ class TeachPhase(enum.Enum):
 
 @dataclass
 class TeachTask:
-    """``learn``/``watch``: the plan of (pose, set) and where it is."""
+    """``learn``/``watch``: the plan of (pose, set) and where it is.
 
-    plan: list[tuple[np.ndarray, str]]
+    With the active plan the training poses are ``None`` until ``active`` chooses them, as
+    the session reaches them.
+    """
+
+    plan: list[tuple[np.ndarray | None, str]]
     t: float
     i: int = 0
     phase: TeachPhase = TeachPhase.MOVE
@@ -53,6 +58,7 @@ class TeachTask:
     mismatch: float | None = None
     waits: int = 0                   # timeouts of the present pose so far
     pending: Pending | None = None   # the training
+    active: ActivePlanner | None = None   # the active plan's chooser of the training poses
 
 
 @dataclass

@@ -1,10 +1,13 @@
 """``learn`` and ``watch``: pose by pose through the teaching plan, then train (Appendix I).
 
-For each pose TINMAN commands its arm and waits until it rests in the pose (``MOVE``); in
-``watch`` it then waits for the master's ready naming the pose (``IMITATE``); it takes the
-first eye stamped once the arm (its own in ``learn``, the master's in ``watch``) was at rest
-in the pose (``LOOK``) and has the neuron store it while it moves on. When every pose is done
-it trains ``model_kind`` (``TRAIN``) if ``auto_train``.
+The plan is the ``pose_plan`` setting's
+(:func:`~eye_arm_nodes.cores.tinman.plans.teaching_plan`: the thesis' serpentine, the
+covering plan, or active, whose training poses are chosen as the session reaches them from
+the poses taught so far). For each pose TINMAN commands its arm and waits until it rests in
+the pose (``MOVE``); in ``watch`` it then waits for the master's ready naming the pose
+(``IMITATE``); it takes the first eye stamped once the arm (its own in ``learn``, the
+master's in ``watch``) was at rest in the pose (``LOOK``) and has the neuron store it while
+it moves on. When every pose is done it trains ``model_kind`` (``TRAIN``) if ``auto_train``.
 """
 from __future__ import annotations
 
@@ -42,6 +45,12 @@ class TeachBehaviour(MachineBase):
             else:
                 self._end()
             return
+        if plan[i][0] is None:
+            # the active plan: the next training pose, chosen from what was taught so far
+            if task.active is None:
+                raise RuntimeError(f'pose {i + 1} of the plan has no pose and no active plan '
+                                   'to choose it')
+            plan[i] = (task.active.next_pose(), plan[i][1])
         pose, which = plan[i]
         self.progress = i / len(plan)
         if now - task.t > s.phase_timeout:
@@ -123,6 +132,8 @@ class TeachBehaviour(MachineBase):
         pending = self._call(now, Add(pose=np.array(pose), set=which, eye=seen[1],
                                       which=which_eye))
         task.adding.append((task.i, which, pending))
+        if task.active is not None and which == 'train':
+            task.active.taught(pose)
         self._next_pose(now, task)
 
     def _collect_added(self, task: TeachTask) -> None:
