@@ -13,6 +13,8 @@ Baselines, all measured in the same run (ratios, never machine constants):
 * numpy's own ``exp`` followed by ``log`` over the same p*m*n elements (for S-T).
 
 Goals: >= 50x the naive loop, >= 5x scikit-fuzzy, Frank S-T <= 3x exp+log.
+Every time is the best of several calls (ours: at least ``--repeats`` and at least 0.2 s
+of calls; the naive loop: 3 runs), the same estimator on both sides of a ratio.
 """
 
 import argparse
@@ -30,17 +32,27 @@ from fuzzy_core.compositions import maxmin, st  # noqa: E402
 
 SIZES = [(88, 192, 3), (200, 300, 200)]
 NAIVE_BUDGET = 300_000  # inner iterations timed at most; the rest is scaled
+NAIVE_REPEATS = 3
 S_NAIVE = 10.0  # parameter of the naive Frank loop ((s - 1)**(m - 1) stays finite)
 # (s_T, s_S); (10, 0.1) is the non-saturating choice of sec. 3.3.2 for 192 inputs
 S_CASES = [(10.0, 10.0), (1e6, 1e6), (1e-6, 1e-6), (10.0, 0.1), (1.5, 1.5)]
 
 
-def best_time(fn, repeats):
-    best = math.inf
-    for _ in range(repeats):
+MIN_TOTAL = 0.2  # seconds: a fast call is repeated until this much time is spent on it
+
+
+def best_time(fn, repeats, min_total=MIN_TOTAL, max_repeats=2000):
+    """Best of at least ``repeats`` calls, more (up to ``max_repeats``) until ``min_total``.
+
+    On a shared 2-core machine a call of 0.3 ms timed 5 times can meet a load spike in
+    every one; the best of a few hundred does not.
+    """
+    best, total, k = math.inf, 0.0, 0
+    while k < repeats or (total < min_total and k < max_repeats):
         t0 = time.perf_counter()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        dt = time.perf_counter() - t0
+        best, total, k = min(best, dt), total + dt, k + 1
     return best
 
 
@@ -86,14 +98,17 @@ def naive_st(X, W, s):
 
 
 def time_naive(fn, X, W, *args):
-    """Time a naive loop on a row subset within NAIVE_BUDGET; return (seconds, note, Y)."""
+    """Time a naive loop on a row subset within NAIVE_BUDGET; return (seconds, note, Y, rows).
+
+    The best of NAIVE_REPEATS runs, the same estimator as ours (a single run would count
+    the load of the machine in the baseline's favour).
+    """
     p, m = X.shape
     n = W.shape[1]
     rows = max(1, min(p, NAIVE_BUDGET // (m * n)))
     Xl, Wl = X[:rows].tolist(), W.tolist()
-    t0 = time.perf_counter()
     Y = fn(Xl, Wl, *args)
-    t = time.perf_counter() - t0
+    t = best_time(lambda: fn(Xl, Wl, *args), NAIVE_REPEATS, min_total=0.0)
     note = 'full' if rows == p else f'{rows}/{p} rows, scaled'
     return t * p / rows, note, np.array(Y), rows
 

@@ -11,7 +11,9 @@ near 64 k elements (cache-sized; memory is bounded for any p). For the Frank S-T
 composition the per-input and per-weight exponential terms are computed once (O(pm + mn)).
 With equal synaptic and somatic parameters (the corresponding norms, ``s_T = s_S = s``) the
 somatic factor of eq. 3.9 is rational in the synaptic product of eq. 3.10, so the O(pmn)
-part is one add, one divide and one ``log1p`` per (k, i, j), fused in place (see
+part is one add, one divide and one ``log1p`` per (k, i, j), fused in place, and for
+``s >= 0.5`` (where it keeps the error at a few ulps per input) not even the ``log1p``: a
+running product of the factors, one add and one multiply, and one log per output (see
 :func:`_st_same`). For ``s_T != s_S`` it costs one ``logaddexp`` (or one ``log1p`` when
 ``|ln s_T| <= 1``) for the synaptic t-norm and one ``expm1``/``exp`` plus one
 ``log``/``log1p`` for the somatic s-norm term.
@@ -305,6 +307,57 @@ def _st_block(Xb: np.ndarray, T: _FrankT, s_s: float) -> np.ndarray:
 
 
 _SAME_S_MAX_LN = 700.0  # |ln s| up to which every term of _st_same stays finite
+_PROD_MIN_S = 0.5  # product path from this s on: d y / d ln P <= 1.5 there (Notes of _st_same)
+_PROD_MIN_ROWS = 16  # rows per full block below which the (m, n, rows) layout is slow
+_PROD_HUGE = 1e280  # a product above this may have overflowed: redone in logs
+
+
+def _neg_u(Xa: np.ndarray, L: float, c: float) -> np.ndarray:
+    """``-U(x) = expm1((x - 1) L) / expm1(x L)`` with one ``expm1`` per input where it can.
+
+    ``expm1((x - 1) L) = (expm1(x L) - c) / s`` is free of cancellation while
+    ``|expm1(x L)| <= |c| / 2``, i.e. for ``x <= log1p(c / 2) / L`` (both signs of L);
+    above that the second ``expm1`` is evaluated, on those inputs only.
+    """
+    E = Xa * L
+    np.expm1(E, out=E)
+    D = E - c
+    D *= math.exp(-L)
+    far = Xa > math.log1p(0.5 * c) / L
+    if far.any():
+        D[far] = np.expm1((Xa[far] - 1.0) * L)
+    D /= E  # -inf at x = 0
+    return D
+
+
+def _st_same_prod(UnT: np.ndarray, Rw: np.ndarray, Vw: np.ndarray, lnP: np.ndarray) -> None:
+    """``ln P[k, j] = -ln prod_i (1 + r)`` into ``lnP`` (p, n), layout (m, n, rows).
+
+    ``UnT`` is ``-U`` transposed, (m, p) C-contiguous; ``Rw`` and ``Vw`` are (n, m). Each
+    factor ``1 + r = 1 + R/(U + V)`` is at least 1, so the running product only grows: a
+    (k, j) whose product ends above ``_PROD_HUGE`` (it may have overflowed; or an exact inf
+    from ``x = w = 1``) is recomputed as ``-sum log1p(r)``. One scratch array per block
+    (the (m, n, rows) intermediate), reused in place.
+    """
+    m, p = UnT.shape
+    n = Rw.shape[0]
+    V3 = np.ascontiguousarray(Vw.T)[:, :, None]  # (m, n, 1)
+    R3 = np.ascontiguousarray(Rw.T)[:, :, None]
+    step = _rows_per_block(m, n)
+    for a in range(0, p, step):
+        A = np.subtract(V3, UnT[:, None, a:a + step])  # U + V, +inf at x = 0
+        np.divide(R3, A, out=A)  # r, +inf where x = w = 1
+        A += 1.0
+        P = np.multiply.reduce(A, axis=0)  # (n, rows)
+        high = P > _PROD_HUGE
+        np.log(P, out=P)
+        if high.any():
+            js, ks = np.nonzero(high)
+            r = np.subtract(Vw[js], UnT[:, a + ks].T)
+            np.divide(Rw[js], r, out=r)
+            np.log1p(r, out=r)
+            P[js, ks] = r.sum(axis=-1)
+        np.negative(P.T, out=lnP[a:a + step])
 
 
 def _st_same(Xa: np.ndarray, Wa: np.ndarray, s: float) -> np.ndarray:
@@ -332,8 +385,15 @@ def _st_same(Xa: np.ndarray, Wa: np.ndarray, s: float) -> np.ndarray:
     ``r = s q/(1 - q) = R(w)/(U(x) + V(w))``, where ``V(v) = (1 - R(v))/s =
     -expm1((v - 1) ln s)/c`` and ``U(x) = V(x)/R(x) = -expm1((x - 1) ln s)/expm1(x ln s)``.
     ``U``, ``V`` and ``R`` are positive (``U = inf`` at ``x = 0``), so ``r`` has no
-    cancellation, and ``ln P = -sum_i log1p(r_i)`` is accurate to a few ulps of each term
-    for every ``s``. Eq. 3.9 is then ``y = 1 - log_s(1 + c P)``, one final log per output.
+    cancellation. Eq. 3.9 is then ``y = 1 - log_s(1 + c P)``, one final log per output.
+
+    ``ln P`` is formed one of two ways. For ``s >= 0.5`` and at least ``_PROD_MIN_ROWS``
+    rows per block, as minus the log of the product of the factors ``1 + r`` (two adds,
+    one divide and one multiply per (k, i, j), one log per output; see
+    :func:`_st_same_prod`): that costs ``ln P`` an absolute error of a few ulps per input,
+    and ``|d y / d ln P| <= max(1, (1 - s)/(s ln(1/s))) <= 1.5`` there keeps it in y.
+    Otherwise as ``-sum_i log1p(r_i)``, accurate to a few ulps of each term for every
+    ``s`` (below ``s = 0.5`` the error of 1 - P is amplified up to ``1/(s ln(1/s))``).
     """
     L = math.log(s)
     c = math.expm1(L)
@@ -351,19 +411,17 @@ def _st_same(Xa: np.ndarray, Wa: np.ndarray, s: float) -> np.ndarray:
     lnP = np.empty((p, n), dtype=np.float64)
     step = _rows_per_block(m, n)
     with np.errstate(divide='ignore', over='ignore', under='ignore'):
-        # -U(x) = expm1((x - 1) L) / expm1(x L); -inf at x = 0
-        Un = Xa - 1.0
-        Un *= L
-        np.expm1(Un, out=Un)
-        Ex = Xa * L
-        np.expm1(Ex, out=Ex)
-        Un /= Ex
-        for a in range(0, p, step):
-            A = np.subtract(Vw[None, :, :], Un[a:a + step, None, :])  # U + V
-            np.divide(Rw[None, :, :], A, out=A)  # r, inf where x = w = 1
-            np.log1p(A, out=A)
-            A.sum(axis=-1, out=lnP[a:a + step])
-    np.negative(lnP, out=lnP)
+        if s >= _PROD_MIN_S and step >= _PROD_MIN_ROWS:  # not on p: a row's result is
+            # the same alone or in a batch
+            _st_same_prod(_neg_u(np.ascontiguousarray(Xa.T), L, c), Rw, Vw, lnP)
+        else:
+            Un = _neg_u(Xa, L, c)  # -U(x); -inf at x = 0
+            for a in range(0, p, step):
+                A = np.subtract(Vw[None, :, :], Un[a:a + step, None, :])  # U + V
+                np.divide(Rw[None, :, :], A, out=A)  # r, inf where x = w = 1
+                np.log1p(A, out=A)
+                A.sum(axis=-1, out=lnP[a:a + step])
+            np.negative(lnP, out=lnP)
     Y = _finish(lnP, L)
     np.clip(Y, 0.0, 1.0, out=Y)
     np.subtract(1.0, Y, out=Y)

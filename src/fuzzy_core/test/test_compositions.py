@@ -332,3 +332,53 @@ def test_st_equal_parameters_blocks_and_vector_rows():
     for k in (0, 559, 560, 699):
         np.testing.assert_array_equal(st(X[k], W, 3.0), Y[k])
     np.testing.assert_allclose(Y[:50], naive_st(X[:50], W, 3.0, 3.0), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize('s', [1e-300, 1e-6, 0.3, 0.5, 0.7, 1 - 1e-9, 1 + 1e-9, 2.0, 10.0, 1e3,
+                               1e6, 1e100, 1e300])
+def test_st_product_path_against_naive_loop(s):
+    # the product of the factors 1 + r (s >= 0.5, small m n) and the log1p sum (s < 0.5)
+    # against the recursive loop of frank_t / frank_s, with edge values 0 and 1 and values
+    # next to them, dim rows (no saturation) and rows near 1 (products that overflow)
+    assert C._rows_per_block(24, 3) >= C._PROD_MIN_ROWS
+    rng = np.random.default_rng(17)
+    X = rng.random((40, 24))
+    W = rng.random((24, 3))
+    X[0, :6] = [0.0, 1.0, 1e-12, 1 - 1e-12, 0.0, 1.0]
+    W[:6, 0] = [1.0, 0.0, 1.0, 1e-12, 0.0, 1.0]
+    W[:6, 1] = [1.0, 1.0, 1 - 1e-12, 0.0, 1e-12, 0.5]
+    X[1] = 0.0
+    X[2] = 1.0
+    X[3:13] *= 0.1
+    W[:, 2] *= 0.1
+    X[13:20] = 1 - 1e-3 * X[13:20]
+    with np.errstate(all='raise', under='ignore'):
+        Y = st(X, W, s)
+    np.testing.assert_allclose(Y, naive_st(X, W, s, s), rtol=0, atol=1e-12)
+    # a row alone gives the same as in the batch (the path does not depend on p)
+    for k in (0, 3, 13, 39):
+        np.testing.assert_array_equal(st(X[k], W, s), Y[k])
+
+
+def test_st_product_path_many_inputs_against_naive_loop():
+    # the bench's shape (192 inputs, dim so that the sum does not saturate) on a few rows
+    rng = np.random.default_rng(23)
+    X = 0.2 * rng.random((6, 192))
+    W = 0.2 * rng.random((192, 3))
+    for s in (0.5, 1.5, 10.0, 1e4):
+        np.testing.assert_allclose(st(X, W, s), naive_st(X, W, s, s), rtol=0, atol=1e-12,
+                                   err_msg=f's={s}')
+
+
+def test_st_product_path_overflow_falls_back_to_logs():
+    # s = e**699, 24 inputs with x = w = 0.5212: each factor 1 + r is about e**30, so the
+    # product overflows (ln P about -712) while c P / ln s is still about 1e-9
+    s = math.exp(699.0)
+    X = np.full((1, 24), 0.5212)
+    W = np.full((24, 2), 0.5212)
+    W[:, 1] = 0.3
+    ref = _st_decimal(X, W, s)
+    assert 1e-10 < 1.0 - ref[0, 0] < 1e-7
+    with np.errstate(all='raise', under='ignore'):
+        Y = st(X, W, s)
+    np.testing.assert_allclose(Y, ref, rtol=0, atol=1e-14)

@@ -89,6 +89,9 @@ def test_de_morgan(k, p, x, y):
     pair = get_pair(k)
     if k == 5:  # discontinuous: use values whose complements are exact in binary
         x, y = round(x * 64) / 64, round(y * 64) / 64
+    else:  # on a 2**-40 grid 1 - x is exact: 1 - 5.6e-19 == 1.0 would lose y, and Yager
+        # p = 0.5 moves S(0.5, y) by 1e-9 at y = 5.6e-19
+        x, y = round(x * 2.0**40) / 2.0**40, round(y * 2.0**40) / 2.0**40
     assert pair.s(x, y, p) == pytest.approx(1.0 - pair.t(1.0 - x, 1.0 - y, p), abs=1e-9)
 
 
