@@ -836,3 +836,30 @@ def test_param_load(ros2, talker, tmp_path):
                        'Param file does not contain selected parameters')
     assert_clean_error(ros2.run('param', 'load', '/no_such_node', str(params)),
                        'Node not found')
+
+
+def test_topic_bw(ros2, talker):
+    proc = ros2.start('topic', 'bw', '/talk')
+    try:
+        lines = read_lines_until(proc, lambda lines: any(
+            x.startswith('\tMessage size mean:') for x in lines))
+    finally:
+        stop(proc)
+    assert lines[0] == 'Subscribed to [/talk]', lines
+    stats = next(x for x in lines if x.startswith('\tMessage size mean:'))
+    head = lines[lines.index(stats) - 1]
+    assert re.fullmatch(r'\d+ B/s from \d+ messages', head), head
+    sizes = re.fullmatch(r'\tMessage size mean: (\d+) B min: (\d+) B max: (\d+) B', stats)
+    assert sizes, stats
+    mean, low, high = (int(v) for v in sizes.groups())
+    # CDR of std_msgs/String 'howdy <n>': 4-byte header, 4-byte length, the text and its NUL
+    smallest = 4 + 4 + len('howdy 0') + 1
+    assert smallest <= low <= mean <= high <= smallest + 6
+
+
+def test_interface_show_reads_stdin(ros2):
+    shown = run_with_input(ros2, 'std_msgs/msg/String\n', 'interface', 'show', '-',
+                           '--no-comments')
+    assert (shown.returncode, shown.stdout) == (0, 'string data\n'), shown.stderr
+    empty = run_with_input(ros2, '\n', 'interface', 'show', '-')
+    assert empty.returncode == 2 and 'the passed value is empty' in empty.stderr

@@ -1,4 +1,4 @@
-"""Receive-rate statistics of ``ros2 topic hz``.
+"""Receive-rate statistics of ``ros2 topic hz`` and bandwidth of ``ros2 topic bw``.
 
 The rate is the inverse of the mean interval between consecutive arrivals over a sliding
 window of the last ``window`` intervals; min, max and the population standard deviation are
@@ -118,3 +118,120 @@ class RateWindow:
         if not self.intervals:
             return None
         return interval_stats(np.fromiter(self.intervals, dtype=np.float64))
+
+
+def format_bytes(num_bytes: float, unit: str) -> str:
+    """Format a byte count in ``B`` (no decimals), ``KB`` or ``MB`` (two decimals, SI).
+
+    Parameters
+    ----------
+    num_bytes : float
+        The number of bytes.
+    unit : {'B', 'KB', 'MB'}
+        The unit.
+
+    Returns
+    -------
+    str
+        E.g. ``'17 B'``, ``'1.50 KB'``.
+
+    Examples
+    --------
+    >>> format_bytes(17.4, 'B'), format_bytes(1500, 'KB'), format_bytes(2.5e6, 'MB')
+    ('17 B', '1.50 KB', '2.50 MB')
+    """
+    scale = {'B': 1.0, 'KB': 1e3, 'MB': 1e6}.get(unit)
+    if scale is None:
+        raise ValueError(f"unit must be 'B', 'KB' or 'MB', got {unit!r}")
+    return f'{num_bytes:.0f} B' if unit == 'B' else f'{num_bytes / scale:.2f} {unit}'
+
+
+@dataclass(frozen=True)
+class BandwidthStats:
+    """The statistics printed by ``ros2 topic bw``.
+
+    Parameters
+    ----------
+    bytes_per_s : float
+        Bytes received in the window divided by the time from its first arrival to now.
+    count : int
+        Messages in the window.
+    mean, min_size, max_size : float
+        Mean, smallest and largest serialised message size in bytes.
+    """
+
+    bytes_per_s: float
+    count: int
+    mean: float
+    min_size: float
+    max_size: float
+
+    def format(self) -> str:
+        r"""Return the two lines ros2cli prints, all in the unit of the bandwidth.
+
+        The unit is B below 1000 B/s, KB below 1e6 B/s, else MB (SI prefixes).
+
+        Returns
+        -------
+        str
+            ``'<bw>/s from N messages\n\tMessage size mean: M min: A max: B'``.
+
+        Examples
+        --------
+        >>> BandwidthStats(340.0, 20, 17.0, 16, 18).format()
+        '340 B/s from 20 messages\n\tMessage size mean: 17 B min: 16 B max: 18 B'
+        """
+        unit = 'B' if self.bytes_per_s < 1e3 else 'KB' if self.bytes_per_s < 1e6 else 'MB'
+        bw, mean, low, high = (format_bytes(v, unit) for v in (
+            self.bytes_per_s, self.mean, self.min_size, self.max_size))
+        return (f'{bw}/s from {self.count} messages\n\tMessage size mean: {mean} '
+                f'min: {low} max: {high}')
+
+
+class BandwidthWindow:
+    """Sliding window of the arrival times and sizes of the last ``window`` messages.
+
+    Parameters
+    ----------
+    window : int
+        The number of most recent messages kept, ``>= 1``.
+
+    Examples
+    --------
+    >>> w = BandwidthWindow(2)
+    >>> for t, size in ((0, 10), (10**9, 20), (2 * 10**9, 30)):
+    ...     w.add(t, size)
+    >>> w.stats(3 * 10**9)
+    BandwidthStats(bytes_per_s=25.0, count=2, mean=25.0, min_size=20, max_size=30)
+    """
+
+    def __init__(self, window: int) -> None:
+        if isinstance(window, bool) or not isinstance(window, int):
+            raise TypeError(f'window must be an int, got {type(window).__name__}')
+        if window < 1:
+            raise ValueError(f'window must be >= 1, got {window}')
+        self.times: deque[int] = deque(maxlen=window)
+        self.sizes: deque[int] = deque(maxlen=window)
+
+    def add(self, stamp_ns: int, size: int) -> None:
+        """Record one message of ``size`` bytes received at ``stamp_ns``."""
+        if size < 0:
+            raise ValueError(f'size must be >= 0, got {size}')
+        self.times.append(stamp_ns)
+        self.sizes.append(size)
+
+    def stats(self, now_ns: int) -> BandwidthStats | None:
+        """Return the statistics at ``now_ns``, or None before two messages.
+
+        A clock that went back before the window's first arrival empties the window.
+        """
+        if len(self.times) < 2:
+            return None
+        if now_ns <= self.times[0]:
+            self.times.clear()
+            self.sizes.clear()
+            return None
+        total = sum(self.sizes)
+        count = len(self.sizes)
+        return BandwidthStats(total / ((now_ns - self.times[0]) * 1e-9), count, total / count,
+                              min(self.sizes), max(self.sizes))

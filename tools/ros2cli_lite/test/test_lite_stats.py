@@ -58,3 +58,26 @@ def test_validation():
         RateWindow(0)
     with pytest.raises(TypeError, match='window must be an int, got float'):
         RateWindow(2.0)
+
+
+def test_bandwidth_window_against_a_hand_computation():
+    from ros2cli_lite.stats import BandwidthStats, BandwidthWindow
+    w = BandwidthWindow(3)
+    assert w.stats(10) is None
+    for t_ns, size in ((0, 100), (500_000_000, 300), (10**9, 200), (2 * 10**9, 400)):
+        w.add(t_ns, size)
+    # the window keeps the last 3 messages: 300 + 200 + 400 bytes from t = 0.5 s to now = 2.5 s
+    got = w.stats(2_500_000_000)
+    assert got == BandwidthStats(900 / 2.0, 3, 300.0, 200, 400)
+    assert got.format() == ('450 B/s from 3 messages\n'
+                            '\tMessage size mean: 300 B min: 200 B max: 400 B')
+    # a clock that goes back before the first arrival resets the window
+    assert w.stats(0) is None and w.stats(3 * 10**9) is None
+
+
+def test_bandwidth_units():
+    from ros2cli_lite.stats import BandwidthStats
+    assert BandwidthStats(999.4, 2, 10.0, 5, 15).format().startswith('999 B/s')
+    assert BandwidthStats(1000.0, 2, 1500.0, 1000, 2000).format() == (
+        '1.00 KB/s from 2 messages\n\tMessage size mean: 1.50 KB min: 1.00 KB max: 2.00 KB')
+    assert BandwidthStats(2.5e6, 2, 1.0e6, 0, 2e6).format().startswith('2.50 MB/s')

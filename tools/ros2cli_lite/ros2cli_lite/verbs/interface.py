@@ -57,7 +57,10 @@ def register(commands: argparse._SubParsersAction) -> None:
                        help='Show all comments, including for nested interface definitions')
     group.add_argument('--no-comments', action='store_true',
                        help='Show no comments or whitespace')
-    p.add_argument('type', help="Show an interface definition (e.g. 'std_msgs/msg/String')")
+    p.add_argument('type', action=_TypeOrStdin,
+                   help="Show an interface definition (e.g. 'std_msgs/msg/String'). Passing "
+                        "'-' reads the argument from stdin (e.g. 'ros2 topic type /chatter | "
+                        "ros2 interface show -').")
     p.set_defaults(func=show_main, _help_parser=p)
 
     p = verbs.add_parser('proto', help='Output an interface prototype')
@@ -65,6 +68,21 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('--no-quotes', action='store_true',
                    help='if true output has no outer quotes.')
     p.set_defaults(func=proto_main, _help_parser=p)
+
+
+class _TypeOrStdin(argparse.Action):
+    """Store the type name; ``-`` reads it from the first line of a standard input pipe."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        import sys
+        if values == '-':
+            if sys.stdin.isatty():
+                parser.error('expected stdin pipe')
+            values = sys.stdin.readline().strip()
+        if not values:
+            parser.error('the passed value is empty')
+        setattr(namespace, self.dest, values)
 
 
 def _unknown_package_as_ros2cli(func: Callable[[argparse.Namespace], int]

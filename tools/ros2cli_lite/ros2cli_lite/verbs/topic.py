@@ -1,4 +1,4 @@
-"""``ros2 topic list | info | type | find | echo | pub | hz``."""
+"""``ros2 topic list | info | type | find | echo | pub | hz | bw``."""
 
 from __future__ import annotations
 
@@ -33,6 +33,7 @@ QOS_LIVELINESSES = ('system_default', 'automatic', 'manual_by_topic', 'unknown',
                     'best_available')
 DEFAULT_TRUNCATE_LENGTH = 128
 DEFAULT_WINDOW_SIZE = 10000
+DEFAULT_BW_WINDOW_SIZE = 100
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -161,6 +162,16 @@ def register(commands: argparse._SubParsersAction) -> None:
                         'never appeared or no rate could be computed')
     add_discovery_arguments(p)
     p.set_defaults(func=hz_main, _help_parser=p)
+
+    p = verbs.add_parser('bw', help='Display bandwidth used by topic')
+    p.add_argument('topic_name', metavar='topic',
+                   help='Topic name to monitor for bandwidth utilization')
+    p.add_argument('--window', '-w', type=positive_int, default=DEFAULT_BW_WINDOW_SIZE,
+                   metavar='WINDOW',
+                   help='maximum window size, in # of messages, for calculating rate '
+                        f'(default: {DEFAULT_BW_WINDOW_SIZE})')
+    add_discovery_arguments(p)
+    p.set_defaults(func=bw_main, _help_parser=p)
 
 
 def _add_qos_arguments(parser: argparse.ArgumentParser, entity: str, default: str) -> None:
@@ -692,3 +703,32 @@ def hz_main(args: argparse.Namespace) -> int:
     if not printed:
         raise CliError(f'No rate computed for [{topic}] within {args.timeout:g} s')
     return 0
+
+
+# ------------------------------------------------------------------------------ bw
+
+def bw_main(args: argparse.Namespace) -> int:
+    """Print the received bandwidth about once a second until Ctrl-C.
+
+    The sizes are those of the serialised messages (CDR, with its 4-byte header), as
+    ros2cli measures them; ``sensor_data`` QoS.
+    """
+    from rclpy.qos import qos_profile_sensor_data
+
+    from ros2cli_lite.stats import BandwidthWindow
+    topic = absolute(args.topic_name)
+    window = BandwidthWindow(args.window)
+    with RosSession(discovery_from_args(args)) as session:
+        msg_class = _resolve_message_class(session, topic, None, None, blocking=True)
+        session.node.create_subscription(
+            msg_class, topic, lambda raw: window.add(time.monotonic_ns(), len(raw)),
+            qos_profile_sensor_data, raw=True)
+        print(f'Subscribed to [{topic}]')
+        next_print = time.monotonic() + 1.0
+        while True:
+            session.spin_once(0.05)
+            if time.monotonic() >= next_print:
+                next_print += 1.0
+                stats = window.stats(time.monotonic_ns())
+                if stats is not None:
+                    print(stats.format(), flush=True)
