@@ -19,6 +19,7 @@ import sys
 import time
 
 from eye_arm_nodes.cores.brain import counted, si_text
+from eye_arm_nodes.cores.tinman.follow import REPLAYING
 from eye_arm_nodes.report.run_report import (
     RunRecord,
     Segment,
@@ -37,6 +38,11 @@ from eye_arm_nodes.supervision.process_graph import (
 #: RBF network.
 DEFAULT_MODELS = ('maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'mbms', 'maxt_frank',
                   'classic', 'rbf', 'maxmin_mbms')
+
+
+def stamp_seconds(stamp) -> float:
+    """A builtin_interfaces/Time as seconds."""
+    return stamp.sec + 1e-9 * stamp.nanosec
 
 
 def progress_bar(fraction: float, width: int = 30) -> str:
@@ -179,6 +185,7 @@ def run(args) -> int:
         # each example online; its progress is recorded until the trainings are done)
         step = time.monotonic()
         client.record_learning = True
+        client.record_postures(True)   # the person's posture at each example
         response = client.set_behaviour('watch')
         if not response.success:
             raise RuntimeError(f'watch refused: {response.message}')
@@ -199,6 +206,9 @@ def run(args) -> int:
                         show_progress)
         client.wait_behaviour('idle', timeout=30.0 * n_poses, on_tick=show_progress)
         state = client.state
+        client.spin_for(0.2)   # the joint states after the last ready
+        client.record_postures(False)
+        record.readies = client.postures.records
         timings['watch'] = time.monotonic() - step
         say(f'watch done: {state.n_train} train + {state.n_test} test examples '
             f'in {timings["watch"]:.0f} s')
@@ -274,8 +284,14 @@ def run(args) -> int:
         client.set_master_mode('hold')
         response = client.set_behaviour('repeat')
         if response.success:
+            # TINMAN first brings the arm to the first command; the replayed time begins
+            # with the state that says so (stamped by TINMAN in the recording's clock)
             t_repeat = client.node.get_clock().now().nanoseconds * 1e-9
-            client.wait_behaviour('repeat', 30.0, guard)
+            client.wait_for(lambda: client.state.status.startswith(
+                (REPLAYING, 'repeat done', 'repeat stopped')), 60.0,
+                'the repeat to reach its first command', guard)
+            if client.state.status.startswith(REPLAYING):
+                t_repeat = stamp_seconds(client.state.header.stamp)
             client.wait_behaviour('idle', 600.0, guard)
             record.segments.append(Segment(
                 'repeat', t_repeat, client.node.get_clock().now().nanoseconds * 1e-9))

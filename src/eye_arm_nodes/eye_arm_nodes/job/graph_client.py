@@ -9,7 +9,7 @@ from collections.abc import Callable
 import json
 import time
 
-from apprentice_msgs.msg import LearningProgress, TinmanState
+from apprentice_msgs.msg import ImitationDone, LearningProgress, TinmanState
 from apprentice_msgs.srv import Evaluate, SetBehaviour, TrainModel
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -17,7 +17,10 @@ from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+
+from eye_arm_nodes.report.person import PostureLog
 
 
 def progress_dict(msg: LearningProgress) -> dict:
@@ -63,7 +66,37 @@ class GraphClient:
         self.record_learning = False
         self.node.create_subscription(LearningProgress, '/eye_arm/learning_progress',
                                       self._on_learning, 100)
+        #: the master's joint state at each of its readies (the person's posture at each
+        #: example of a watch), between :meth:`record_postures` True and False
+        self.postures = PostureLog()
+        self._posture_subs: list = []
         self._clients: dict = {}
+
+    def record_postures(self, on: bool) -> None:
+        """Start (True) or stop keeping the master's posture at each of its readies.
+
+        The subscriptions exist only meanwhile: the master's joint states come at 100 Hz.
+        Stopping resolves the readies still waiting (:meth:`PostureLog.finish`).
+        """
+        if on and not self._posture_subs:
+            self._posture_subs = [
+                self.node.create_subscription(JointState, '/master/joint_states',
+                                              self._on_master_joints, 50),
+                self.node.create_subscription(ImitationDone, '/master/imitation_done',
+                                              self._on_imitation_done, 10)]
+        elif not on and self._posture_subs:
+            for sub in self._posture_subs:
+                self.node.destroy_subscription(sub)
+            self._posture_subs = []
+            self.postures.finish()
+
+    def _on_master_joints(self, msg: JointState) -> None:
+        self.postures.joints(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec,
+                             msg.name, msg.position)
+
+    def _on_imitation_done(self, msg: ImitationDone) -> None:
+        self.postures.ready(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec,
+                            msg.copied)
 
     def _on_state(self, msg: TinmanState) -> None:
         self.state = msg

@@ -18,7 +18,7 @@ import numpy as np
 from eye_arm_nodes.cores.brain import EyeArmBrain
 from eye_arm_nodes.cores.memory import atomic_write_bytes, atomic_write_json
 from eye_arm_nodes.cores.scenarios import get_scenario
-from eye_arm_nodes.report import plots
+from eye_arm_nodes.report import person, plots
 from fuzzy_core.eye_arm import FUZZY_KINDS
 from rtx_sim import commands
 
@@ -57,6 +57,9 @@ class RunRecord:
     #: the neuron's learning progress messages (dicts of
     #: :func:`eye_arm_nodes.job.graph_client.progress_dict`) during the watch and training
     learning: list = field(default_factory=list)
+    #: the master's joint state at each of its readies during the watch (dicts of
+    #: :class:`eye_arm_nodes.report.person.PostureLog` records): the person's postures
+    readies: list = field(default_factory=list)
 
 
 def save_record(record: RunRecord) -> Path:
@@ -71,7 +74,7 @@ def save_record(record: RunRecord) -> Path:
         'segments': [[s.name, s.start, s.end] for s in record.segments],
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
         'timings': record.timings, 'follow_by_cv': record.follow_by_cv,
-        'learning': record.learning}, sort_keys=False)
+        'learning': record.learning, 'readies': record.readies}, sort_keys=False)
     return path
 
 
@@ -89,7 +92,7 @@ def load_record(run_dir: Path) -> RunRecord:
         [Segment(n, float(a), float(b)) for n, a, b in data.get('segments', [])],
         data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
         data.get('timings', {}), bool(data.get('follow_by_cv', False)),
-        list(data.get('learning', [])))
+        list(data.get('learning', [])), list(data.get('readies', [])))
 
 
 def live_curves(learning: list[dict]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -176,12 +179,182 @@ def tracking_errors(master: Track, apprentice: Track, segment: Segment,
     reference = master_at(t)
     still = np.sqrt(np.mean((reference - reference.mean(axis=0)) ** 2, axis=0))
     return {'n': int(mask.sum()), 'duration': float(t[-1] - t[0]), 'rmse': raw.tolist(),
-            'rmse_aligned': aligned.tolist(), 'lag': best, 'rmse_still': still.tolist()}
+            'rmse_aligned': aligned.tolist(), 'lag': best, 'rmse_still': still.tolist(),
+            'better_than_still': (aligned < still).tolist()}
+
+
+def replay_shift(recording: Path, n_commands: int, follow: Segment, repeat: Segment) -> float:
+    """Seconds from a command given in the follow to the same command replayed in the repeat.
+
+    TINMAN's repeat buffer keeps the follow's commands with their times from the first one,
+    and the replay gives each at that time after the replay began (``repeat.start``, the
+    state that said so). The first command of the follow is read from the recording; when
+    it holds none the follow segment's start stands in for it.
+    """
+    from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
+    try:
+        first = repeat_buffer_from_recording(recording, n_commands).times[0]
+    except ValueError:
+        first = follow.start
+    return repeat.start - first
+
+
+def shifted(track: Track, shift: float) -> Track:
+    """``track`` moved ``shift`` seconds later."""
+    return Track(track.t + shift, track.cmd)
+
+
+def still_verdicts(tracking: dict, joints) -> list[str]:
+    """Report lines naming each segment and joint not better than standing still.
+
+    Examples
+    --------
+    >>> print(still_verdicts({'follow': {'rmse': [1.0, 1.0], 'better_than_still': [True, False],
+    ...                                  'rmse_aligned': [1.0, 5.0], 'rmse_still': [3.0, 4.0]}},
+    ...                      ('shoulder', 'elbow'))[0])
+    **follow, elbow: not better than standing still** (aligned RMSE 5.00 deg, still 4.00 deg).
+    """
+    lines = []
+    for name, err in tracking.items():
+        if 'rmse' not in err:
+            continue
+        for c, joint in enumerate(joints):
+            if not err['better_than_still'][c]:
+                unit = commands.joint_unit(joint)
+                lines.append(f'**{name}, {joint}: not better than standing still** '
+                             f'(aligned RMSE {err["rmse_aligned"][c]:.2f} {unit}, still '
+                             f'{err["rmse_still"][c]:.2f} {unit}).')
+    return lines + [''] if lines else []
 
 
 def _to_units(values: np.ndarray, joints) -> list[float]:
     """Normalised errors -> degrees for shoulder/elbow, millimetres for z."""
     return [float(v) * commands.joint_span(j) for v, j in zip(values, joints, strict=True)]
+
+
+def person_postures(readies: list[dict], scenario: str, targets: np.ndarray) -> np.ndarray:
+    """The person's posture (normalised) for each example of ``targets``; NaN rows unknown.
+
+    ``readies`` are the main job's records of the master's readies during the watch
+    (:class:`eye_arm_nodes.report.person.PostureLog`); each is matched to the example whose
+    command it named as copied (:func:`eye_arm_nodes.report.person.match_postures`).
+    """
+    sc = get_scenario(scenario)
+    targets = np.asarray(targets, dtype=float)
+    rows = [(r['copied'], person.master_posture(r['names'], r['positions'], sc.master_arm,
+                                                sc.master_kind, sc.n_commands))
+            for r in readies if len(r['copied']) == sc.n_commands]
+    if not rows:
+        return np.full(targets.shape, np.nan)
+    return person.match_postures(targets, np.array([c for c, _ in rows]),
+                                 np.array([q for _, q in rows]))
+
+
+def against_person(record: RunRecord, brain: EyeArmBrain, evals: dict, out: Path) -> dict:
+    """Errors against the person's posture, the imitation floor and each model's worst pose.
+
+    Returns the ``against_person`` entry of ``figures.json`` (empty without readies) and
+    draws ``worst_poses.png``: the eye image of each model's worst held-out pose.
+    """
+    sc = get_scenario(record.scenario)
+    spans = np.array([commands.joint_span(j) for j in sc.joints])
+    if not record.readies or not evals:
+        return {}
+    sets = [w for w in ('train', 'test') if any(w in e for e in evals.values())]
+    targets = {w: next(e[w].targets for e in evals.values() if w in e) for w in sets}
+    postures = {w: person_postures(record.readies, record.scenario, targets[w]) for w in sets}
+    result: dict = {
+        'readies': len(record.readies),
+        'matched': {w: int(np.all(np.isfinite(postures[w]), axis=1).sum()) for w in sets},
+        'floor': {w: person.scored(targets[w], postures[w], spans) for w in sets},
+        'models': {}, 'worst_test_pose': {}}
+    maps = []
+    eyes = brain.memory.arrays('test')[0] if 'test' in sets else np.zeros((0, 0))
+    shape = brain.memory.eye_shape()
+    for kind, res in evals.items():
+        result['models'][kind] = {w: person.scored(res[w].predictions, postures[w], spans)
+                                  for w in sets if w in res}
+        if 'test' not in res:
+            continue
+        pred, cmd, truth = res['test'].predictions, targets['test'], postures['test']
+        known = bool(np.all(np.isfinite(truth), axis=1).any())
+        reference = truth if known else cmd
+        i = person.worst_pose(pred, reference, spans)
+        if i < 0:
+            continue
+        err = (pred[i] - reference[i]) * spans
+        result['worst_test_pose'][kind] = {
+            'index': i, 'against': 'person' if known else 'command',
+            'command': (cmd[i] * spans).tolist(),
+            'person': (truth[i] * spans).tolist() if known else None,
+            'prediction': (pred[i] * spans).tolist(), 'error': err.tolist()}
+        if shape is not None and len(eyes) > i:
+            maps.append((f'{kind}: test pose {i}\nerror ' + ', '.join(
+                f'{v:+.1f}' for v in err), eyes[i]))
+    if maps:
+        plots.plot_maps(maps, shape, out / 'worst_poses.png')
+        result['worst_image'] = 'worst_poses.png'
+    return result
+
+
+def person_lines(result: dict, joints) -> list[str]:
+    """The report's section on the errors against the person's posture."""
+    if not result:
+        return ['## Against the person\'s posture', '', 'Not available: the run did not '
+                'record the master\'s posture at its readies.', '']
+    units = {j: commands.joint_unit(j) for j in joints}
+
+    def cells(scores: dict, key: str) -> list[str]:
+        return [f'{v:.2f}' if math.isfinite(v) else '-' for v in scores[key]]
+
+    test_floor = result['floor'].get('test')
+    lines = ['## Against the person\'s posture', '',
+             'An example pairs the image of the person\'s arm with the command the '
+             'apprentice held; the person copied that posture with an imitation error. Here '
+             'the predictions on the held-out poses are scored against the posture the '
+             'person actually took (the master\'s joint state when it said "ready", matched '
+             'to the example by the posture it copied; '
+             f'{result["matched"].get("test", 0)} of the test and '
+             f'{result["matched"].get("train", 0)} of the training examples matched). The '
+             '"imitation floor" row scores the commands themselves against the person\'s '
+             'postures on the same poses: the error the imitation puts into the examples.',
+             '', '| model | ' + ' | '.join(
+                 f'test RMSE {j} ({units[j]}) | test max {j}' for j in joints) + ' |',
+             '|---|' + '---|' * (2 * len(joints))]
+    for kind, scores in result['models'].items():
+        if 'test' in scores:
+            rmse, mx = cells(scores['test'], 'rmse'), cells(scores['test'], 'max_error')
+            lines.append(f'| {kind} | ' + ' | '.join(
+                f'{r} | {m}' for r, m in zip(rmse, mx, strict=True)) + ' |')
+    if test_floor is not None:
+        rmse, mx = cells(test_floor, 'rmse'), cells(test_floor, 'max_error')
+        lines.append('| imitation floor (commands) | ' + ' | '.join(
+            f'{r} | {m}' for r, m in zip(rmse, mx, strict=True)) + ' |')
+    train_floor = result['floor'].get('train')
+    if train_floor is not None and train_floor['n']:
+        lines += ['', 'Imitation error on the training examples (RMSE of the commands against '
+                  'the person\'s postures): ' + ', '.join(
+                      f'{j} {v:.2f} {units[j]}'
+                      for j, v in zip(joints, train_floor['rmse'], strict=True)) + '.']
+    worst = result.get('worst_test_pose', {})
+    if worst:
+        lines += ['', '### Worst held-out pose of each model', '',
+                  'The held-out pose with the largest error of each model (against the '
+                  'person\'s posture where known, else the command), in '
+                  + ', '.join(f'{units[j]} ({j})' for j in joints) + '.', '',
+                  '| model | test pose | command | person | prediction | error |',
+                  '|---|---|---|---|---|---|']
+
+        def pose(values) -> str:
+            return ' / '.join(f'{v:.1f}' for v in values) if values is not None else '-'
+
+        for kind, w in worst.items():
+            lines.append(f'| {kind} | {w["index"]} | {pose(w["command"])} | '
+                         f'{pose(w["person"])} | {pose(w["prediction"])} | '
+                         f'{" / ".join(f"{v:+.1f}" for v in w["error"])} |')
+        if 'worst_image' in result:
+            lines += ['', f'![eye images of the worst held-out poses]({result["worst_image"]})']
+    return lines + ['']
 
 
 def plot_weights(brain: EyeArmBrain, kinds, path: Path) -> None:
@@ -235,6 +408,7 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         if cv:
             figures['models'][kind]['cv'] = {'folds': record.trained[kind].get('cv_folds'),
                                              'rmse': _to_units(np.array(cv), sc.joints)}
+    figures['against_person'] = against_person(record, brain, evals, out)
     plot_weights(brain, kinds, out / 'weights.png')
     plot_outputs(evals, sc.joints, out / 'outputs.png')
     has_history = plots.plot_history(brain.histories, out / 'training.png')
@@ -258,18 +432,33 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         follow = next((seg for seg in record.segments if seg.name == 'follow'), None)
         for seg in record.segments:
             reference = tracks['master']
+            reproduction = None
             if seg.name == 'repeat' and follow is not None:
                 # a repeat reproduces the demonstration: compare with the master as it moved
-                # during the follow, shifted to the repeat's start
-                shift = seg.start - follow.start
-                reference = Track(reference.t + shift, reference.cmd)
+                # during the follow, moved in time as the replay moved the follow's commands
+                shift = replay_shift(record.recording, sc.n_commands, follow, seg)
+                reference = shifted(reference, shift)
                 tracks['master (demonstration, replayed)'] = reference
+                # and the apprentice's own follow: how well the repeat reproduces it
+                reproduction = tracking_errors(shifted(tracks['apprentice'], shift),
+                                               tracks['apprentice'], seg)
             err = tracking_errors(reference, tracks['apprentice'], seg)
             if 'rmse' in err:
-                err['rmse'] = _to_units(np.array(err['rmse']), sc.joints)
-                err['rmse_aligned'] = _to_units(np.array(err['rmse_aligned']), sc.joints)
-                err['rmse_still'] = _to_units(np.array(err['rmse_still']), sc.joints)
+                for key in ('rmse', 'rmse_aligned', 'rmse_still'):
+                    err[key] = _to_units(np.array(err[key]), sc.joints)
+                if reproduction is not None and 'rmse' in reproduction:
+                    err['shift'] = shift
+                    err['vs_follow'] = {
+                        'rmse': _to_units(np.array(reproduction['rmse']), sc.joints),
+                        'rmse_aligned': _to_units(np.array(reproduction['rmse_aligned']),
+                                                  sc.joints),
+                        'lag': reproduction['lag']}
             figures['tracking'][seg.name] = err
+        if 'rmse' in figures['tracking'].get('repeat', {}) and \
+                'rmse' in figures['tracking'].get('follow', {}):
+            rep, fol = figures['tracking']['repeat'], figures['tracking']['follow']
+            rep['minus_follow'] = [r - f for r, f in zip(rep['rmse_aligned'],
+                                                          fol['rmse_aligned'], strict=True)]
         plot_tracking(tracks, record.segments, sc.joints, out / 'tracking.png')
 
     lines = [f'# Robot apprentice: {record.scenario.upper()} scenario', '',
@@ -298,7 +487,9 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         epochs = m['epochs'] if m['epochs'] is not None else '-'
         secs = f'{m["train_seconds"]:.2f}' if m['train_seconds'] is not None else '-'
         lines.append(f'| {kind} | {epochs} | {secs} | ' + ' | '.join(cells) + ' |')
-    lines += ['', '![outputs against targets](outputs.png)', '',
+    lines += ['', '![outputs against targets](outputs.png)', '']
+    lines += person_lines(figures['against_person'], sc.joints)
+    lines += [
               '## Weights', '', 'Each weight modulates one cell of the '
               f'{brain.eye.rows} x {brain.eye.cols} eye (thesis Figs. 6.9, 6.11, 6.14, 6.22): '
               'fuzzy weights read as pictures of the arm\'s envelope ("rules in weights"); '
@@ -330,21 +521,41 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                   f'**{record.demo}**. RMSE between the master\'s and the apprentice\'s '
                   'postures (thesis angles), raw and after removing the follow delay '
                   '(the lag that minimises the error). For the repeat, the reference is '
-                  'the master\'s demonstration as it was followed, shifted to the start of '
-                  'the repeat. "still" is the error an apprentice standing at the mean '
-                  'posture would make: the size of the movement.', '',
+                  'the master\'s demonstration as it was followed, moved in time as the '
+                  'replay moved the follow\'s commands (TINMAN first brings the arm to the '
+                  'first command, then replays each at its time after the first). "still" '
+                  'is the error an apprentice standing at the mean '
+                  'posture would make: the size of the movement; a segment whose aligned '
+                  'error is not below it is marked **not better than standing still**.', '',
                   '| segment | duration (s) | lag (s) | ' + ' | '.join(
-                      f'RMSE {j} ({commands.joint_unit(j)}) | aligned {j} | still {j}'
-                      for j in sc.joints) + ' |', '|---|---|---|' + '---|' * (3 * len(sc.joints))]
+                      f'RMSE {j} ({commands.joint_unit(j)}) | aligned {j} | still {j} | '
+                      f'{j} better than still?' for j in sc.joints) + ' |',
+                  '|---|---|---|' + '---|' * (4 * len(sc.joints))]
         for name, err in figures['tracking'].items():
             if 'rmse' not in err:
-                lines.append(f'| {name} | - | - |' + ' - |' * (3 * len(sc.joints)))
+                lines.append(f'| {name} | - | - |' + ' - |' * (4 * len(sc.joints)))
                 continue
             cells = [f'{err["rmse"][c]:.2f} | {err["rmse_aligned"][c]:.2f} | '
-                     f'{err["rmse_still"][c]:.2f}' for c in range(len(sc.joints))]
+                     f'{err["rmse_still"][c]:.2f} | '
+                     + ('yes' if err['better_than_still'][c]
+                        else '**not better than standing still**')
+                     for c in range(len(sc.joints))]
             lines.append(f'| {name} | {err["duration"]:.1f} | {err["lag"]:.2f} | '
                          + ' | '.join(cells) + ' |')
-        lines += ['', '![tracking](tracking.png)', '']
+        lines.append('')
+        lines += still_verdicts(figures['tracking'], sc.joints)
+        repeat = figures['tracking'].get('repeat', {})
+        if 'vs_follow' in repeat:
+            lines += ['The repeat against the follow it replays: aligned RMSE minus the '
+                      "follow's, " + ', '.join(
+                          f'{j} {d:+.2f} {commands.joint_unit(j)}'
+                          for j, d in zip(sc.joints, repeat['minus_follow'], strict=True))
+                      + '; the apprentice\'s posture in the repeat against its posture in '
+                      'the follow (same replayed time, aligned): ' + ', '.join(
+                          f'{j} {v:.2f} {commands.joint_unit(j)}' for j, v in zip(
+                              sc.joints, repeat['vs_follow']['rmse_aligned'], strict=True))
+                      + '.', '']
+        lines += ['![tracking](tracking.png)', '']
     if record.timings:
         lines += ['## Timings', '', '| step | wall time (s) |', '|---|---|']
         lines += [f'| {k} | {v:.1f} |' for k, v in record.timings.items()]
