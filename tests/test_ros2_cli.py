@@ -559,10 +559,15 @@ def test_help(ros2):
 # ----------------------------------------------------------------------------- ros2cli parity
 
 HIDDEN_NODE = '''
+import time
+
+from geometry_msgs.msg import PointStamped
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+
+STAMP_AGE_NS = 2_000_000_000  # /stamped messages carry a stamp 2 s in the past
 
 
 def main():
@@ -570,10 +575,15 @@ def main():
     node = rclpy.create_node('_hidden_fixture')
     hidden = node.create_publisher(String, '/_hidden_chatter', 10)
     visible = node.create_publisher(String, '/from_hidden', 10)
+    stamped = node.create_publisher(PointStamped, '/stamped', 10)
 
     def tick():
         hidden.publish(String(data='psst'))
         visible.publish(String(data='hello'))
+        msg = PointStamped()
+        ns = time.time_ns() - STAMP_AGE_NS
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+        stamped.publish(msg)
 
     def answer(request, response):
         response.success = True
@@ -596,7 +606,7 @@ main()
 
 @pytest.fixture(scope='module')
 def hidden_node(ros2: Ros2, tmp_path_factory) -> subprocess.Popen:
-    """A hidden node with a hidden topic, a visible topic and a hidden service."""
+    """A hidden node: a hidden topic, visible ones (``/stamped`` 2 s old), a hidden service."""
     folder = tmp_path_factory.mktemp('hidden')
     script = folder / 'hidden_fixture.py'
     script.write_text(HIDDEN_NODE)
@@ -658,7 +668,7 @@ def test_hidden_node_info_needs_include_hidden(ros2, hidden_node):
     assert '    /_hidden_service: std_srvs/srv/Trigger' in lines
 
 
-def test_hidden_services_flag_after_the_verb(ros2, hidden_node):
+def test_hidden_services_flag_after_the_verb(ros2, talker, hidden_node):
     wait_until(lambda: '/_hidden_service' in ros2.run(
         'service', 'list', '--include-hidden-services').stdout.splitlines(),
         'the hidden service in `service list --include-hidden-services`')
@@ -863,3 +873,26 @@ def test_interface_show_reads_stdin(ros2):
     assert (shown.returncode, shown.stdout) == (0, 'string data\n'), shown.stderr
     empty = run_with_input(ros2, '\n', 'interface', 'show', '-')
     assert empty.returncode == 2 and 'the passed value is empty' in empty.stderr
+
+
+def test_topic_delay(ros2, hidden_node, talker):
+    proc = ros2.start('topic', 'delay', '/stamped')
+    try:
+        lines = read_lines_until(proc, lambda lines: any(
+            x.startswith('\tmin:') for x in lines))
+    finally:
+        stop(proc)
+    stats = next((x for x in lines if x.startswith('\tmin:')), None)
+    assert stats is not None, lines
+    mean = float(re.fullmatch(r'average delay: (\d+\.\d{3})',
+                              lines[lines.index(stats) - 1]).group(1))
+    parts = re.fullmatch(r'\tmin: (\d+\.\d{3})s max: (\d+\.\d{3})s std dev: '
+                         r'(\d+\.\d{5})s window: (\d+)', stats)
+    assert parts, stats
+    low, high, std = (float(v) for v in parts.groups()[:3])
+    # every message is received after it was sent, and it was stamped 2 s before that
+    assert low >= 2.0 - 1e-3
+    assert low - 1e-3 <= mean <= high + 1e-3 and std <= (high - low) / 2 + 1e-3
+    assert int(parts.group(4)) >= 1
+    # std_msgs/String has no header
+    assert_clean_error(ros2.run('topic', 'delay', '/talk'), 'msg does not have header')

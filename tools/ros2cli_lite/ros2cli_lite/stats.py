@@ -1,4 +1,4 @@
-"""Receive-rate statistics of ``ros2 topic hz`` and bandwidth of ``ros2 topic bw``.
+"""Statistics of ``ros2 topic hz`` (receive rate), ``bw`` (bandwidth) and ``delay``.
 
 The rate is the inverse of the mean interval between consecutive arrivals over a sliding
 window of the last ``window`` intervals; min, max and the population standard deviation are
@@ -235,3 +235,63 @@ class BandwidthWindow:
         count = len(self.sizes)
         return BandwidthStats(total / ((now_ns - self.times[0]) * 1e-9), count, total / count,
                               min(self.sizes), max(self.sizes))
+
+
+class DelayWindow:
+    r"""Sliding window of header-stamp delays for ``ros2 topic delay``.
+
+    As ros2cli, the first message (and any after the clock went back) only starts the
+    window: the delays of the following messages are kept, the last ``window`` of them.
+
+    Parameters
+    ----------
+    window : int
+        The number of most recent delays kept, ``>= 1``.
+
+    Examples
+    --------
+    >>> w = DelayWindow(10)
+    >>> for now, stamp in ((100, 90), (200, 150), (300, 280)):
+    ...     w.add(now, stamp)
+    >>> list(w.delays)
+    [50, 20]
+    >>> w.format()
+    'average delay: 0.000\n\tmin: 0.000s max: 0.000s std dev: 0.00000s window: 2'
+    """
+
+    def __init__(self, window: int) -> None:
+        if isinstance(window, bool) or not isinstance(window, int):
+            raise TypeError(f'window must be an int, got {type(window).__name__}')
+        if window < 1:
+            raise ValueError(f'window must be >= 1, got {window}')
+        self.delays: deque[int] = deque(maxlen=window)
+        self.first_ns: int | None = None
+        self.received = 0
+        self.reported = 0
+
+    def add(self, now_ns: int, stamp_ns: int) -> None:
+        """Record a message stamped ``stamp_ns`` received at ``now_ns`` (both in ns)."""
+        self.received += 1
+        if self.first_ns is None or self.first_ns > now_ns:
+            self.first_ns = now_ns
+            self.delays.clear()
+            return
+        self.delays.append(now_ns - stamp_ns)
+
+    def format(self) -> str | None:
+        r"""The lines to print now: the statistics, ``no new messages``, or None (nothing yet).
+
+        Returns
+        -------
+        str or None
+            ``average delay: D\n\tmin: As max: Bs std dev: Cs window: N`` (seconds,
+            population standard deviation) when messages came since the last call.
+        """
+        if not self.delays:
+            return None
+        if self.received == self.reported:
+            return 'no new messages'
+        self.reported = self.received
+        arr = np.fromiter(self.delays, dtype=np.float64) * 1e-9
+        return (f'average delay: {arr.mean():.3f}\n\tmin: {arr.min():.3f}s '
+                f'max: {arr.max():.3f}s std dev: {arr.std():.5f}s window: {arr.size}')

@@ -81,3 +81,19 @@ def test_bandwidth_units():
     assert BandwidthStats(1000.0, 2, 1500.0, 1000, 2000).format() == (
         '1.00 KB/s from 2 messages\n\tMessage size mean: 1.50 KB min: 1.00 KB max: 2.00 KB')
     assert BandwidthStats(2.5e6, 2, 1.0e6, 0, 2e6).format().startswith('2.50 MB/s')
+
+
+def test_delay_window_against_a_hand_computation():
+    from ros2cli_lite.stats import DelayWindow
+    w = DelayWindow(2)
+    assert w.format() is None
+    # (receive, stamp) in ns; the first message only starts the window
+    for now, stamp in ((10**9, 0), (2 * 10**9, 10**9 + 5 * 10**8), (3 * 10**9, 2 * 10**9),
+                       (4 * 10**9, 2 * 10**9)):
+        w.add(now, stamp)
+    # the window keeps the last two delays: 1.0 s and 2.0 s
+    assert w.format() == ('average delay: 1.500\n\tmin: 1.000s max: 2.000s std dev: 0.50000s '
+                          'window: 2')
+    assert w.format() == 'no new messages'
+    w.add(5 * 10**8, 0)  # the clock went back: start again
+    assert w.format() is None

@@ -1,4 +1,4 @@
-"""``ros2 topic list | info | type | find | echo | pub | hz | bw``."""
+"""``ros2 topic list | info | type | find | echo | pub | hz | bw | delay``."""
 
 from __future__ import annotations
 
@@ -172,6 +172,15 @@ def register(commands: argparse._SubParsersAction) -> None:
                         f'(default: {DEFAULT_BW_WINDOW_SIZE})')
     add_discovery_arguments(p)
     p.set_defaults(func=bw_main, _help_parser=p)
+
+    p = verbs.add_parser('delay', help='Display delay of topic from timestamp in header')
+    p.add_argument('topic_name', metavar='topic', help='Topic name to calculate the delay for')
+    p.add_argument('--window', '-w', type=positive_int, default=DEFAULT_WINDOW_SIZE,
+                   metavar='WINDOW',
+                   help='window size, in # of messages, for calculating the delay '
+                        f'(default: {DEFAULT_WINDOW_SIZE})')
+    add_discovery_arguments(p)
+    p.set_defaults(func=delay_main, _help_parser=p)
 
 
 def _add_qos_arguments(parser: argparse.ArgumentParser, entity: str, default: str) -> None:
@@ -732,3 +741,36 @@ def bw_main(args: argparse.Namespace) -> int:
                 stats = window.stats(time.monotonic_ns())
                 if stats is not None:
                     print(stats.format(), flush=True)
+
+
+# ------------------------------------------------------------------------------ delay
+
+def delay_main(args: argparse.Namespace) -> int:
+    """Print the delay from ``header.stamp`` to reception about once a second until Ctrl-C.
+
+    The reception time is the system clock (``--use-sim-time`` is not supported); a type
+    without a ``header`` field fails with ros2cli's ``msg does not have header``.
+    """
+    from rclpy.qos import qos_profile_sensor_data
+
+    from ros2cli_lite.stats import DelayWindow
+    topic = absolute(args.topic_name)
+    window = DelayWindow(args.window)
+    with RosSession(discovery_from_args(args)) as session:
+        msg_class = _resolve_message_class(session, topic, None, None, blocking=True)
+        if 'header' not in msg_class.get_fields_and_field_types():
+            raise CliError('msg does not have header')
+
+        def callback(msg: Any) -> None:
+            stamp = msg.header.stamp
+            window.add(time.time_ns(), stamp.sec * 1_000_000_000 + stamp.nanosec)
+
+        session.node.create_subscription(msg_class, topic, callback, qos_profile_sensor_data)
+        next_print = time.monotonic() + 1.0
+        while True:
+            session.spin_once(0.05)
+            if time.monotonic() >= next_print:
+                next_print += 1.0
+                text = window.format()
+                if text is not None:
+                    print(text, flush=True)
