@@ -530,3 +530,14 @@ def test_scenario_heartbeat_speaks_on_a_terminal_only_and_options_are_strict(cap
     with pytest.raises(SystemExit):
         parse_args(['--poses', '12', '--bogus'])
     assert 'unrecognized arguments: --bogus' in capsys.readouterr().err
+
+
+def test_scenario_pose_plan_option_takes_tinmans_plans_only(capsys):
+    from eye_arm_nodes.cores.tinman.plans import POSE_PLANS
+    from eye_arm_nodes.job.apprentice_scenario import parse_args
+    assert parse_args([]).pose_plan == 'thesis'
+    for plan in POSE_PLANS:
+        assert parse_args(['--pose-plan', plan]).pose_plan == plan
+    with pytest.raises(SystemExit):
+        parse_args(['--pose-plan', 'zigzag'])
+    assert "invalid choice: 'zigzag'" in capsys.readouterr().err

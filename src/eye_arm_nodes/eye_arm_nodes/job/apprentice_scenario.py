@@ -93,6 +93,11 @@ def parse_args(argv):
                         help='teaching poses (default: 97 in 2d, 190 in 3d)')
     parser.add_argument('--test-poses', type=int, default=None,
                         help='poses held out for test (default: 9 in 2d, 15 in 3d)')
+    parser.add_argument('--pose-plan', choices=('thesis', 'covering', 'active'),
+                        default='thesis',
+                        help='teaching plan of the watch: the thesis\' serpentine, poses '
+                        'that cover what the camera sees, or each next pose where the poses '
+                        'taught so far leave most doubt (TINMAN\'s pose_plan)')
     parser.add_argument('--models', default=','.join(DEFAULT_MODELS),
                         help='comma-separated model kinds to train')
     parser.add_argument('--follow-model', default='',
@@ -144,7 +149,7 @@ def run(args) -> int:
         9 if args.scenario == '2d' else 15)
     overrides = {'tinman': {'n_poses': n_poses, 'n_test': n_test, 'model_kind': 'maxmin_mbms',
                             'auto_train': False, 'follow_mode': args.follow_mode,
-                            'wake_on_start': False}}
+                            'pose_plan': args.pose_plan, 'wake_on_start': False}}
     # the neuron's background refits of the classic model use the epochs trained here, and
     # its running CV the folds used here, so the training takes the online models
     overrides['eye_arm_neuron'] = {'online_classic_epochs': args.epochs,
@@ -157,7 +162,7 @@ def run(args) -> int:
     models = [m for m in args.models.split(',') if m]
     timings: dict[str, float] = {}
     record = RunRecord(args.scenario, out, memory_dir, recording, demo=args.demo,
-                       timings=timings)
+                       timings=timings, pose_plan=args.pose_plan)
     say(f'run directory {out}')
     # --quiet-nodes: the nodes' output goes to their logs only (it was echoed unprefixed)
     graph = ProcessGraph(specs, log_dir=out / 'logs', echo=not args.quiet_nodes)
@@ -189,7 +194,8 @@ def run(args) -> int:
         response = client.set_behaviour('watch')
         if not response.success:
             raise RuntimeError(f'watch refused: {response.message}')
-        say(f'watch: {n_poses} poses ({n_test} held out); the master imitates the apprentice')
+        say(f'watch: {n_poses} poses ({n_test} held out, {args.pose_plan} plan); the master '
+            'imitates the apprentice')
         last = [-1.0, time.monotonic()]
         terminal = sys.stdout.isatty()
 

@@ -60,6 +60,8 @@ class RunRecord:
     #: the master's joint state at each of its readies during the watch (dicts of
     #: :class:`eye_arm_nodes.report.person.PostureLog` records): the person's postures
     readies: list = field(default_factory=list)
+    #: TINMAN's teaching plan of the watch (``thesis``, ``covering`` or ``active``)
+    pose_plan: str = 'thesis'
 
 
 def save_record(record: RunRecord) -> Path:
@@ -74,7 +76,8 @@ def save_record(record: RunRecord) -> Path:
         'segments': [[s.name, s.start, s.end] for s in record.segments],
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
         'timings': record.timings, 'follow_by_cv': record.follow_by_cv,
-        'learning': record.learning, 'readies': record.readies}, sort_keys=False)
+        'learning': record.learning, 'readies': record.readies,
+        'pose_plan': record.pose_plan}, sort_keys=False)
     return path
 
 
@@ -92,7 +95,8 @@ def load_record(run_dir: Path) -> RunRecord:
         [Segment(n, float(a), float(b)) for n, a, b in data.get('segments', [])],
         data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
         data.get('timings', {}), bool(data.get('follow_by_cv', False)),
-        list(data.get('learning', [])), list(data.get('readies', [])))
+        list(data.get('learning', [])), list(data.get('readies', [])),
+        str(data.get('pose_plan', 'thesis')))
 
 
 def live_curves(learning: list[dict]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -396,7 +400,8 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
     figures: dict = {'scenario': record.scenario, 'timings': record.timings,
                      'n_train': brain.memory.count('train'),
                      'n_test': brain.memory.count('test'), 'models': {},
-                     'follow_model': record.follow_model, 'demo': record.demo}
+                     'follow_model': record.follow_model, 'demo': record.demo,
+                     'pose_plan': record.pose_plan}
     for kind in kinds:
         figures['models'][kind] = {
             which: {'rmse': _to_units(res.rmse, sc.joints),
@@ -464,7 +469,7 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
     lines = [f'# Robot apprentice: {record.scenario.upper()} scenario', '',
              f'Run directory: `{out.name}`. Memory generation: `{record.memory_gen.name}`. '
              f'{figures["n_train"]} training and {figures["n_test"]} test examples from "the '
-             'human imitates the robot".', '',
+             f'human imitates the robot", taught with the {record.pose_plan} pose plan.', '',
              '## Eye-arm models: errors per joint', '',
              'RMSE and maximum error on the training and the held-out test examples '
              '(degrees for shoulder and elbow, millimetres for z), and the RMSE of a k-fold '
