@@ -1,0 +1,51 @@
+<?xml version="1.0"?>
+<!-- The 2D scenario of the thesis: the apprentice RTX imitates a person's arm seen from
+     above. The same nodes, names, namespaces and parameters as
+     `ros2 run eye_arm_nodes bringup` with scenario 2d; parameters come from
+     config/scenario_2d.yaml, the arguments below override some of them.
+     Every node but the recorder ends the launch when it exits (on_exit="shutdown"). -->
+<launch>
+  <arg name="memory_dir" default="" description="TINMAN's memory directory ('' = none: sleep and wake are refused)"/>
+  <arg name="appearance" default="skin" description="the person's arm as the cameras see it: skin | grey | black | arm2"/>
+  <arg name="follow_mode" default="open_loop" description="TINMAN's follow mode: open_loop | closed_loop"/>
+  <arg name="respawn" default="false" description="start a node again, from a warm spare, when its process dies (all but the recorder)"/>
+  <arg name="record" default="false" description="record the run (joint states, commands, TINMAN's state) with the recorder"/>
+  <arg name="record_file" default="apprentice_2d.mcap" description="MCAP file the recorder writes when record:=true"/>
+  <let name="scenario" value="2d"/>
+  <let name="params" value="$(find-pkg-share eye_arm_nodes)/config/scenario_2d.yaml"/>
+
+  <node pkg="eye_arm_nodes" exec="rtx_driver" name="rtx_driver" namespace="apprentice"
+        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <param from="$(var params)"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="master_arm" name="master_arm" namespace="master"
+        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <param from="$(var params)"/>
+    <param name="appearance" value="$(var appearance)" type="str"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="camera" name="human_overhead" namespace="human_overhead"
+        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <param from="$(var params)"/>
+    <param name="camera" value="human_overhead"/>
+    <param name="appearance" value="$(var appearance)" type="str"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="camera" name="apprentice_overhead"
+        namespace="apprentice_overhead" respawn="$(var respawn)" on_exit="shutdown"
+        output="screen">
+    <param from="$(var params)"/>
+    <param name="camera" value="apprentice_overhead"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="eye_arm_neuron" name="eye_arm_neuron" namespace="eye_arm"
+        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <param from="$(var params)"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="tinman" name="tinman" namespace="tinman"
+        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <param from="$(var params)"/>
+    <param name="memory_dir" value="$(var memory_dir)" type="str"/>
+    <param name="follow_mode" value="$(var follow_mode)" type="str"/>
+  </node>
+  <include file="$(dirname)/recorder.launch.xml" if="$(var record)">
+    <arg name="record_file" value="$(var record_file)"/>
+  </include>
+</launch>
