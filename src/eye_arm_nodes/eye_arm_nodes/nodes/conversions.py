@@ -201,3 +201,24 @@ def seconds_to_stamp(msg_type, seconds: float):
         raise ValueError(f'seconds must be a finite number >= 0, got {seconds}')
     ns = int(round(float(seconds) * 1e9))
     return msg_type(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def progress_to_msg(msg_type, progress, joints, spans_si, stamp, serving: str):
+    """An apprentice_msgs/LearningProgress of the online learner's progress.
+
+    ``msg_type`` is the message class, ``progress`` an
+    :class:`eye_arm_nodes.cores.online.Progress`; the CV RMSE goes out in normalised units
+    and, times ``spans_si``, in SI (rad, m), kinds x joints row-major.
+    """
+    msg = msg_type()
+    msg.header.stamp = stamp
+    msg.n_examples = int(progress.n_examples)
+    msg.cv_folds = int(progress.cv_folds)
+    msg.joints = list(joints)
+    msg.model_kinds = list(progress.kinds)
+    msg.n_fitted = [int(v) for v in progress.n_fitted]
+    msg.current = [bool(v) for v in progress.current]
+    msg.cv_rmse = [float(v) for v in progress.cv_rmse.ravel()]
+    msg.cv_rmse_si = [float(v) for v in (progress.cv_rmse * np.asarray(spans_si)).ravel()]
+    msg.serving = serving
+    return msg

@@ -49,9 +49,15 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from sensor_msgs.msg import Image
 
-from eye_arm_nodes.cores.brain import EyeArmBrain, counted, describe_known, parse_options
+from eye_arm_nodes.cores.brain import (
+    EyeArmBrain,
+    counted,
+    describe_known,
+    pair_views,
+    parse_options,
+)
 from eye_arm_nodes.cores.memory import MemoryStore
-from eye_arm_nodes.cores.online import ONLINE_CLASSIC_EPOCHS, REFIT_KINDS, Progress
+from eye_arm_nodes.cores.online import ONLINE_CLASSIC_EPOCHS, REFIT_KINDS
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.nodes.conversions import (
     array_to_command,
@@ -59,44 +65,12 @@ from eye_arm_nodes.nodes.conversions import (
     command_to_array,
     eye_to_array,
     image_to_grey,
+    progress_to_msg,
     stamp_to_seconds,
 )
 from eye_arm_nodes.nodes.params import declare
 from eye_arm_nodes.nodes.spin import run_node
 from fuzzy_core.eye_arm import MODEL_KINDS
-
-
-def pair_views(first: np.ndarray, t_first: float,
-               second: tuple[float, np.ndarray, object] | None,
-               tolerance: float) -> tuple[np.ndarray, bool] | None:
-    """Stack the second camera's eye under the first one's, if taken close enough in time.
-
-    Parameters
-    ----------
-    first : numpy.ndarray, shape (rows, cols)
-        Eye of the first camera's image, taken at ``t_first`` (s).
-    second : (t, eye, stamp) or None
-        The second camera's newest eye and its time (s).
-    tolerance : float
-        Largest accepted ``|t - t_first|`` (s).
-
-    Returns
-    -------
-    (numpy.ndarray of shape (2 rows, cols), bool) or None
-        The stacked eye and whether the second view is the older one (its stamp then
-        stamps the pair); None when there is no second view within ``tolerance`` or its
-        eye has another shape.
-
-    Examples
-    --------
-    >>> eye, older = pair_views(np.zeros((1, 2)), 1.0, (0.95, np.ones((1, 2)), None), 0.1)
-    >>> eye.tolist(), older
-    ([[0.0, 0.0], [1.0, 1.0]], True)
-    """
-    if second is None or abs(second[0] - t_first) > tolerance or \
-            second[1].shape != first.shape:
-        return None
-    return np.vstack([first, second[1]]), second[0] < t_first
 
 
 class EyeArmNeuron(Node):
@@ -236,9 +210,10 @@ class EyeArmNeuron(Node):
         """Publish the online learner's progress (nothing with online learning off)."""
         if self.brain.learner is None:
             return
+        brain = self.brain
         self.progress_pub.publish(progress_to_msg(
-            self.brain.learner.progress(), self.brain.joints, self.brain.spans_si,
-            self.get_clock().now().to_msg(), self.brain.serving_kind()))
+            LearningProgress, brain.learner.progress(), brain.joints, brain.spans_si,
+            self.get_clock().now().to_msg(), brain.serving_kind()))
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         """Refuse an active model that is unknown or not trained (saying which it is)."""
@@ -440,23 +415,6 @@ class EyeArmNeuron(Node):
         response.n_train = self.brain.memory.count('train')
         response.n_test = self.brain.memory.count('test')
         return response
-
-
-def progress_to_msg(progress: Progress, joints, spans_si, stamp,
-                    serving: str) -> LearningProgress:
-    """A LearningProgress message of the learner's progress (CV RMSE in normalised and SI)."""
-    msg = LearningProgress()
-    msg.header.stamp = stamp
-    msg.n_examples = int(progress.n_examples)
-    msg.cv_folds = int(progress.cv_folds)
-    msg.joints = list(joints)
-    msg.model_kinds = list(progress.kinds)
-    msg.n_fitted = [int(v) for v in progress.n_fitted]
-    msg.current = [bool(v) for v in progress.current]
-    msg.cv_rmse = [float(v) for v in progress.cv_rmse.ravel()]
-    msg.cv_rmse_si = [float(v) for v in (progress.cv_rmse * np.asarray(spans_si)).ravel()]
-    msg.serving = serving
-    return msg
 
 
 def main(args=None) -> None:
