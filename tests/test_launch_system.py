@@ -92,3 +92,25 @@ def test_2d_launch_file_runs_and_stops_cleanly_on_sigint(tmp_path):
     assert [name for name, pid in pids.items() if alive(pid)] == []
     assert 'SIGKILL' not in text                # every node stopped on SIGINT or SIGTERM
     assert (run_dir / 'logs' / 'tinman.log').is_file()
+
+
+def test_ros2_launch_verb_runs_the_workspace_runner_and_reports_bad_files(tmp_path):
+    """``ros2 launch`` as a user types it: --show-args lists the file's arguments with their
+    defaults (the real ros2 launch's layout), an unknown file is an error naming it."""
+    env = env_for(100 + os.getpid() % 60)
+    shown = ros2('launch', 'eye_arm_nodes', 'apprentice_2d.launch.xml', '--show-args', env=env)
+    assert shown.returncode == 0, shown.stderr
+    assert shown.stdout.startswith("Arguments (pass arguments as '<name>:=<value>'):")
+    for name in ('memory_dir', 'follow_mode', 'respawn', 'record'):
+        assert f"    '{name}':" in shown.stdout
+    assert "(default: 'open_loop')" in shown.stdout
+    missing = ros2('launch', 'eye_arm_nodes', 'no_such.launch.xml', env=env)
+    assert missing.returncode == 1
+    assert "'no_such.launch.xml' was not found" in missing.stdout + missing.stderr
+    bad = tmp_path / 'bad.launch.xml'
+    bad.write_text('<launch>\n  <node pkg="eye_arm_nodes" exec="tinman" name="t"/>\n'
+                   '  <timer period="1.0"/>\n</launch>\n')
+    refused = ros2('launch', str(bad), env=env)
+    assert refused.returncode == 1
+    text = refused.stdout + refused.stderr
+    assert 'timer' in text and f'{bad}:3' in text, text

@@ -20,7 +20,8 @@ from ros2cli_lite.errors import CliError
 DESCRIPTION = (
     'ros2 is an extensible command-line tool for ROS 2.\n\n'
     'This is ros2cli_lite, a small rclpy implementation of the ros2cli verbs run, pkg,\n'
-    'topic, service, node, interface and param for ROS 2 installed from PyPI wheels.')
+    'topic, service, node, interface and param for ROS 2 installed from PyPI wheels;\n'
+    'launch hands XML and YAML launch files to the workspace\'s launch runner.')
 
 
 class Terminated(Exception):
@@ -44,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     >>> build_parser().parse_args(['pkg', 'prefix', 'std_msgs']).package_name
     'std_msgs'
     """
-    from ros2cli_lite.verbs import interface, node, param, pkg, run, service, topic
+    from ros2cli_lite.verbs import interface, launch, node, param, pkg, run, service, topic
     parser = argparse.ArgumentParser(
         prog='ros2', description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -54,7 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(
         title='Commands', metavar='<command>', dest='command',
         description='Call `ros2 <command> -h` for more detailed usage.')
-    for module in (interface, node, param, pkg, run, service, topic):
+    for module in (interface, launch, node, param, pkg, run, service, topic):
         module.register(commands)
     parser.set_defaults(_help_parser=parser)
     return parser
