@@ -164,6 +164,7 @@ def test_a_corrupt_newest_generation_is_refused_and_the_previous_one_is_woken(me
                        f'TINMAN to wake with the previous generation (age {previous_age})',
                        client=c, graph=graph)
     log = harness.log_text(memgraph['run_dir'], 'tinman')
-    assert f'wake refused {newest.name} by the neuron: load refused:' in log
-    assert 'examples.npz is not a readable npz file' in log
+    # the generation's manifest no longer matches: skipped before the neuron is asked
+    assert f'generation {newest.name} skipped: ' in log
+    assert 'examples.npz has' in log and '(truncated or extended after it was saved)' in log
     assert newest.is_dir() and store.current() == newest     # kept as it was

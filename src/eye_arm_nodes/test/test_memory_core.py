@@ -22,6 +22,7 @@ import pytest
 
 from eye_arm_nodes.cores.brain import EyeArmBrain
 from eye_arm_nodes.cores.memory import (
+    MANIFEST_FILE,
     ExampleMemory,
     MemoryStore,
     atomic_write_json,
@@ -154,14 +155,30 @@ def newest_loadable(store: MemoryStore) -> tuple[int | None, list[str]]:
     (lambda g: np.savez(g / 'examples.npz', format_version=np.array(1)),
      'examples.npz lacks'),
 ])
+@pytest.mark.parametrize('manifests', [True, False])
 def test_a_damaged_newest_generation_is_refused_and_the_previous_one_loads(tmp_path, damage,
-                                                                           message):
+                                                                           message,
+                                                                           manifests):
+    """With manifests the damage is found by its checksum, without by the loaders."""
     store = make_generations(tmp_path / 'memory', 3)
     newest = store.current()
+    if not manifests:                 # a store written before manifests existed
+        for gen in store.generations():
+            (gen / MANIFEST_FILE).unlink()
     damage(newest)
     age, messages = newest_loadable(store)
     assert age == 2
-    assert any(message in m for m in messages), messages
+    if manifests:
+        first = message.split()[0]
+        damaged = first if first.endswith(('.npz', '.json')) else \
+            REPEAT_FILE if first == 'times' else TINMAN_FILE
+        assert messages[0].startswith(f'generation {newest.name} skipped: {newest / damaged} '), \
+            messages
+        assert any(fault in messages[0] for fault in (
+            '(its content changed after it was saved)', 'MANIFEST.json lists it',
+            '(truncated or extended after it was saved)')), messages
+    else:
+        assert any(message in m for m in messages), messages
     assert newest.is_dir() and store.current() == newest   # nothing deleted or moved
 
 
@@ -197,7 +214,10 @@ def test_example_memory_refuses_inconsistent_files(tmp_path):
     data = dict(np.load(path))
     for key, value, text in (('train_eyes', np.full((1, 2, 2), 7.0), 'finite in [0, 1]'),
                              ('n_commands', np.array([2, 3]), 'n_commands must be one'),
-                             ('train_commands', np.zeros(2), 'must hold numeric eyes'),
+                             ('train_commands', np.zeros(2), 'must hold float64 eyes'),
+                             ('train_eyes', np.zeros((1, 2, 2), np.float32),
+                              'float64 eyes (p, rows, cols)'),
+                             ('train_sources', np.array([3]), 'string sources'),
                              ('format_version', np.array('1'), 'malformed format version')):
         np.savez(path, **{**data, key: value})
         with pytest.raises(ValueError, match='it is refused') as info:

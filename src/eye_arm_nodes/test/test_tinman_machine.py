@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 
-from eye_arm_nodes.cores.memory import MemoryStore
+from eye_arm_nodes.cores.memory import MANIFEST_FILE, MemoryStore
 from eye_arm_nodes.cores.scenarios import get_scenario
 from eye_arm_nodes.cores.tinman import (
     CHANGEABLE,
@@ -573,6 +573,8 @@ def test_a_wake_the_neuron_does_not_answer_asks_again_then_gives_up(tmp_path):
 def test_a_generation_whose_own_files_are_refused_is_skipped_before_asking_the_neuron(tmp_path):
     good = _generation(tmp_path, 4)
     bad = _generation(tmp_path, 6)
+    for gen in (good, bad):   # a store written before manifests: TINMAN's own checks refuse
+        (gen / MANIFEST_FILE).unlink()
     (bad / TINMAN_FILE).write_text('{"age": "old", "format_version": 1}')
     machine, _ = make(tmp_path)
     machine.request(0.0, 'wake')

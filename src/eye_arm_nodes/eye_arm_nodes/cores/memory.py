@@ -7,23 +7,38 @@ directory are fsynced, the staging directory is renamed to its generation name, 
 the ``CURRENT`` pointer is replaced atomically. A process killed at any moment leaves either
 the previous generation or the new one as ``CURRENT``, never a mixture; a generation that
 fails to load is refused with a clear message and the previous one is kept.
+
+Every generation committed holds a manifest, :data:`MANIFEST_FILE`: the size and SHA-256 of
+each of its files, written at commit time. :meth:`MemoryStore.candidates` verifies it before
+offering a generation, so a bit flip anywhere in any file (even inside a float that still
+parses, or a digit of a JSON file) is refused with a message naming the file, and the
+previous generation is offered instead. The loaders' own checks (npz structure, dtype,
+shape, finite values, versions, JSON types) run as well, manifest or not.
+
+Generations written before manifests existed stay loadable: a generation without a manifest
+is offered (checked by the loaders alone) unless an older generation of the store has one,
+since then this code wrote it and its manifest was lost.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+import hashlib
 import json
 import os
 from pathlib import Path
 import secrets
 import shutil
 from typing import Any
-import zipfile
 
 import numpy as np
 
 from fuzzy_core.atomic import atomic_write, atomic_write_bytes, fsync_dir
+from fuzzy_core.persistence import read_npz
 
 FORMAT_VERSION = 1
 EXAMPLES_FILE = 'examples.npz'
+#: Size and SHA-256 of every file of a generation, written by :meth:`MemoryStore.commit`.
+MANIFEST_FILE = 'MANIFEST.json'
 
 
 def atomic_write_json(path: Path, obj: Any, sort_keys: bool = True) -> None:
@@ -56,9 +71,8 @@ def load_npz(path: Path, required: tuple[str, ...] = ()) -> dict[str, np.ndarray
     if not path.is_file():
         raise ValueError(f'{path} does not exist')
     try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
+        arrays = read_npz(path)
+    except ValueError as exc:
         raise ValueError(f'{path} is not a readable npz file ({exc}); it is refused') from None
     missing = [name for name in required if name not in arrays]
     if missing:
@@ -75,14 +89,33 @@ def load_json_object(path: Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f'{path} does not exist')
-    try:
-        data = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
+    data = parse_json(path, path.read_bytes())
     if not isinstance(data, dict):
         raise ValueError(f'{path} must hold a JSON object; it is refused')
     read_version(path, data.get('format_version', 0))
     return data
+
+
+def _no_constant(name: str) -> None:
+    raise ValueError(f'{name} is not a JSON number (RFC 8259)')
+
+
+def parse_json(path: Path, raw: bytes) -> Any:
+    """Parse strict JSON (UTF-8, no NaN or Infinity); ``ValueError`` naming ``path``.
+
+    Examples
+    --------
+    >>> parse_json(Path('m.json'), b'{"a": [1, 2.5]}')
+    {'a': [1, 2.5]}
+    >>> parse_json(Path('m.json'), b'[NaN]')
+    Traceback (most recent call last):
+    ...
+    ValueError: m.json is not valid JSON (NaN is not a JSON number (RFC 8259)); it is refused
+    """
+    try:
+        return json.loads(raw.decode('utf-8'), parse_constant=_no_constant)
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:
+        raise ValueError(f'{path} is not valid JSON ({exc}); it is refused') from None
 
 
 def read_version(path: Path, value: Any) -> int:
@@ -211,6 +244,10 @@ class ExampleMemory:
         required = ('format_version', 'n_commands') + tuple(
             f'{s}_{k}' for s in cls.SETS for k in ('eyes', 'commands', 'sources'))
         data = load_npz(path, required)
+        version = data['format_version']
+        if version.dtype.kind not in 'iu':
+            raise ValueError(f'{path} has a malformed format version {version.tolist()!r} of '
+                             f'dtype {version.dtype}; accepted: one integer; it is refused')
         read_version(Path(path), data['format_version'])
         n_commands = data['n_commands']
         if n_commands.shape != () or n_commands.dtype.kind not in 'iu' or \
@@ -222,10 +259,12 @@ class ExampleMemory:
             eyes, cmds, srcs = (data[f'{s}_eyes'], data[f'{s}_commands'],
                                 data[f'{s}_sources'])
             if eyes.ndim != 3 or cmds.ndim != 2 or srcs.ndim != 1 or \
-                    eyes.dtype.kind not in 'fiu' or cmds.dtype.kind not in 'fiu':
-                raise ValueError(f'{path}: {s} set must hold numeric eyes (p, rows, cols), '
-                                 f'commands (p, n) and sources (p,), got shapes {eyes.shape}, '
-                                 f'{cmds.shape}, {srcs.shape}; it is refused')
+                    eyes.dtype != np.float64 or cmds.dtype != np.float64 or \
+                    srcs.dtype.kind != 'U':
+                raise ValueError(f'{path}: {s} set must hold float64 eyes (p, rows, cols), '
+                                 f'float64 commands (p, n) and string sources (p,), got '
+                                 f'{eyes.dtype} {eyes.shape}, {cmds.dtype} {cmds.shape} and '
+                                 f'{srcs.dtype} {srcs.shape}; it is refused')
             if not (len(eyes) == len(cmds) == len(srcs)):
                 raise ValueError(f'{path}: {s} set has {len(eyes)} eyes, {len(cmds)} commands '
                                  f'and {len(srcs)} sources; it is refused')
@@ -238,6 +277,113 @@ class ExampleMemory:
                 except ValueError as exc:
                     raise ValueError(f'{path}: {exc}; it is refused') from None
         return memory
+
+
+def _file_digest(path: Path) -> tuple[int, str]:
+    """(size in bytes, SHA-256 hex) of a file."""
+    digest = hashlib.sha256()
+    size = 0
+    with open(path, 'rb') as handle:
+        for block in iter(lambda: handle.read(1 << 20), b''):
+            digest.update(block)
+            size += len(block)
+    return size, digest.hexdigest()
+
+
+def _manifest_bytes(manifest: dict) -> bytes:
+    """The one canonical text of a manifest: compact, sorted keys, ASCII, a newline."""
+    return (json.dumps(manifest, sort_keys=True, separators=(',', ':')) + '\n').encode()
+
+
+def write_manifest(directory: Path) -> dict:
+    """Write :data:`MANIFEST_FILE` of a (staging) generation: size and SHA-256 of its files.
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        The generation; every regular file in it but the manifest is listed.
+
+    Returns
+    -------
+    dict
+        The manifest written: ``{"format_version": 1, "files": {name: {"bytes": int,
+        "sha256": str}}}``.
+    """
+    directory = Path(directory)
+    files = {}
+    for item in sorted(directory.iterdir()):
+        if item.is_file() and item.name != MANIFEST_FILE:
+            size, sha = _file_digest(item)
+            files[item.name] = {'bytes': size, 'sha256': sha}
+    manifest = {'format_version': FORMAT_VERSION, 'files': files}
+    atomic_write_bytes(directory / MANIFEST_FILE, _manifest_bytes(manifest))
+    return manifest
+
+
+def _is_sha256(value: Any) -> bool:
+    return isinstance(value, str) and len(value) == 64 and \
+        all(c in '0123456789abcdef' for c in value)
+
+
+def read_manifest(directory: Path) -> dict:
+    """Read and check a generation's manifest; ``ValueError`` naming it and the fault.
+
+    The manifest must be the canonical text :func:`write_manifest` writes (so that any
+    changed byte is refused, even one that leaves the same JSON), of a format version this
+    program reads, listing each file with an int size >= 0 and a lowercase hex SHA-256.
+    """
+    path = Path(directory) / MANIFEST_FILE
+    if not path.is_file():
+        raise ValueError(f'{path} is missing; it is refused')
+    raw = path.read_bytes()
+    data = parse_json(path, raw)
+    if not isinstance(data, dict) or set(data) != {'format_version', 'files'}:
+        raise ValueError(f'{path} must hold a JSON object of format_version and files, got '
+                         f'{sorted(data) if isinstance(data, dict) else type(data).__name__}; '
+                         'it is refused')
+    read_version(path, data['format_version'])
+    files = data['files']
+    if not isinstance(files, dict):
+        raise ValueError(f'{path}: files must be an object of file names, got '
+                         f'{type(files).__name__}; it is refused')
+    for name, entry in files.items():
+        size = entry.get('bytes') if isinstance(entry, dict) else None
+        if not isinstance(entry, dict) or set(entry) != {'bytes', 'sha256'} or \
+                isinstance(size, bool) or not isinstance(size, int) or size < 0 or \
+                not _is_sha256(entry['sha256']) or not name or '/' in name or \
+                name.startswith('.') or name == MANIFEST_FILE:
+            raise ValueError(f'{path}: the entry of {name!r} is malformed ({entry!r}); '
+                             'accepted: a file name and {"bytes": int >= 0, "sha256": 64 '
+                             'lowercase hex digits}; it is refused')
+    if raw != _manifest_bytes(data):
+        raise ValueError(f'{path} is not in the canonical form this program writes (a byte '
+                         'changed after it was saved); it is refused')
+    return data
+
+
+def verify_generation(directory: Path) -> None:
+    """Check every file of a generation against its manifest; ``ValueError`` for a fault.
+
+    The message names the file (its path) and the fault: the manifest missing or
+    malformed, a listed file missing, of another size (truncated or extended) or of
+    another SHA-256 (its content changed after it was saved).
+    """
+    directory = Path(directory)
+    manifest = read_manifest(directory)
+    for name, entry in sorted(manifest['files'].items()):
+        path = directory / name
+        if not path.is_file():
+            raise ValueError(f'{path} is missing; {MANIFEST_FILE} lists it '
+                             f'({entry["bytes"]} bytes); it is refused')
+        size, sha = _file_digest(path)
+        if size != entry['bytes']:
+            raise ValueError(f'{path} has {size} bytes, {MANIFEST_FILE} records '
+                             f'{entry["bytes"]} (truncated or extended after it was saved); '
+                             'it is refused')
+        if sha != entry['sha256']:
+            raise ValueError(f'{path} has SHA-256 {sha[:16]}..., {MANIFEST_FILE} records '
+                             f'{entry["sha256"][:16]}... (its content changed after it was '
+                             'saved); it is refused')
 
 
 class MemoryStore:
@@ -281,9 +427,12 @@ class MemoryStore:
         list of pathlib.Path
             The ``CURRENT`` generation, then the older committed ones, newest first. When
             ``CURRENT`` is missing or broken while generations exist, every generation,
-            newest first (a generation is complete once renamed from staging).
+            newest first (a generation is complete once renamed from staging). A generation
+            whose files do not match its manifest (:func:`verify_generation`), or that has
+            no manifest although an older generation has one, is left out.
         list of str
-            Messages about a broken ``CURRENT`` pointer (empty when it is sound).
+            Messages about a broken ``CURRENT`` pointer and about each generation left out
+            (which, and why); empty when all is sound.
 
         Notes
         -----
@@ -308,9 +457,62 @@ class MemoryStore:
         if current is None:
             if not problems and not (self.root / self.POINTER).exists():
                 return [], problems
-            return gens[::-1], problems
-        older = [g for g in gens if g.name < current.name]
-        return [current] + older[::-1], problems
+            ordered = gens[::-1]
+        else:
+            ordered = [current] + [g for g in gens if g.name < current.name][::-1]
+        manifested = [g.name for g in gens if (g / MANIFEST_FILE).exists()]
+        sound = []
+        for gen in ordered:
+            problem = self._verify(gen, manifested)
+            if problem:
+                problems.append(f'generation {gen.name} skipped: {problem}')
+            else:
+                sound.append(gen)
+        return sound, problems
+
+    @staticmethod
+    def _verify(gen: Path, manifested: list[str]) -> str:
+        """Why a generation cannot be offered ('' when it can)."""
+        if not (gen / MANIFEST_FILE).exists():
+            older = [name for name in manifested if name < gen.name]
+            if older:
+                return (f'{gen / MANIFEST_FILE} is missing, but the older {older[0]} has one '
+                        '(this program writes one in every generation); it is refused')
+            return ''   # written before manifests: the loaders' checks alone
+        try:
+            verify_generation(gen)
+        except (ValueError, OSError) as exc:
+            return str(exc)
+        return ''
+
+    def load_newest(self, load: Callable[[Path], Any]) -> tuple[Path | None, Any, list[str]]:
+        """Load the newest generation that loads completely.
+
+        Parameters
+        ----------
+        load : callable
+            ``load(path)`` reads every file of a generation, raising ``ValueError`` (or
+            ``OSError``) for one it refuses.
+
+        Returns
+        -------
+        (pathlib.Path or None, object, list of str)
+            The generation loaded (None when none loads), what ``load`` returned, and the
+            messages: a broken pointer, and each generation skipped with why.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> MemoryStore(tempfile.mkdtemp()).load_newest(print)
+        (None, None, [])
+        """
+        candidates, messages = self.candidates()
+        for gen in candidates:
+            try:
+                return gen, load(gen), messages
+            except (ValueError, OSError) as exc:
+                messages.append(f'generation {gen.name} skipped: {exc}')
+        return None, None, messages
 
     def generations(self) -> list[Path]:
         """Committed generation directories, oldest first."""
@@ -331,8 +533,13 @@ class MemoryStore:
         raise FileExistsError(f'no free staging name in {self.root}')
 
     def commit(self, staging: Path) -> Path:
-        """Make a staged generation the current one; return its directory."""
+        """Make a staged generation the current one; return its directory.
+
+        Its manifest (:func:`write_manifest`) is written first, then every file and the
+        directory are fsynced, the directory renamed and ``CURRENT`` replaced.
+        """
         staging = Path(staging)
+        write_manifest(staging)
         for item in staging.iterdir():
             if item.is_file():
                 with open(item, 'rb') as handle:
@@ -351,9 +558,20 @@ class MemoryStore:
         shutil.rmtree(staging, ignore_errors=True)
 
     def _prune(self, current: Path) -> None:
+        """Remove the generations beyond ``keep``, each renamed away first.
+
+        A generation is renamed out of the ``gen-*`` names (atomic) before it is deleted,
+        so that a process killed while deleting leaves no half-deleted generation to be
+        offered, only a ``.trash-*`` directory that the next prune removes.
+        """
         gens = self.generations()
         for old in gens[:-self.keep]:
             if old != current:
-                shutil.rmtree(old, ignore_errors=True)
-        for stale in self.root.glob('.staging-*'):
+                trash = self.root / f'.trash-{old.name}-{secrets.token_hex(4)}'
+                try:
+                    os.rename(old, trash)
+                except OSError:
+                    continue
+                shutil.rmtree(trash, ignore_errors=True)
+        for stale in (*self.root.glob('.staging-*'), *self.root.glob('.trash-*')):
             shutil.rmtree(stale, ignore_errors=True)
