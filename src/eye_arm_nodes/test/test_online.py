@@ -280,5 +280,10 @@ def test_training_a_refit_kind_waits_for_its_refit_and_takes_it():
         np.testing.assert_allclose(a.cv_rmse, b.cv_rmse, atol=1e-12)
         np.testing.assert_allclose(a.rmse, b.rmse, atol=1e-12)
         np.testing.assert_allclose(online.predict(X[4]), offline.predict(X[4]), atol=1e-12)
+        # the training reports the time the refit spent fitting, not the instant it took
+        # to hand its model over
+        assert a.duration == online.learner.seconds['rbf'] > 0.0
+        c = online.train('maxmin_alpha')           # one pass: the sum of its 9 updates
+        assert c.duration == online.learner.seconds['maxmin_alpha'] > 0.0
     finally:
         online.learner.close()

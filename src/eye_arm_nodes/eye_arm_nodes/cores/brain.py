@@ -270,8 +270,10 @@ class EyeArmBrain:
         Returns
         -------
         TrainResult
-            Epochs, wall time (training only), training RMSE and, with ``cv_folds``, the
-            cross-validated RMSE per joint (normalised units).
+            Epochs, wall time (training only; for a model taken from the online learner the
+            time it spent learning these examples, :attr:`OnlineLearner.seconds`), training
+            RMSE and, with ``cv_folds``, the cross-validated RMSE per joint (normalised
+            units).
         """
         if kind not in MODEL_KINDS:
             raise ValueError(f'unknown model kind {kind!r}; accepted: ' + ', '.join(MODEL_KINDS))
@@ -294,14 +296,15 @@ class EyeArmBrain:
         else:
             cv_rmse = cross_validate(kind, X, Y, k=int(cv_folds), **(options or {})) \
                 if cv_folds else None
-        start = time.perf_counter()
         if online is not None:
-            model, summary = online
+            # the time it took to learn these examples: its one-pass updates, or its refit
+            model, summary, duration = online
             self.tracking.add(kind)
         else:
+            start = time.perf_counter()
             summary = model.fit(X, Y)
+            duration = time.perf_counter() - start
             self.tracking.discard(kind)
-        duration = time.perf_counter() - start
         self.models[kind] = model
         self.active = kind
         self.histories[kind] = [float(v) for v in getattr(summary, 'history', [])]

@@ -37,6 +37,7 @@ from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass
 import logging
 import threading
+import time
 
 import numpy as np
 
@@ -104,12 +105,14 @@ def refit(kind: str, X: np.ndarray, Y: np.ndarray, options: dict, cv_folds: int)
     -------
     tuple
         (model, :class:`~fuzzy_core.eye_arm.FitSummary`, CV RMSE per joint or None when
-        there are fewer examples than folds).
+        there are fewer examples than folds, seconds the fit took (the CV not included)).
     """
     model = make_model(kind, **options)
+    start = time.perf_counter()
     summary = model.fit(X, Y)
+    seconds = time.perf_counter() - start
     cv = cross_validate(kind, X, Y, k=cv_folds, **options) if len(X) >= cv_folds else None
-    return model, summary, cv
+    return model, summary, cv, seconds
 
 
 def copy_model(model):
@@ -173,6 +176,9 @@ class OnlineLearner:
         self._Y: list[np.ndarray] = []
         self.models: dict = {}
         self._summaries: dict[str, FitSummary] = {}
+        #: seconds each kind's model took to learn what it knows: the sum of its one-pass
+        #: updates, or the fit of the refit that is installed (CV and the fold models aside)
+        self.seconds = {k: 0.0 for k in self.kinds}
         self.n_fitted = {k: 0 for k in self.kinds}
         self.cv = {k: np.full(self.n_outputs, np.nan) for k in self.kinds}
         self.curve: list[CurvePoint] = []
@@ -259,7 +265,9 @@ class OnlineLearner:
         model = self.models.get(kind)
         if model is None:
             model = make_model(kind, **self.options[kind])
+        start = time.perf_counter()
         model.partial_fit(x, y)
+        self.seconds[kind] += time.perf_counter() - start
         self.models[kind] = model
         n = i + 1
         self.n_fitted[kind] = n
@@ -312,7 +320,7 @@ class OnlineLearner:
                 return                       # the examples were cleared since
             self._running[kind] = None
             try:
-                model, summary, cv = future.result()
+                model, summary, cv, seconds = future.result()
             except Exception as exc:  # noqa: BLE001 - logged, the old model stays
                 self.refit_errors.append(f'{kind} on {n} examples: {exc}')
                 _LOG.warning('background refit of %s on %d examples failed: %s', kind, n, exc)
@@ -320,6 +328,7 @@ class OnlineLearner:
                 if n > self.n_fitted[kind]:
                     self.models[kind] = model
                     self._summaries[kind] = summary
+                    self.seconds[kind] = float(seconds)
                     self.n_fitted[kind] = n
                     if cv is not None:
                         self.cv[kind] = np.asarray(cv, dtype=float)
@@ -399,7 +408,8 @@ class OnlineLearner:
         Returns
         -------
         tuple or None
-            (model copy, FitSummary) or None (then fit it).
+            (model copy, FitSummary, seconds it took to learn: :attr:`seconds`) or None
+            (then fit it).
         """
         with self._lock:
             model = self.models.get(kind)
@@ -414,11 +424,12 @@ class OnlineLearner:
                 return None
             copy = copy_model(model)
             summary = self._summaries.get(kind)
+            seconds = self.seconds[kind]
         if summary is None:     # one pass: what fit reports for these kinds
             rmse = np.sqrt(np.mean((copy.predict(X) - Y) ** 2, axis=0))
             summary = FitSummary(epochs=1, train_rmse=rmse,
                                  history=[float(np.sqrt(np.mean(rmse ** 2)))])
-        return copy, summary
+        return copy, summary, seconds
 
     def progress(self) -> Progress:
         """The state to publish."""
