@@ -14,22 +14,15 @@ import os
 import signal
 import sys
 
-from ros2cli_lite import __version__
+from ros2cli_lite import __version__, interrupts
 from ros2cli_lite.errors import CliError
+from ros2cli_lite.interrupts import Terminated
 
 DESCRIPTION = (
     'ros2 is an extensible command-line tool for ROS 2.\n\n'
     'This is ros2cli_lite, a small rclpy implementation of the ros2cli verbs run, pkg,\n'
     'topic, service, node, interface and param for ROS 2 installed from PyPI wheels;\n'
     'launch hands XML and YAML launch files to the workspace\'s launch runner.')
-
-
-class Terminated(Exception):
-    """Raised in the main thread when the process receives SIGTERM."""
-
-
-def _raise_terminated(signum: int, frame: object) -> None:
-    raise Terminated(signum)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -89,10 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     if func is None:
         args._help_parser.print_help()
         return 0
-    try:
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
-    except ValueError:  # not the main thread: leave SIGTERM alone
-        previous = None
+    previous = interrupts.install()   # Ctrl-C and SIGTERM never land inside rclpy
     try:
         result = func(args)
     except CliError as exc:
@@ -115,8 +105,7 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 1
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        interrupts.restore(previous)
     return int(result or 0)
 
 

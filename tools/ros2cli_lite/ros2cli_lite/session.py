@@ -15,6 +15,8 @@ import os
 import time
 from typing import Any, TypeVar
 
+from ros2cli_lite import interrupts
+
 T = TypeVar('T')
 logger = logging.getLogger(__name__)
 
@@ -151,15 +153,22 @@ class RosSession:
 
     def __exit__(self, *exc: object) -> None:
         import rclpy
-        if self._executor is not None:
-            self._executor.shutdown(timeout_sec=0.5)
-        if self.node is not None:
-            self.node.destroy_node()
-        rclpy.try_shutdown()
+        with interrupts.deferred():          # a second Ctrl-C does not cut the clean-up
+            if self._executor is not None:
+                self._executor.shutdown(timeout_sec=0.5)
+            if self.node is not None:
+                self.node.destroy_node()
+            rclpy.try_shutdown()
 
     def spin_once(self, timeout: float = 0.05) -> None:
-        """Run ready callbacks for at most ``timeout`` seconds."""
-        self._executor.spin_once(timeout_sec=timeout)
+        """Run ready callbacks for at most ``timeout`` seconds.
+
+        A Ctrl-C or SIGTERM that comes meanwhile is raised when the spin has returned
+        (:mod:`ros2cli_lite.interrupts`), never inside the executor.
+        """
+        with interrupts.deferred():
+            self._executor.spin_once(timeout_sec=timeout)
+        interrupts.raise_pending()
 
     def spin_for(self, seconds: float) -> None:
         """Spin for ``seconds`` seconds."""
