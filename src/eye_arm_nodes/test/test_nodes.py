@@ -6,7 +6,6 @@ their internal counters visible to the assertions.
 """
 from __future__ import annotations
 
-import os
 import time
 
 from apprentice_msgs.msg import ArmCommand, EyeImage
@@ -15,56 +14,9 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Header
-
-os.environ.setdefault('MUJOCO_GL', 'egl')
-os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-
-
-@pytest.fixture
-def graph():
-    """A context, an executor and a probe node; yields a helper to add nodes and spin."""
-    context = Context()
-    rclpy.init(context=context)
-    executor = SingleThreadedExecutor(context=context)
-    probe = rclpy.create_node('probe', context=context)
-    executor.add_node(probe)
-    nodes = []
-
-    class Graph:
-        def add(self, node_class, namespace='', **kwargs):
-            node = node_class(context=context, namespace=namespace, **kwargs)
-            executor.add_node(node)
-            nodes.append(node)
-            return node
-
-        def spin_until(self, predicate, timeout=15.0):
-            end = time.monotonic() + timeout
-            while not predicate() and time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.02)
-            return predicate()
-
-        def call(self, srv_type, name, request):
-            client = probe.create_client(srv_type, name)
-            assert self.spin_until(client.service_is_ready), f'{name} not available'
-            future = client.call_async(request)
-            assert self.spin_until(future.done)
-            return future.result()
-
-    g = Graph()
-    g.probe = probe
-    try:
-        yield g
-    finally:
-        for node in nodes:
-            executor.remove_node(node)
-            node.destroy_node()
-        probe.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
 def test_rtx_driver_moves_to_accepted_commands_and_counts_refusals(graph):
