@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
@@ -26,6 +27,7 @@ from eye_arm_nodes.cores.memory import (
     ExampleMemory,
     MemoryStore,
     atomic_write_json,
+    atomic_write_npz,
     read_version,
 )
 from eye_arm_nodes.cores.tinman import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
@@ -254,6 +256,31 @@ def test_brain_refuses_a_memory_of_other_joints_and_keeps_its_own(tmp_path):
     assert brain.memory.arrays('train')[1].tolist() == [[0.4, 0.5]]
 
 
+@pytest.mark.parametrize(('edit', 'words'), [
+    ({'active': ['rbf']}, "active must be a model kind (a string), got ['rbf']"),
+    ({'histories': {'rbf': [True]}}, 'histories must map model kinds to lists of finite'),
+    ({'histories': {'rbf': ['12']}}, 'histories must map model kinds to lists of finite'),
+    ({'histories': {'rbf': [2 ** 1100]}}, 'histories must map model kinds to lists of finite'),
+    ({'histories': [0.1]}, 'histories must map model kinds to lists of finite'),
+    ({'eye': [24, 32]}, 'eye must be [12, 16] (the rows and columns of the eye this neuron '
+                        'sees), got [24, 32]'),
+])
+def test_brain_refuses_a_state_of_wrong_types_and_keeps_its_own(tmp_path, edit, words):
+    saved = EyeArmBrain(('shoulder', 'elbow'))
+    saved.add_example('train', np.zeros((12, 16)), [0.1, 0.2])
+    saved.save(tmp_path / 'g')
+    state = json.loads((tmp_path / 'g' / 'brain.json').read_text())
+    atomic_write_json(tmp_path / 'g' / 'brain.json', {**state, **edit})
+    brain = EyeArmBrain(('shoulder', 'elbow'))
+    brain.add_example('train', np.ones((12, 16)), [0.4, 0.5])
+    with pytest.raises(ValueError, match=re.escape(words)):
+        brain.load(tmp_path / 'g')
+    assert brain.memory.arrays('train')[1].tolist() == [[0.4, 0.5]]
+    atomic_write_json(tmp_path / 'g' / 'brain.json', state)     # the saved state loads
+    brain.load(tmp_path / 'g')
+    assert brain.memory.arrays('train')[1].tolist() == [[0.1, 0.2]]
+
+
 def test_repeat_buffer_trim_keeps_the_newest_commands(tmp_path):
     buffer = RepeatBuffer()
     for i in range(10):
@@ -268,6 +295,22 @@ def test_repeat_buffer_trim_keeps_the_newest_commands(tmp_path):
         buffer.trim(0)
     buffer.save(tmp_path / 'r.npz')
     assert RepeatBuffer.load(tmp_path / 'r.npz').arrays()[1].tolist() == c.tolist()
+
+
+@pytest.mark.parametrize(('times', 'commands', 'words'), [
+    (np.arange(3, dtype=np.float32), np.full((3, 2), 0.5), 'must be float64 (as saved), got '
+     'float32 and float64'),
+    (np.arange(3.0), np.full((3, 2), 1, dtype=np.int64), 'got float64 and int64'),
+    (np.arange(3.0), np.full((3, 2), 1.5), 'commands must hold 2 or 3 normalised values in '
+     '[0, 1] each, got shape (3, 2), range [1.5, 1.5]'),
+    (np.arange(3.0), np.full((3, 4), 0.5), 'got shape (3, 4)'),
+])
+def test_repeat_buffer_refuses_other_dtypes_and_commands_out_of_range(tmp_path, times,
+                                                                      commands, words):
+    atomic_write_npz(tmp_path / 'r.npz', format_version=np.array(1), times=times,
+                     commands=commands)
+    with pytest.raises(ValueError, match=re.escape(words)):
+        RepeatBuffer.load(tmp_path / 'r.npz')
 
 
 @pytest.mark.parametrize('umask', [0o022, 0o027])

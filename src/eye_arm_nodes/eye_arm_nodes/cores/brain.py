@@ -377,11 +377,23 @@ class EyeArmBrain:
             raise ValueError(f'{path}: epochs_total must be an int >= 0, got '
                              f'{epochs_total!r}; it is refused')
         histories = state.get('histories', {})
-        try:
-            histories = {str(k): [float(x) for x in v] for k, v in dict(histories).items()}
-        except (TypeError, ValueError):
-            raise ValueError(f'{path}: histories must map model kinds to lists of numbers; '
-                             'it is refused') from None
+        if not isinstance(histories, dict) or not all(
+                isinstance(v, list) and all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) and
+                    abs(x) < 1e300 for x in v)
+                for v in histories.values()):
+            raise ValueError(f'{path}: histories must map model kinds to lists of finite '
+                             'numbers (RMSE after each epoch); it is refused')
+        histories = {str(k): [float(x) for x in v] for k, v in histories.items()}
+        active = state.get('active', '')
+        if not isinstance(active, str):
+            raise ValueError(f'{path}: active must be a model kind (a string), got '
+                             f'{active!r}; it is refused')
+        eye = state.get('eye', [self.eye.rows, self.eye.cols])   # absent in early memories
+        if eye != [self.eye.rows, self.eye.cols]:
+            raise ValueError(f'{path}: eye must be [{self.eye.rows}, {self.eye.cols}] (the '
+                             f'rows and columns of the eye this neuron sees), got {eye!r}; '
+                             'it is refused')
         memory = ExampleMemory.load(directory / 'examples.npz')
         if memory.n_commands != len(self.joints):
             raise ValueError(f'{directory / "examples.npz"} holds {memory.n_commands}-value '
@@ -391,7 +403,7 @@ class EyeArmBrain:
             loaded = load_model(directory / f'model_{kind}.npz')
             models[kind] = loaded[0] if isinstance(loaded, tuple) else loaded
         self.memory, self.models = memory, models
-        self.active = state.get('active', '') if state.get('active') in models else ''
+        self.active = active if active in models else ''
         self.epochs_total = epochs_total
         self.histories = histories
         self.tracking = set()

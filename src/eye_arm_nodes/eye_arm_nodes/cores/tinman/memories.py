@@ -88,14 +88,20 @@ class RepeatBuffer:
         data = load_npz(path, ('format_version', 'times', 'commands'))
         read_version(Path(path), data['format_version'])
         t, c = data['times'], data['commands']
-        if t.ndim != 1 or c.ndim != 2 or t.dtype.kind not in 'fiu' or \
-                c.dtype.kind not in 'fiu':
+        if t.ndim != 1 or c.ndim != 2:
             raise ValueError(f'{path}: times must have shape (p,) and commands (p, k), got '
                              f'{t.shape} and {c.shape}; it is refused')
+        if t.dtype != np.float64 or c.dtype != np.float64:
+            raise ValueError(f'{path}: times and commands must be float64 (as saved), got '
+                             f'{t.dtype} and {c.dtype}; it is refused')
         if len(t) != len(c) or (len(t) and (not np.all(np.isfinite(c)) or
                                              not np.all(np.isfinite(t)) or
                                              np.any(np.diff(t) < 0))):
             raise ValueError(f'{path}: times and commands do not match; it is refused')
+        if len(t) and (c.shape[1] not in (2, 3) or c.min() < 0.0 or c.max() > 1.0):
+            raise ValueError(f'{path}: commands must hold 2 or 3 normalised values in [0, 1] '
+                             f'each, got shape {c.shape}, range [{c.min():g}, {c.max():g}]; '
+                             'it is refused')
         buffer = cls()
         for ti, ci in zip(t, c, strict=True):
             buffer.append(float(ti), ci)
