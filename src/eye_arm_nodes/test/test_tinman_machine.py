@@ -233,14 +233,18 @@ def test_a_pose_without_progress_is_skipped_and_unacknowledged_examples_are_give
     machine.request(0.0, 'learn')
     machine.tick(0.0)
     actions = machine.tick(2.5)                    # the arm never came
-    assert 'pose 1: no progress in move for 2 s, skipped' in texts(actions, warn=True)
+    assert 'pose 1: no progress in move for 2 s, skipped, taught again as pose 3' in \
+        texts(actions, warn=True)
     pose = machine.task.plan[1][0]
     machine.tick(2.6)
     machine.joints(2.7, commands.to_joint('rtx', pose), np.zeros(2))
     assert of(Call, machine.eye(2.8, Eye.OWN, 2.75, 'eye'))
-    machine.tick(4.0)
+    machine.tick(4.0)                               # pose 1 again: it does not come either
+    assert 'pose 3: no progress in move for 2 s, skipped for good' in \
+        texts(machine.tick(4.9), warn=True)
+    machine.tick(5.0)
     assert machine.behaviour is Behaviour.LEARN                # waits for the answer
-    actions = machine.tick(4.9)
+    actions = machine.tick(7.0)
     assert '1 example(s) not acknowledged in 2 s' in texts(actions, warn=True)
     assert 'learn done: 0 examples stored' in texts(actions)
     assert machine.behaviour is Behaviour.IDLE and machine.progress == 1.0
@@ -266,11 +270,23 @@ def test_a_slow_pose_is_waited_for_again_with_its_command_resent_before_it_is_sk
     assert machine.task.phase is TeachPhase.LOOK
     assert of(Call, machine.eye(6.1, Eye.MASTER, 5.95, 'master at rest'))
     assert machine.task.i == 1 and machine.task.waits == 0
-    # the second pose never comes: skipped after 1 + 2 timeouts, not before
+    # the second pose never comes: skipped after 1 + 2 timeouts, not before, and taught
+    # again after the last pose of the plan
+    second = machine.task.plan[1][0]
     assert not any('skipped' in s for s in texts(machine.tick(8.2), warn=True))
     assert not any('skipped' in s for s in texts(machine.tick(10.3), warn=True))
     assert texts(machine.tick(12.4), warn=True) == [
-        'pose 2: no progress in move for 2 s, 3 times; skipped']
+        'pose 2: no progress in move for 2 s, 3 times; skipped, taught again as pose 3']
+    assert machine.task.i == 2 and np.array_equal(machine.task.plan[2][0], second)
+    machine.tick(12.5)
+    assert np.array_equal(machine.current_cmd, second)
+    # a pose taught again that does not come either is skipped for good
+    for t in (14.6, 16.7):
+        machine.tick(t)
+    assert texts(machine.tick(18.8), warn=True) == [
+        'pose 3: no progress in move for 2 s, 3 times; skipped for good']
+    assert machine.behaviour is Behaviour.WATCH and machine.task.i == 3
+    assert len(machine.task.plan) == 3
 
 
 def test_a_missing_service_stops_the_behaviour_without_a_crash():

@@ -59,6 +59,12 @@ class TeachTask:
     waits: int = 0                   # timeouts of the present pose so far
     pending: Pending | None = None   # the training
     active: ActivePlanner | None = None   # the active plan's chooser of the training poses
+    #: poses of the plan as it was made; a skipped one of them is taught again at the end
+    originals: int = -1
+
+    def __post_init__(self) -> None:
+        if self.originals < 0:
+            self.originals = len(self.plan)
 
 
 @dataclass

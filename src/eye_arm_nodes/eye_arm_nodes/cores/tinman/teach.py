@@ -66,8 +66,15 @@ class TeachBehaviour(MachineBase):
                     self._send(now, pose)
                 return
             times = f', {1 + s.pose_retries} times;' if s.pose_retries else ','
+            # once more at the end: moving elsewhere and back starts the master's copy of it
+            # afresh (a pose whose copy never came to rest is not lost for that)
+            again = i < task.originals
+            if again:
+                plan.append((pose, which))
             self._log(f'pose {i + 1}: no progress in {task.phase.value} for '
-                      f'{s.phase_timeout:.0f} s{times} skipped', warn=True)
+                      f'{s.phase_timeout:.0f} s{times} skipped'
+                      + (f', taught again as pose {len(plan)}' if again else ' for good'),
+                      warn=True)
             self._next_pose(now, task)
             return
         if task.phase is TeachPhase.MOVE:
