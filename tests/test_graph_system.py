@@ -179,9 +179,12 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     test taught 42 examples: from those the 3D models do not learn (held-out errors of tens of
     degrees and millimetres), and it passed only when a lucky draw followed.
 
-    The bound is relative to the size of the demonstrated movement ("still": the RMS of the
-    master's movement about its mean, the error of an apprentice that does not move), over the
-    three joints together in normalised command units (shoulder and elbow over 180 deg, z over
+    The follow is judged from the end of the master's lead-in (it first brings its arm from the
+    last teaching pose to the wave's start; a jump there made most of the error and, with the
+    lag the load of the moment gives, most of its spread from run to run). The bound is
+    relative to the size of the demonstrated movement ("still": the RMS of the master's
+    movement about its mean, the error of an apprentice that does not move), over the three
+    joints together in normalised command units (shoulder and elbow over 180 deg, z over
     the column's stroke): the aligned error must stay below 0.6 of "still", which an
     apprentice that does not follow fails. Per joint it is not a fair test in 3D: how far the
     wave moves each joint depends on where the master starts it (one run moved the shoulder
@@ -210,5 +213,6 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     spans = np.array([joint_span(j) for j in ('shoulder', 'elbow', 'z')])   # deg, deg, mm
     aligned = np.linalg.norm(np.asarray(follow['rmse_aligned']) / spans)
     still = np.linalg.norm(np.asarray(follow['rmse_still']) / spans)
-    assert aligned < 0.6 * still, follow
+    report = (out / 'report.md').read_text()
+    assert aligned < 0.6 * still, (follow, report[:4000])
     assert 'no master_command' not in (out / 'logs' / 'eye_arm_neuron.log').read_text()

@@ -5,10 +5,13 @@ import numpy as np
 import pytest
 
 from eye_arm_nodes.cores.demonstration import (
+    APPROACH,
     END_HOLD,
+    LEAD_IN,
     Demonstration,
     named_demonstration,
     received_demonstration,
+    with_lead_in,
 )
 
 JOINTS = ['human_shoulder', 'human_elbow', 'human_wrist']
@@ -24,7 +27,8 @@ def test_playback_holds_each_sample_until_the_next_and_ends_after_the_hold():
     assert at == {99.0: 1.0, 100.0: 1.0, 100.49: 1.0, 100.5: 2.0, 101.9: 2.0, 102.0: 3.0,
                   150.0: 3.0}
     assert not demo.done(102.0 + END_HOLD) and demo.done(102.0 + END_HOLD + 1e-6)
-    assert demo.status(101.0) == {'name': 'steps', 'duration': 2.0, 'elapsed': 1.0}
+    assert demo.status(101.0) == {'name': 'steps', 'duration': 2.0, 'elapsed': 1.0,
+                                  'lead_in': 0.0}
 
 
 @pytest.mark.parametrize(('times', 'values'), [
@@ -77,3 +81,33 @@ def test_the_docstring_examples_run():
     from eye_arm_nodes.cores import demonstration
     result = doctest.testmod(demonstration)
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_a_lead_in_brings_the_arm_smoothly_from_where_it_is_to_the_task_s_start():
+    task = named_demonstration('wave', '3d', rate=50.0, start=7.0)
+    origin = np.array([0.9, 0.95, 0.1])
+    led = with_lead_in(task, origin, rate=50.0)
+    assert led.lead_in == LEAD_IN and led.start == 7.0
+    assert led.duration == pytest.approx(task.duration + LEAD_IN)
+    np.testing.assert_allclose(led.target(7.0), origin)                 # starts where it is
+    np.testing.assert_allclose(led.target(7.0 + APPROACH), task.values[0])
+    np.testing.assert_allclose(led.target(7.0 + LEAD_IN - 0.01), task.values[0])   # held
+    for t in (0.0, 1.0, 5.0, 9.98):       # then the task, LEAD_IN later than on its own
+        np.testing.assert_allclose(led.target(7.0 + LEAD_IN + t), task.target(7.0 + t))
+    # minimum jerk: monotone from origin to start, no step larger than the mid-way one
+    path = np.array([led.target(7.01 + t) for t in np.arange(0.0, APPROACH, 0.02)])
+    steps = np.diff(path, axis=0)
+    direction = np.sign(task.values[0] - origin)
+    assert np.all(steps * direction >= -1e-12)
+    assert np.all(np.abs(steps) <= np.abs(steps[len(steps) // 2]) + 1e-12)
+    assert led.status(8.0)['lead_in'] == LEAD_IN
+
+
+def test_a_lead_in_is_refused_twice_and_for_a_wrong_origin():
+    task = named_demonstration('wave', '2d', rate=50.0, start=0.0)
+    with pytest.raises(ValueError, match='origin must be 2 finite values'):
+        with_lead_in(task, np.array([0.1, 0.2, 0.3]), rate=50.0)
+    with pytest.raises(ValueError, match='origin must be 2 finite values'):
+        with_lead_in(task, np.array([0.1, np.nan]), rate=50.0)
+    with pytest.raises(ValueError, match='lead-in already'):
+        with_lead_in(with_lead_in(task, np.array([0.1, 0.2]), 50.0), np.array([0.1, 0.2]), 50.0)

@@ -84,8 +84,9 @@ def _grey_image(level: int, stamp_s: float) -> Image:
 
 
 def test_neuron_stacks_two_master_views_taken_together(graph):
-    """A second master camera's eye goes under the first one's when their stamps are within
-    view_sync_tolerance; the pair carries the older stamp; a lone first view is held back."""
+    """Each eye of the first master camera waits for the second camera's frame nearest in time
+    (within view_sync_tolerance); the pair carries the older stamp; a first view with no second
+    view in tolerance is given up."""
     from rclpy.parameter import Parameter
 
     from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
@@ -100,18 +101,21 @@ def test_neuron_stacks_two_master_views_taken_together(graph):
     assert graph.spin_until(lambda: first.get_subscription_count() > 0 and
                             second.get_subscription_count() > 0)
     first.publish(_grey_image(255, 100.0))               # no second view yet: held back
-    assert graph.spin_until(lambda: neuron.unpaired == 1)
-    assert graph.spin_until(lambda: (second.publish(_grey_image(0, 100.95)),
-                                     neuron._second is not None)[1])
-    first.publish(_grey_image(255, 101.3))                # 0.35 s apart: not a pair
-    assert graph.spin_until(lambda: neuron.unpaired == 2)
-    assert graph.spin_until(lambda: (first.publish(_grey_image(255, 101.0)), bool(eyes))[1])
+    assert graph.spin_until(lambda: neuron.pairer.waiting == 1)
+    second.publish(_grey_image(0, 100.95))                # 0.95 s later: 100.0 is given up
+    assert graph.spin_until(lambda: neuron.pairer.unpaired == 1)
+    first.publish(_grey_image(255, 101.0))                # 100.95 is near, a nearer may come
+    assert graph.spin_until(lambda: neuron.pairer.waiting == 1)
+    second.publish(_grey_image(0, 100.99))                # still earlier than 101.0: waits on
+    second.publish(_grey_image(0, 101.08))                # later: 100.99 is the nearest
+    assert graph.spin_until(lambda: bool(eyes))
+    assert not eyes[1:] and neuron.pairer.unpaired == 1
     eye = eyes[-1]
     assert (eye.rows, eye.cols) == (24, 16)
     data = np.asarray(eye.data).reshape(24, 16)
     np.testing.assert_allclose(data[:12], 0.0, atol=1e-6)      # first camera: white
     np.testing.assert_allclose(data[12:], 1.0, atol=1e-6)      # second camera: black
-    assert (eye.header.stamp.sec, round(eye.header.stamp.nanosec, -6)) == (100, 950_000_000)
+    assert (eye.header.stamp.sec, round(eye.header.stamp.nanosec, -6)) == (100, 990_000_000)
 
 
 def _example(eye):

@@ -383,6 +383,37 @@ class World:
         q[self._command_indices(arm, c.shape[0])] = q_part
         self.set_targets(arm, q)
 
+    def command(self, arm: str, k: int) -> np.ndarray:
+        """Return the normalised thesis command of an arm's present posture.
+
+        The inverse of :meth:`set_command` for the arm's positions (not its targets), clipped
+        to [0, 1].
+
+        Parameters
+        ----------
+        arm : str
+            One of :attr:`arms`.
+        k : {2, 3}
+            (shoulder, elbow), or (shoulder, elbow, z) for an RTX.
+
+        Returns
+        -------
+        numpy.ndarray, shape (k,)
+
+        Examples
+        --------
+        >>> world = World('scene_2d')
+        >>> world.set_command('human', [0.3, 0.6])
+        >>> _ = world.set_joint_positions('human', world.targets('human'))
+        >>> world.command('human', 2).round(6).tolist()
+        [0.3, 0.6]
+        """
+        kind = self._arm(arm).kind
+        if k not in (2, 3) or (k == 3 and kind != 'rtx'):
+            raise ValueError(f'k must be 2, or 3 for an RTX arm; got {k} for a {kind} arm')
+        q = self.joint_positions(arm)[self._command_indices(arm, k)]
+        return np.clip(commands.to_normalized(kind, q), 0.0, 1.0)
+
     # ------------------------------------------------------------------ time
     def reset(self, keyframe: str = 'home') -> None:
         """Put every arm in a keyframe of its model (``'home'`` or ``'park'``), at rest.

@@ -124,39 +124,6 @@ def parse_options(names, values) -> dict:
     return options
 
 
-def pair_views(first: np.ndarray, t_first: float,
-               second: tuple[float, np.ndarray, object] | None,
-               tolerance: float) -> tuple[np.ndarray, bool] | None:
-    """Stack the second camera's eye under the first one's, if taken close enough in time.
-
-    Parameters
-    ----------
-    first : numpy.ndarray, shape (rows, cols)
-        Eye of the first camera's image, taken at ``t_first`` (s).
-    second : (t, eye, stamp) or None
-        The second camera's newest eye and its time (s).
-    tolerance : float
-        Largest accepted ``|t - t_first|`` (s).
-
-    Returns
-    -------
-    (numpy.ndarray of shape (2 rows, cols), bool) or None
-        The stacked eye and whether the second view is the older one (its stamp then
-        stamps the pair); None when there is no second view within ``tolerance`` or its
-        eye has another shape.
-
-    Examples
-    --------
-    >>> eye, older = pair_views(np.zeros((1, 2)), 1.0, (0.95, np.ones((1, 2)), None), 0.1)
-    >>> eye.tolist(), older
-    ([[0.0, 0.0], [1.0, 1.0]], True)
-    """
-    if second is None or abs(second[0] - t_first) > tolerance or \
-            second[1].shape != first.shape:
-        return None
-    return np.vstack([first, second[1]]), second[0] < t_first
-
-
 class EyeArmBrain:
     """Eye, example memory and eye-arm models of the apprentice.
 

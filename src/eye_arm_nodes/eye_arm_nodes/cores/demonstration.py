@@ -5,6 +5,10 @@ A demonstration is a trajectory sampled in time: normalised commands of a named 
 ``trajectory_msgs/JointTrajectory``. :class:`Demonstration` plays it from a start time: the
 target at a time is the newest sample at or before it (sample and hold); it is done
 :data:`END_HOLD` seconds after its last sample, once the arm has had time to reach it.
+:func:`with_lead_in` puts an approach before it: from where the arm is to the first sample in a
+minimum-jerk move of :data:`APPROACH` s, held until :data:`LEAD_IN` s, as a person brings the
+arm to where a task begins (the arm does not jump there, and a follower is not judged on a
+jump no one can follow).
 """
 from __future__ import annotations
 
@@ -15,10 +19,15 @@ import numpy as np
 
 from rtx_sim import poses
 
-__all__ = ['END_HOLD', 'Demonstration', 'named_demonstration', 'received_demonstration']
+__all__ = ['APPROACH', 'END_HOLD', 'LEAD_IN', 'Demonstration', 'named_demonstration',
+           'received_demonstration', 'with_lead_in']
 
 #: Seconds a demonstration holds its last sample before it is done.
 END_HOLD = 0.5
+#: Seconds of the minimum-jerk approach from the arm's posture to a demonstration's start.
+APPROACH = 1.5
+#: Seconds from the start of a demonstration with a lead-in to its task's first sample.
+LEAD_IN = 2.0
 
 
 @dataclass(frozen=True)
@@ -50,6 +59,7 @@ class Demonstration:
     name: str
     joint_space: bool
     start: float
+    lead_in: float = 0.0
 
     def __post_init__(self) -> None:
         times = np.asarray(self.times, dtype=float)
@@ -84,7 +94,53 @@ class Demonstration:
 
     def status(self, now: float) -> dict:
         """Name, duration and elapsed time, for the master's status."""
-        return {'name': self.name, 'duration': self.duration, 'elapsed': self.elapsed(now)}
+        return {'name': self.name, 'duration': self.duration, 'elapsed': self.elapsed(now),
+                'lead_in': self.lead_in}
+
+
+def with_lead_in(demo: Demonstration, origin: np.ndarray, rate: float) -> Demonstration:
+    """``demo`` preceded by the approach from ``origin`` to its first sample.
+
+    Parameters
+    ----------
+    demo : Demonstration
+        Without a lead-in (``ValueError`` otherwise).
+    origin : numpy.ndarray, shape (k,)
+        Where the arm is, in the demonstration's values (commands or joint positions).
+    rate : float
+        Samples per second of the approach, > 0.
+
+    Returns
+    -------
+    Demonstration
+        Starting at ``demo.start``: :data:`APPROACH` s of minimum-jerk move from ``origin``,
+        the first sample held until :data:`LEAD_IN` s, then ``demo``'s samples;
+        ``lead_in`` = :data:`LEAD_IN`.
+
+    Examples
+    --------
+    >>> demo = Demonstration(np.array([0.0, 1.0]), np.array([[0.5], [0.6]]), 'x', False, 10.0)
+    >>> led = with_lead_in(demo, np.array([0.1]), rate=4.0)    # half way at 0.75 s
+    >>> led.target(10.0).tolist(), led.target(10.75).tolist(), led.target(11.6).tolist()
+    ([0.1], [0.3], [0.5])
+    >>> led.target(12.0).tolist(), led.target(13.0).tolist(), led.lead_in, led.duration
+    ([0.5], [0.6], 2.0, 3.0)
+    """
+    if demo.lead_in:
+        raise ValueError('the demonstration has a lead-in already')
+    origin = np.asarray(origin, dtype=float)
+    if origin.shape != demo.values.shape[1:] or not np.all(np.isfinite(origin)):
+        raise ValueError(f'origin must be {demo.values.shape[1]} finite values, got '
+                         f'{origin.tolist()}')
+    if not np.isfinite(rate) or rate <= 0.0:
+        raise ValueError(f'rate must be a finite number > 0 Hz, got {rate}')
+    steps = max(1, int(round(APPROACH * rate)))
+    s = np.arange(steps) / steps
+    blend = (s**3 * (10.0 - 15.0 * s + 6.0 * s**2))[:, None]    # minimum jerk, 0 -> 1
+    approach = origin * (1.0 - blend) + demo.values[0] * blend
+    times = np.concatenate([s * APPROACH, [APPROACH], demo.times + LEAD_IN])
+    values = np.vstack([approach, demo.values[:1], demo.values])
+    return Demonstration(times, values, demo.name, demo.joint_space, demo.start, LEAD_IN)
 
 
 def named_demonstration(name: str, scenario: str, rate: float, start: float) -> Demonstration:

@@ -19,6 +19,7 @@ import sys
 import time
 
 from eye_arm_nodes.cores.brain import counted, si_text
+from eye_arm_nodes.cores.demonstration import LEAD_IN
 from eye_arm_nodes.cores.tinman.follow import REPLAYING
 from eye_arm_nodes.report.run_report import (
     RunRecord,
@@ -272,7 +273,9 @@ def run(args) -> int:
         demo = client.set_master_mode('demonstrate', args.demo)
         if not demo.success:
             raise RuntimeError(f'demonstration refused: {demo.message}')
-        t_follow = client.node.get_clock().now().nanoseconds * 1e-9
+        # the master first brings its arm to the task's start (the lead-in); the follow is
+        # judged from there on
+        t_follow = client.node.get_clock().now().nanoseconds * 1e-9 + LEAD_IN
         say(f'follow: {demo.message}')
         client.wait_for(lambda: client.master_status.get('mode') == 'hold', 600.0,
                         'the demonstration to end', guard)

@@ -8,9 +8,10 @@ time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, `
 ``load``. The parameter ``active_model`` selects among the trained models (``train`` trains
 a kind and makes it active; the parameter then says so, and every change is logged). With
 ``master_second_image_topic`` set, the master is seen by a second camera too (beyond the
-thesis, e.g. ``master_side`` in 3D): the eye of its newest frame, taken within
-``view_sync_tolerance`` of the first camera's, is stacked under the first camera's eye, and
-the pair is stamped with the older of the two stamps. Run it in the ``/eye_arm`` namespace.
+thesis, e.g. ``master_side`` in 3D): each eye of the first camera waits for the second
+camera's frame nearest to it in time (within ``view_sync_tolerance``; cores/view_sync.py), that
+eye is stacked under the first camera's, and the pair is stamped with the older of the two
+stamps. Run it in the ``/eye_arm`` namespace.
 
 Online learning (``online_learning``, on by default; issue 18): every training example
 added is learned at once by the one-pass fuzzy models, and the classic and RBF models
@@ -53,12 +54,12 @@ from eye_arm_nodes.cores.brain import (
     EyeArmBrain,
     counted,
     describe_known,
-    pair_views,
     parse_options,
 )
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.online import ONLINE_CLASSIC_EPOCHS, REFIT_KINDS
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.cores.view_sync import View, ViewPairer
 from eye_arm_nodes.nodes.conversions import (
     array_to_command,
     array_to_eye,
@@ -139,8 +140,7 @@ class EyeArmNeuron(Node):
                     'options': {'classic': {'epochs': classic_epochs}},
                     'on_refit': lambda *_: self._refitted.trigger()} if online else None)
         self.dropped = 0
-        self.unpaired = 0
-        self._second: tuple[float, np.ndarray, object] | None = None   # stamp s, eye, stamp
+        self.pairer = ViewPairer(self.view_sync)   # the two views of the master
         self._size_warned: set[str] = set()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._on_parameters_set)
@@ -257,21 +257,22 @@ class EyeArmNeuron(Node):
             self.get_logger().info(f'first {which} image received')
         eye = self.brain.see(grey)
         stamp = msg.header.stamp
-        if which == 'master_second':
-            self._second = (stamp_to_seconds(stamp), eye, stamp)
-            return
-        if which == 'master' and self.two_views:
-            paired = pair_views(eye, stamp_to_seconds(stamp), self._second, self.view_sync)
-            if paired is None:
-                self.unpaired += 1
+        if which in ('master', 'master_second') and self.two_views:
+            lost = self.pairer.unpaired
+            pairs = self.pairer.add('first' if which == 'master' else 'second',
+                                    View(stamp_to_seconds(stamp), eye, stamp))
+            if self.pairer.unpaired > lost:
                 self.get_logger().info(
                     f'master image without a second view within {self.view_sync:g} s '
-                    f'({self.unpaired} so far); waiting for both cameras',
+                    f'({self.pairer.unpaired} so far); waiting for both cameras',
                     throttle_duration_sec=5.0)
-                return
-            eye, older = paired
-            if older:
-                stamp = self._second[2]
+            for pair in pairs:      # stamped with the older view: both show the arm by then
+                self._serve('master', pair.eye, pair.older.stamp)
+            return
+        self._serve(which, eye, stamp)
+
+    def _serve(self, which: str, eye: np.ndarray, stamp) -> None:
+        """Publish an eye and, when the serving model reads it, the command it predicts."""
         eye_pub, cmd_pub = self.pubs[which]
         eye_pub.publish(array_to_eye(EyeImage, eye, stamp, which))
         if not self.brain.reads(eye):

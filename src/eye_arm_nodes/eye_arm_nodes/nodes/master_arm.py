@@ -10,7 +10,9 @@ with ``behaviour`` = the mode and ``mode`` = a demonstration name):
   node feeds it the apprentice's and the master's joint states and applies what it returns;
 * ``demonstrate`` - plays a task trajectory (``wave``, ``reach``, ``circle``), or one
   received on ``trajectory`` (trajectory_msgs/JointTrajectory, SI units); the playback is
-  :class:`~eye_arm_nodes.cores.demonstration.Demonstration`'s;
+  :class:`~eye_arm_nodes.cores.demonstration.Demonstration`'s. Each begins with a lead-in
+  (``demonstration.LEAD_IN`` s): the arm moves from where it is to the task's first sample
+  and holds it, so that it never jumps there;
 * ``teleop`` - follows ``command`` (apprentice_msgs/ArmCommand, normalised);
 * ``hold`` - stays where it is.
 
@@ -31,9 +33,11 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from eye_arm_nodes.cores.demonstration import (
+    LEAD_IN,
     Demonstration,
     named_demonstration,
     received_demonstration,
+    with_lead_in,
 )
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.cores.sim_clock import RealTimeStepper
@@ -156,7 +160,8 @@ class MasterArm(Node):
         except ValueError as exc:
             self.get_logger().warning(f'refused trajectory: {exc}')
             return
-        self._demo, self.mode = demo, 'demonstrate'
+        self._demo = with_lead_in(demo, self.world.joint_positions(self.arm), self.demo_rate)
+        self.mode = 'demonstrate'
 
     def on_set_mode(self, request: SetBehaviour.Request, response: SetBehaviour.Response):
         """Switch mode; ``demonstrate`` takes the demonstration's name in ``mode``."""
@@ -169,12 +174,15 @@ class MasterArm(Node):
         if mode == 'demonstrate':
             name = request.mode or 'wave'
             try:
-                self._demo = named_demonstration(name, self.scenario.name, self.demo_rate,
-                                                 self.world.time)
+                self._demo = with_lead_in(
+                    named_demonstration(name, self.scenario.name, self.demo_rate,
+                                        self.world.time),
+                    self.world.command(self.arm, self.scenario.n_commands), self.demo_rate)
             except (ValueError, TypeError) as exc:
                 response.success, response.message = False, str(exc)
                 return response
-            response.message = f'demonstrating {name} ({self._demo.duration:.1f} s)'
+            response.message = (f'demonstrating {name} ({self._demo.duration - LEAD_IN:.1f} s '
+                                f'after a {LEAD_IN:g} s lead-in)')
         else:
             self._demo = None
             response.message = f'mode {mode}'

@@ -443,6 +443,8 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                 # during the follow, moved in time as the replay moved the follow's commands
                 shift = replay_shift(record.recording, sc.n_commands, follow, seg)
                 reference = shifted(reference, shift)
+                # judged on the replay of the part of the demonstration the follow is judged on
+                seg = Segment(seg.name, max(seg.start, follow.start + shift), seg.end)
                 tracks['master (demonstration, replayed)'] = reference
                 # and the apprentice's own follow: how well the repeat reproduces it
                 reproduction = tracking_errors(shifted(tracks['apprentice'], shift),
