@@ -38,7 +38,17 @@ def build_parser() -> argparse.ArgumentParser:
     >>> build_parser().parse_args(['pkg', 'prefix', 'std_msgs']).package_name
     'std_msgs'
     """
-    from ros2cli_lite.verbs import interface, launch, node, param, pkg, run, service, topic
+    from ros2cli_lite.verbs import (
+        bag,
+        interface,
+        launch,
+        node,
+        param,
+        pkg,
+        run,
+        service,
+        topic,
+    )
     parser = argparse.ArgumentParser(
         prog='ros2', description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -48,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(
         title='Commands', metavar='<command>', dest='command',
         description='Call `ros2 <command> -h` for more detailed usage.')
-    for module in (interface, launch, node, param, pkg, run, service, topic):
+    for module in (bag, interface, launch, node, param, pkg, run, service, topic):
         module.register(commands)
     parser.set_defaults(_help_parser=parser)
     return parser
