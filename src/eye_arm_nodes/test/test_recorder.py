@@ -1,4 +1,6 @@
-"""Tests of the recorder node: in-process recording, the ~/stop service, kill and SIGINT."""
+"""Tests of the recorder node: in-process recording into a rosbag2 bag directory, the ~/stop
+service, kill, SIGINT and SIGTERM; each bag is checked with rosbags' AnyReader (an independent
+reader of rosbag2 bags) besides the package's own reader."""
 from __future__ import annotations
 
 import os
@@ -24,8 +26,11 @@ from rclpy.qos import (
     ReliabilityPolicy,
     qos_profile_sensor_data,
 )
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
+import yaml
 
 from eye_arm_nodes.nodes.recorder import DEFAULT_TOPICS, Recorder, subscription_qos
 from eye_arm_nodes.recording.mcap_io import read_messages, read_summary
@@ -33,10 +38,24 @@ from eye_arm_nodes.recording.mcap_io import read_messages, read_summary
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 _DOMAIN_BASE = os.getpid() % 100 + 100   # 100..199, distinct from tests/conftest.py (1..100)
 _domains = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + 30))
+# A domain given in the environment is kept for every test (they run one after the other and
+# each uses topics of its own), so that a run of this file stays on the caller's domain.
+_GIVEN_DOMAIN = os.environ.get('ROS_DOMAIN_ID', '')
 
 
 def _domain() -> int:
+    if _GIVEN_DOMAIN.isdigit():
+        return int(_GIVEN_DOMAIN)
     return min(next(_domains), 232)
+
+
+def _any_reader(bag: Path) -> AnyReader:
+    """rosbags' reader of a bag (ROS 2 Jazzy's types for the standard messages)."""
+    return AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
+
+
+def _metadata(bag: Path) -> dict:
+    return yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
 
 
 @pytest.fixture
@@ -110,7 +129,8 @@ def _recorder(context, output, topics, **extra) -> Recorder:
 
 def test_records_joint_states_and_commands_and_stops_by_service(ros, tmp_path):
     context, executor, _ = ros
-    output = tmp_path / 'run.mcap'
+    output = tmp_path / 'run'
+    part = tmp_path / 'run.part'
     js_topic, cmd_topic, latched_topic = '/t/joint_states', '/t/command', '/t/latched'
     recorder = _recorder(context, output, [js_topic, cmd_topic, latched_topic, '/t/never'])
     talker = rclpy.create_node('talker', context=context)
@@ -122,7 +142,9 @@ def test_records_joint_states_and_commands_and_stops_by_service(ros, tmp_path):
     client = talker.create_client(Trigger, '/recorder/stop')
     executor.add_node(recorder)
     executor.add_node(talker)
-    assert (output.parent / 'run.mcap.part').is_file()
+    # while recording: the unfinished bag, without metadata.yaml, under <output>.part
+    assert part.is_dir() and not (part / 'metadata.yaml').exists()
+    assert (part / 'run_0.mcap.part').is_file()
     assert not output.exists()
 
     published_js: dict[int, JointState] = {}
@@ -153,12 +175,15 @@ def test_records_joint_states_and_commands_and_stops_by_service(ros, tmp_path):
     assert future.result().success
     assert future.result().message == str(output.absolute())
     assert not recorder.recording
+    counts = recorder.counts
     second = client.call_async(Trigger.Request())
     assert _spin_until(executor, second.done, timeout=10.0)
     assert not second.result().success
     assert 'already closed' in second.result().message
 
-    assert output.is_file() and not (tmp_path / 'run.mcap.part').exists()
+    # the finished bag: the directory of ros2 bag record -o run -s mcap
+    assert output.is_dir() and not part.exists()
+    assert sorted(p.name for p in output.iterdir()) == ['metadata.yaml', 'run_0.mcap']
     summary = read_summary(output)
     assert set(summary) == {js_topic, cmd_topic, latched_topic}   # /t/never: no publisher
     assert summary[js_topic][0] == 'sensor_msgs/msg/JointState'
@@ -177,23 +202,65 @@ def test_records_joint_states_and_commands_and_stops_by_service(ros, tmp_path):
     assert got_cmd == [published_cmd[k] for k in cmd_index]
     assert [r.msg for r in records if r.topic == latched_topic] == [_joint_state(999)]
 
+    # rosbags reads the bag: topics, types, counts, the publishers' QoS and the messages.
+    # It also checks each type hash of the metadata against the type's definition.
+    with _any_reader(output) as reader:
+        connections = {c.topic: c for c in reader.connections}
+        assert {t: (c.msgtype, c.msgcount) for t, c in connections.items()} == {
+            js_topic: ('sensor_msgs/msg/JointState', counts[js_topic]),
+            cmd_topic: ('apprentice_msgs/msg/ArmCommand', counts[cmd_topic]),
+            latched_topic: ('sensor_msgs/msg/JointState', counts[latched_topic])}
+        offered = {t: [(q.reliability.name, q.durability.name)
+                       for q in c.ext.offered_qos_profiles] for t, c in connections.items()}
+        # one profile per publisher at subscription time, as the talker created them
+        assert offered == {js_topic: [('RELIABLE', 'VOLATILE')],
+                           cmd_topic: [('BEST_EFFORT', 'VOLATILE')],
+                           latched_topic: [('RELIABLE', 'TRANSIENT_LOCAL')]}
+        assert all(c.digest.startswith('RIHS01_') for c in connections.values())
+        decoded: dict[str, list] = {js_topic: [], cmd_topic: [], latched_topic: []}
+        for connection, _, raw in reader.messages():
+            decoded[connection.topic].append(reader.deserialize(raw, connection.msgtype))
+    assert [(list(m.position), list(m.velocity), m.header.frame_id, m.header.stamp.sec)
+            for m in decoded[js_topic]] == [
+        (list(m.position), list(m.velocity), m.header.frame_id, m.header.stamp.sec)
+        for m in got_js]
+    assert [(m.shoulder, m.elbow, m.z, m.use_z) for m in decoded[cmd_topic]] == [
+        (c.shoulder, c.elbow, c.z, c.use_z) for c in got_cmd]
+    assert [m.header.frame_id for m in decoded[latched_topic]] == ['js999']
+    # metadata.yaml as rosbag2 9 writes it: policies by name, infinite durations as the
+    # rmw's RMW_DURATION_INFINITE (9223372036 s 854775807 ns), total count = sum of topics
+    info = _metadata(output)
+    assert (info['version'], info['storage_identifier']) == (9, 'mcap')
+    assert info['relative_file_paths'] == ['run_0.mcap']
+    assert info['message_count'] == sum(counts.values())
+    (cmd_meta,) = [t['topic_metadata'] for t in info['topics_with_message_count']
+                   if t['topic_metadata']['name'] == cmd_topic]
+    (profile,) = cmd_meta['offered_qos_profiles']
+    assert (profile['reliability'], profile['durability']) == ('best_effort', 'volatile')
+    assert profile['deadline'] == {'sec': 9223372036, 'nsec': 854775807}
+
     # The generic MCAP/ROS 2 decoder (what Foxglove relies on) reads the same values.
-    with open(output, 'rb') as stream:
+    with open(output / 'run_0.mcap', 'rb') as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
-        decoded = [(c.topic, m) for _, c, _, m in reader.iter_decoded_messages()]
-    dec_js = [m for t, m in decoded if t == js_topic]
+        decoded_mcap = [(c.topic, m) for _, c, _, m in reader.iter_decoded_messages()]
+        channels = reader.get_summary().channels.values()
+    dec_js = [m for t, m in decoded_mcap if t == js_topic]
     assert [list(m.position) for m in dec_js] == [list(m.position) for m in got_js]
     assert [m.header.frame_id for m in dec_js] == [m.header.frame_id for m in got_js]
-    dec_cmd = [m for t, m in decoded if t == cmd_topic]
+    dec_cmd = [m for t, m in decoded_mcap if t == cmd_topic]
     assert [(m.shoulder, m.elbow, m.use_z) for m in dec_cmd] == [
         (c.shoulder, c.elbow, c.use_z) for c in got_cmd]
+    # rosbag2's MCAP channels carry the offered QoS (a YAML string) and the type hash
+    (cmd_channel,) = [c for c in channels if c.topic == cmd_topic]
+    assert yaml.safe_load(cmd_channel.metadata['offered_qos_profiles']) == [profile]
+    assert cmd_channel.metadata['topic_type_hash'] == cmd_meta['type_description_hash']
     recorder.destroy_node()
     talker.destroy_node()
 
 
 def test_destroy_node_closes_the_file(ros, tmp_path):
     context, executor, _ = ros
-    output = tmp_path / 'closed.mcap'
+    output = tmp_path / 'closed'
     recorder = _recorder(context, output, ['/d/joint_states'], compression='lz4')
     talker = rclpy.create_node('talker_d', context=context)
     pub = talker.create_publisher(JointState, '/d/joint_states', 10)
@@ -207,29 +274,52 @@ def test_destroy_node_closes_the_file(ros, tmp_path):
     assert _spin_until(executor, one, timeout=30.0)
     executor.remove_node(recorder)
     recorder.destroy_node()
-    assert output.is_file()
-    assert all(r.msg == _joint_state(7) for r in read_messages(output))
+    assert (output / 'metadata.yaml').is_file()
+    records = list(read_messages(output))
+    assert records and all(r.msg == _joint_state(7) for r in records)
+    with _any_reader(output) as reader:
+        assert [c.msgcount for c in reader.connections] == [len(records)]
     talker.destroy_node()
 
 
 def test_parameter_errors(ros, tmp_path):
     context, _, _ = ros
-    with pytest.raises(ValueError, match="parameter output must be the path of the MCAP file"):
+    with pytest.raises(ValueError, match="parameter output must be the path of the bag dir"):
         Recorder(context=context)
     with pytest.raises(ValueError, match="absolute topic names starting with '/'"):
-        _recorder(context, tmp_path / 'x.mcap', ['relative'])
-    existing = tmp_path / 'exists.mcap'
-    existing.write_bytes(b'keep me')
+        _recorder(context, tmp_path / 'x', ['relative'])
+    existing = tmp_path / 'exists'
+    existing.mkdir()
+    (existing / 'keep').write_bytes(b'keep me')
     with pytest.raises(ValueError, match='already exists'):
         _recorder(context, existing, ['/a'])
-    assert existing.read_bytes() == b'keep me'
+    assert (existing / 'keep').read_bytes() == b'keep me'
+    unfinished = tmp_path / 'killed.part'
+    unfinished.mkdir()
+    with pytest.raises(ValueError, match='unfinished bag of a killed recorder'):
+        _recorder(context, tmp_path / 'killed', ['/a'])
+    with pytest.raises(ValueError, match='folder of .* does not exist'):
+        _recorder(context, tmp_path / 'nowhere' / 'bag', ['/a'])
     with pytest.raises(ValueError, match='compression=.gzip. is not accepted'):
-        _recorder(context, tmp_path / 'y.mcap', ['/a'], compression='gzip')
+        _recorder(context, tmp_path / 'y', ['/a'], compression='gzip')
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['exists', 'killed.part']
+
+
+def test_overwrite_replaces_an_existing_bag(ros, tmp_path):
+    context, _, _ = ros
+    output = tmp_path / 'again'
+    output.mkdir()
+    (output / 'old_file').write_text('old')
+    recorder = _recorder(context, output, ['/o/never'], overwrite=True)
+    assert (output / 'old_file').is_file()   # the old bag stays until the new one is done
+    recorder.destroy_node()
+    assert sorted(p.name for p in output.iterdir()) == ['again_0.mcap', 'metadata.yaml']
+    assert _metadata(output)['message_count'] == 0
 
 
 def test_default_topics_and_descriptions(ros, tmp_path):
     context, _, _ = ros
-    recorder = _recorder(context, tmp_path / 'z.mcap', list(DEFAULT_TOPICS))
+    recorder = _recorder(context, tmp_path / 'z', list(DEFAULT_TOPICS))
     try:
         assert recorder.get_parameter('topics').value == DEFAULT_TOPICS
         for name in ('topics', 'output', 'discovery_period'):
@@ -237,7 +327,7 @@ def test_default_topics_and_descriptions(ros, tmp_path):
             assert descriptor.description
     finally:
         recorder.destroy_node()
-    assert (tmp_path / 'z.mcap').is_file()
+    assert (tmp_path / 'z' / 'metadata.yaml').is_file()
 
 
 # ---------------------------------------------------------------- separate process
@@ -287,10 +377,11 @@ def _publish_until_line(executor, pub, lines: queue.Queue, text: str, timeout: f
     return False
 
 
-@pytest.mark.parametrize('how', ['sigkill', 'sigint'])
-def test_process_killed_leaves_no_final_file_and_sigint_closes(ros, tmp_path, how):
+@pytest.mark.parametrize('how', ['sigkill', 'sigint', 'sigterm'])
+def test_process_killed_leaves_no_final_bag_and_sigint_or_sigterm_finish_it(ros, tmp_path,
+                                                                            how):
     context, executor, domain = ros
-    output = tmp_path / f'{how}.mcap'
+    output = tmp_path / how
     topic = '/p/joint_states'
     talker = rclpy.create_node('talker_p', context=context)
     pub = talker.create_publisher(JointState, topic, 10)
@@ -301,22 +392,35 @@ def test_process_killed_leaves_no_final_file_and_sigint_closes(ros, tmp_path, ho
         seen: list[str] = []
         assert _publish_until_line(executor, pub, lines, f'first message on {topic}', 60.0,
                                    seen), ''.join(seen)
-        part = tmp_path / f'{how}.mcap.part'
-        assert part.is_file()
+        part = tmp_path / f'{how}.part'
+        assert part.is_dir()
         if how == 'sigkill':
             proc.send_signal(signal.SIGKILL)
             assert proc.wait(timeout=30) == -signal.SIGKILL
             assert not output.exists()
-            assert part.is_file()
-            with pytest.raises(ValueError, match='part'):
+            # recognisably unfinished: no metadata.yaml, the MCAP file still a .part
+            assert sorted(p.name for p in part.iterdir()) == [f'{how}_0.mcap.part']
+            with pytest.raises(ValueError, match='not a finished rosbag2 bag'):
                 list(read_messages(part))
+            with pytest.raises(ValueError, match='does not exist'):
+                list(read_messages(output))
         else:
-            proc.send_signal(signal.SIGINT)
+            proc.send_signal(signal.SIGINT if how == 'sigint' else signal.SIGTERM)
             assert proc.wait(timeout=30) == 0
-            assert output.is_file() and not part.exists()
+            assert output.is_dir() and not part.exists()
             records = list(read_messages(output))
-            assert records, 'the recorder logged a first message, so the file holds one'
+            assert records, 'the recorder logged a first message, so the bag holds one'
             assert all(r.msg == _joint_state(r.msg.header.stamp.sec) for r in records)
+            # every message the recorder wrote is in the bag: the count it logged on exit
+            # is what the bag holds, and what rosbags counts
+            rest = []
+            while (line := lines.get(timeout=30)) is not None:
+                rest.append(line)
+            assert any(f'wrote {len(records)} messages to {output}' in x for x in rest), rest
+            with _any_reader(output) as reader:
+                assert [c.msgcount for c in reader.connections] == [len(records)]
+                assert sum(1 for _ in reader.messages()) == len(records)
+            assert _metadata(output)['message_count'] == len(records)
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -337,7 +441,7 @@ def test_recorder_under_process_graph_finishes_its_file_on_stop(ros, tmp_path, m
     exe.write_text(f'#!{sys.executable}\nfrom eye_arm_nodes.nodes.recorder import main\nmain()\n')
     exe.chmod(0o755)
     monkeypatch.setenv('AMENT_PREFIX_PATH', f"{root}{os.pathsep}{os.environ['AMENT_PREFIX_PATH']}")
-    output = tmp_path / 'graph.mcap'
+    output = tmp_path / 'graph'
     topic = '/g/joint_states'
     spec = NodeSpec('bag', 'recorder', package='rec_pkg',
                     parameters={'output': str(output), 'topics': [topic],
@@ -364,7 +468,7 @@ def test_recorder_under_process_graph_finishes_its_file_on_stop(ros, tmp_path, m
         # The node got its name from -r __node:=bag.
         assert talker.get_node_names().count('bag') == 1
         assert graph.stop(timeout=20) == {'bag': 0}
-    assert output.is_file()
+    assert (output / 'metadata.yaml').is_file()
     records = list(read_messages(output))
     assert records and all(r.msg == _joint_state(r.msg.header.stamp.sec) for r in records)
     assert any(f'wrote {len(records)} messages to {output}' in x for x in lines.text())

@@ -1,12 +1,20 @@
-"""The ``recorder`` node: record topics as serialised bytes into a rosbag2-style MCAP file.
+"""The ``recorder`` node: record topics as serialised bytes into a rosbag2 bag directory.
 
 It waits for each wanted topic to have a publisher, takes the type from the graph,
 subscribes with ``raw=True`` and a QoS compatible with the publishers (sensor-data QoS for
-images) and writes the CDR bytes with :class:`~eye_arm_nodes.recording.mcap_io.McapRecorderWriter`.
-The file is finished and renamed from ``<output>.part`` to ``<output>`` when the node
-shuts down (SIGINT, SIGTERM) or on the ``~/stop`` service (std_srvs/Trigger).
+images) and writes the CDR bytes with :class:`~eye_arm_nodes.recording.bag.BagWriter`:
+``output`` names the bag directory, which holds ``<name>_0.mcap`` (zstd chunks, ``ros2msg``
+schemas) and ``metadata.yaml`` (rosbag2 version 9, as ``ros2 bag record -s mcap`` of Jazzy
+writes it), with each topic's ``offered_qos_profiles``: its publishers' QoS as
+``get_publishers_info_by_topic`` reports them when the recorder subscribes. The bag opens in
+``ros2 bag info``/``play``, Foxglove and ``rosbags``.
 
-Run: ``ros2 run eye_arm_nodes recorder --ros-args -p output:=run.mcap``.
+The bag is written under ``<output>.part/``; when the node shuts down (SIGINT, SIGTERM) or
+on the ``~/stop`` service (std_srvs/Trigger) the MCAP file is finished, ``metadata.yaml``
+written last and the directory renamed to ``<output>``. A recorder killed outright leaves
+``<output>.part/`` without ``metadata.yaml``: recognisably unfinished.
+
+Run: ``ros2 run eye_arm_nodes recorder --ros-args -p output:=run`` (writes ``run/``).
 """
 from __future__ import annotations
 
@@ -26,7 +34,8 @@ from std_srvs.srv import Trigger
 
 from eye_arm_nodes.nodes.params import declare
 from eye_arm_nodes.nodes.spin import run_node
-from eye_arm_nodes.recording.mcap_io import McapRecorderWriter, full_type_name, message_class
+from eye_arm_nodes.recording.bag import BagWriter
+from eye_arm_nodes.recording.mcap_io import full_type_name, message_class
 
 DEFAULT_TOPICS = ['/apprentice/joint_states', '/master/joint_states', '/apprentice/command',
                   '/tinman/state']
@@ -84,7 +93,7 @@ def subscription_qos(type_name: str, publishers: Sequence[QoSProfile]) -> QoSPro
 
 
 class Recorder(Node):
-    """Record the ``topics`` parameter's topics into the MCAP file named by ``output``.
+    """Record the ``topics`` parameter's topics into the bag directory named by ``output``.
 
     Parameters
     ----------
@@ -94,24 +103,24 @@ class Recorder(Node):
     Raises
     ------
     ValueError
-        If ``output`` is empty, its folder is missing, the file exists and ``overwrite`` is
-        false, or a topic name is not absolute.
+        If ``output`` is empty, its folder is missing, the bag (or an unfinished
+        ``<output>.part``) exists and ``overwrite`` is false, or a topic name is not absolute.
 
     Notes
     -----
     Parameters: ``topics`` (string array), ``output`` (path), ``discovery_period`` (s),
     ``overwrite`` (bool), ``compression`` (zstd, lz4, none), ``chunk_size`` (bytes).
-    Service ``~/stop`` (std_srvs/Trigger) closes the file; its message is the path.
+    Service ``~/stop`` (std_srvs/Trigger) finishes the bag; its message is the bag's path.
 
     Examples
     --------
     >>> import rclpy
     >>> from rclpy.parameter import Parameter
     >>> rclpy.init()  # doctest: +SKIP
-    >>> overrides = [Parameter('output', value='run.mcap')]
+    >>> overrides = [Parameter('output', value='run')]
     >>> node = Recorder(parameter_overrides=overrides)  # doctest: +SKIP
     >>> node.stop()  # doctest: +SKIP
-    PosixPath('/.../run.mcap')
+    PosixPath('/.../run')
     """
 
     def __init__(self, **kwargs) -> None:
@@ -121,13 +130,15 @@ class Recorder(Node):
                          'publisher appears, with the type found in the graph.',
                          read_only=True)
         output = declare(self, 'output', '',
-                         'Path of the MCAP file to write (required). Data goes to '
-                         '<output>.part until the recorder stops.', read_only=True)
+                         'Path of the rosbag2 bag directory to write (required), holding '
+                         '<name>_0.mcap and metadata.yaml. Data goes to <output>.part/ until '
+                         'the recorder stops.', read_only=True)
         period = declare(self, 'discovery_period', 0.5,
                          'Seconds between two looks at the graph for the wanted topics.',
                          value_range=(0.01, 60.0), read_only=True)
         overwrite = declare(self, 'overwrite', False,
-                            'Replace an existing output file instead of refusing to start.',
+                            'Replace an existing bag (or an unfinished <output>.part) instead '
+                            'of refusing to start.',
                             read_only=True)
         compression = declare(self, 'compression', 'zstd', 'MCAP chunk compression.',
                               choices=('zstd', 'lz4', 'none'), read_only=True)
@@ -136,14 +147,14 @@ class Recorder(Node):
                              'data if the recorder is killed).',
                              value_range=(256, 1 << 30), read_only=True)
         if not output:
-            raise ValueError("parameter output must be the path of the MCAP file to write "
-                             "(e.g. -p output:=run.mcap), got ''")
+            raise ValueError("parameter output must be the path of the bag directory to "
+                             "write (e.g. -p output:=run), got ''")
         bad = [t for t in topics if not t.startswith('/')]
         if bad or not topics:
             raise ValueError('parameter topics must be a non-empty list of absolute topic '
                              f"names starting with '/', got {list(topics)!r}")
         self._wanted: list[str] = list(dict.fromkeys(topics))
-        self._writer = McapRecorderWriter(compression=compression, chunk_size=chunk_size)
+        self._writer = BagWriter(compression=compression, chunk_size=chunk_size)
         self._writer.open(output, overwrite=overwrite)
         self._subscriptions_by_topic: dict = {}
         self._refused: set[str] = set()
@@ -194,7 +205,8 @@ class Recorder(Node):
             if len(offered) > 1:
                 self.get_logger().warning(f'{topic} has several types {offered}; '
                                           f'recording {offered[0]}')
-            self._subscribe(topic, offered[0], [p.qos_profile for p in publishers])
+            same_type = [p for p in publishers if p.topic_type == offered[0]]
+            self._subscribe(topic, offered[0], same_type or publishers)
         self._check_late_publishers()
 
     def _check_late_publishers(self) -> None:
@@ -218,10 +230,13 @@ class Recorder(Node):
                         'and receives nothing from it; restart the recorder to include it')
                     break
 
-    def _subscribe(self, topic: str, type_name: str, offered: list[QoSProfile]) -> None:
+    def _subscribe(self, topic: str, type_name: str, publishers: list) -> None:
+        offered = [p.qos_profile for p in publishers]
+        type_hash = next((str(p.topic_type_hash) for p in publishers
+                          if getattr(p, 'topic_type_hash', None) is not None), '')
         try:
             cls = message_class(type_name)
-            self._writer.add_topic(topic, type_name)
+            self._writer.add_topic(topic, type_name, offered, type_hash)
         except ValueError as exc:
             self.get_logger().error(f'cannot record {topic}: {exc}')
             self._refused.add(topic)
@@ -249,12 +264,12 @@ class Recorder(Node):
             self.get_logger().info(f'first message on {topic}')
 
     def stop(self) -> Path | None:
-        """Stop recording: drop the subscriptions and close the file.
+        """Stop recording: drop the subscriptions and finish the bag.
 
         Returns
         -------
         pathlib.Path or None
-            The final path, or None if the recording was already closed.
+            The bag directory, or None if the bag was already finished.
         """
         if not self._writer.is_open:
             return None
@@ -286,13 +301,13 @@ class Recorder(Node):
         return response
 
     def destroy_node(self) -> None:
-        """Close the recording (if still open), then destroy the node."""
+        """Finish the bag (if still open), then destroy the node."""
         self.stop()
         super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the recorder until SIGINT/SIGTERM, then finish the file."""
+    """Run the recorder until SIGINT/SIGTERM, then finish the bag."""
     run_node(Recorder, args=args)
 
 

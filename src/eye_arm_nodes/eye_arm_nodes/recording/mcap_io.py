@@ -1,4 +1,4 @@
-"""Read and write rosbag2-compatible MCAP recordings of serialised ROS 2 messages.
+"""Read and write MCAP recordings of serialised ROS 2 messages (rosbag2's storage files).
 
 The writer stores messages exactly as they travelled on the wire (CDR bytes), with the
 ``ros2msg`` schema text that rosbag2 writes (the type's ``.msg`` file followed by every
@@ -8,7 +8,9 @@ ROS message classes with :func:`rclpy.serialization.deserialize_message`.
 
 Files are written under ``<path>.part`` and renamed to ``<path>`` only by
 :meth:`McapRecorderWriter.close`, so a recorder that is killed never leaves a truncated
-file under the final name.
+file under the final name. The recorder wraps the file in a rosbag2 bag directory
+(:mod:`eye_arm_nodes.recording.bag`); the readers here take a bag directory or, as older
+recordings are, a single MCAP file.
 """
 from __future__ import annotations
 
@@ -448,6 +450,24 @@ class McapRecorderWriter:
                            publish_time=publish_time_ns, sequence=self._counts[topic])
         self._counts[topic] += 1
 
+    def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
+        """Add an MCAP metadata record (e.g. rosbag2's ``rosbag2`` record).
+
+        Parameters
+        ----------
+        name : str
+            Record name.
+        data : Mapping[str, str]
+            Its key-value pairs.
+
+        Raises
+        ------
+        ValueError
+            If no file is open.
+        """
+        writer = self._require_open()
+        writer.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+
     def close(self) -> Path:
         """Finish the file, fsync it and rename ``path.part`` to ``path``.
 
@@ -520,7 +540,7 @@ def read_summary(path: str | os.PathLike[str]) -> dict[str, tuple[str, int]]:
     Parameters
     ----------
     path : str or os.PathLike
-        An MCAP file.
+        A rosbag2 bag directory (its MCAP storage files are summed) or an MCAP file.
 
     Returns
     -------
@@ -530,13 +550,25 @@ def read_summary(path: str | os.PathLike[str]) -> dict[str, tuple[str, int]]:
     Raises
     ------
     ValueError
-        If the file is missing, truncated or corrupt.
+        If the file is missing, truncated or corrupt, or the bag is unfinished.
 
     Examples
     --------
-    >>> read_summary('run.mcap')  # doctest: +SKIP
+    >>> read_summary('run')  # doctest: +SKIP
     {'/apprentice/joint_states': ('sensor_msgs/msg/JointState', 120)}
     """
+    from eye_arm_nodes.recording.bag import recording_files
+
+    total: dict[str, tuple[str, int]] = {}
+    for file in recording_files(path):
+        for topic, (type_name, count) in _read_file_summary(file).items():
+            total[topic] = (total.get(topic, (type_name, 0))[0],
+                            total.get(topic, ('', 0))[1] + count)
+    return total
+
+
+def _read_file_summary(path: Path) -> dict[str, tuple[str, int]]:
+    """``{topic: (type_name, count)}`` of one MCAP file."""
     stream, reader, channels = _open_checked(path)
     try:
         summary = reader.get_summary()
@@ -556,7 +588,8 @@ def read_messages(path: str | os.PathLike[str],
     Parameters
     ----------
     path : str or os.PathLike
-        An MCAP file written by :class:`McapRecorderWriter` (or by rosbag2 with CDR).
+        A rosbag2 bag directory (written by the recorder or by ``ros2 bag record -s
+        mcap``) or a single MCAP file (older recordings, :class:`McapRecorderWriter`).
     topics : Iterable[str], optional
         Only these topics; all topics if None.
 
@@ -570,18 +603,31 @@ def read_messages(path: str | os.PathLike[str],
     Raises
     ------
     ValueError
-        If the file is missing, truncated or corrupt (raised by this call, before
-        iterating), or a message cannot be decoded (raised while iterating).
+        If the file is missing, truncated or corrupt, or the bag unfinished (raised by this
+        call, before iterating), or a message cannot be decoded (raised while iterating).
 
     Examples
     --------
-    >>> for topic, type_name, t, msg in read_messages('run.mcap'):  # doctest: +SKIP
+    >>> for topic, type_name, t, msg in read_messages('run'):  # doctest: +SKIP
     ...     print(topic, msg.position)
     """
-    from rclpy.serialization import deserialize_message
+    import heapq
+
+    from eye_arm_nodes.recording.bag import recording_files
 
     if isinstance(topics, str):
         raise TypeError('topics must be an iterable of topic names, not a single str')
+    files = recording_files(path)
+    iterators = [_read_file_messages(file, topics) for file in files]
+    if len(iterators) == 1:
+        return iterators[0]
+    return heapq.merge(*iterators, key=lambda record: record.log_time_ns)
+
+
+def _read_file_messages(path: Path, topics: Iterable[str] | None) -> Iterator[RecordedMessage]:
+    """:func:`read_messages` of one MCAP file."""
+    from rclpy.serialization import deserialize_message
+
     wanted = None if topics is None else set(topics)
     stream, reader, _ = _open_checked(path)
 

@@ -1,4 +1,4 @@
-"""Commands of a recorded follow (MCAP) as a repeat buffer, for TINMAN's repeat."""
+"""Commands of a recorded follow (a rosbag2 bag or an MCAP file) as TINMAN's repeat buffer."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,13 +13,14 @@ COMMAND_TOPIC = '/apprentice/command'
 
 def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOPIC,
                                  behaviour: str = 'follow') -> RepeatBuffer:
-    """Read the commands TINMAN gave while following, from an MCAP recording.
+    """Read the commands TINMAN gave while following, from a recording.
 
     Parameters
     ----------
     path : path
-        An MCAP file recorded by the ``recorder`` node (or rosbag2) holding ``topic``
-        (apprentice_msgs/ArmCommand) and ``/tinman/state``.
+        A rosbag2 bag directory (recorded by the ``recorder`` node, e.g. a main job's
+        ``follow``, or by ``ros2 bag record -s mcap``) or a single MCAP file (older
+        recordings), holding ``topic`` (apprentice_msgs/ArmCommand) and ``/tinman/state``.
     n_commands : int
         2 (shoulder, elbow) or 3 (with z).
     topic : str
@@ -38,12 +39,15 @@ def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOP
     Raises
     ------
     ValueError
-        For a missing or corrupt file, or a recording without such commands.
+        For a missing, unfinished or corrupt bag or file (saying which and why), or a
+        recording without such commands.
     """
     from eye_arm_nodes.recording.mcap_io import read_messages
     path = Path(path)
-    if path.suffix != '.mcap':
-        raise ValueError(f'{path} is not an MCAP recording (.mcap)')
+    if not path.is_dir() and path.suffix != '.mcap':
+        raise ValueError(f'{path} is not an MCAP recording: a rosbag2 bag directory (with '
+                         'metadata.yaml and its .mcap file) or an MCAP file (.mcap) is '
+                         'accepted')
     states: list[tuple[float, str]] = []
     commands: list[tuple[float, np.ndarray]] = []
     for name, _, log_time_ns, msg in read_messages(path, [topic, '/tinman/state']):
