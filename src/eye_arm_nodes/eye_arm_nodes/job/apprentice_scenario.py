@@ -3,9 +3,12 @@
 Brings the node graph up as separate processes, then drives it over its services as a user
 would: the apprentice watches the master imitate it over the teaching poses (the human
 imitates the robot), trains the classic and the fuzzy eye-arm models and evaluates them,
-follows a demonstrated task live while the run is recorded to MCAP, repeats it, and goes to
-sleep (saving its memories). Finally it writes a report (Markdown and PNG) and prints its
-path and the follow errors per joint.
+follows a demonstrated task live, repeats it, and goes to sleep (saving its memories). The
+run is recorded into the rosbag2 bag ``follow/`` of the run directory (joint states, commands,
+TINMAN's state, the cameras' images and the neuron's eyes). Finally it writes a report
+(Markdown and PNG) and prints its path and the follow errors per joint. With
+``--repeat-from BAG`` the repeat replays the follow recorded in another run's bag instead of
+the one just followed.
 
     ros2 run eye_arm_nodes apprentice_scenario [--scenario 3d] [--poses 97] [--out DIR]
 """
@@ -20,6 +23,7 @@ import time
 
 from eye_arm_nodes.cores.brain import counted, si_text
 from eye_arm_nodes.cores.demonstration import LEAD_IN
+from eye_arm_nodes.cores.scenarios import get_scenario
 from eye_arm_nodes.cores.tinman.follow import REPLAYING
 from eye_arm_nodes.report.run_report import (
     RunRecord,
@@ -28,7 +32,12 @@ from eye_arm_nodes.report.run_report import (
     save_record,
     write_report,
 )
-from eye_arm_nodes.supervision.graph_spec import GraphOptions, apprentice_graph, split_ros_args
+from eye_arm_nodes.supervision.graph_spec import (
+    RECORDED_TOPICS,
+    GraphOptions,
+    apprentice_graph,
+    split_ros_args,
+)
 from eye_arm_nodes.supervision.process_graph import (
     GraphDied,
     ProcessGraph,
@@ -39,6 +48,54 @@ from eye_arm_nodes.supervision.process_graph import (
 #: RBF network.
 DEFAULT_MODELS = ('maxmin_alpha', 'maxmin_alpha_m', 'maxmin_alpha_0', 'mbms', 'maxt_frank',
                   'classic', 'rbf', 'maxmin_mbms')
+
+
+#: The bag the run is recorded into, in the run directory (older runs: ``follow.mcap``).
+RECORDING_NAME = 'follow'
+#: The neuron's eyes, recorded besides the graph's default topics and the cameras' images.
+EYE_TOPICS = ('/eye_arm/master_eye', '/eye_arm/own_eye')
+
+
+def recorded_topics(scenario: str) -> list[str]:
+    """The topics the main job records: the graph's defaults, every camera's image, the eyes.
+
+    Examples
+    --------
+    >>> [t for t in recorded_topics('2d') if 'image' in t]
+    ['/human_overhead/image_raw', '/apprentice_overhead/image_raw']
+    """
+    sc = get_scenario(scenario)
+    cameras = [sc.master_camera, getattr(sc, 'master_second_camera', ''), sc.own_camera,
+               getattr(sc, 'own_second_camera', '')]
+    return [*RECORDED_TOPICS, *(f'/{cam}/image_raw' for cam in cameras if cam), *EYE_TOPICS]
+
+
+def check_repeat_bag(path: str, scenario: str) -> Path:
+    """Refuse a ``--repeat-from`` bag that is missing, unfinished, corrupt or holds no follow.
+
+    Parameters
+    ----------
+    path : str
+        A rosbag2 bag directory of an earlier run (or an older run's MCAP file).
+    scenario : str
+        ``2d`` or ``3d``: the commands must have that many joints.
+
+    Returns
+    -------
+    pathlib.Path
+        The absolute path, as TINMAN is to be given it.
+
+    Raises
+    ------
+    ValueError
+        Saying what is wrong with the bag.
+    """
+    from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
+    bag = Path(path).expanduser().absolute()
+    buffer = repeat_buffer_from_recording(bag, get_scenario(scenario).n_commands)
+    if not len(buffer.times):
+        raise ValueError(f'{bag} holds no command of a follow')
+    return bag
 
 
 def stamp_seconds(stamp) -> float:
@@ -114,7 +171,13 @@ def parse_args(argv):
     parser.add_argument('--epochs', type=int, default=3000, help='epochs of the classic model')
     parser.add_argument('--appearance', default='skin', help='the person\'s arm appearance')
     parser.add_argument('--out', default='', help='run directory (default: reports/run-<time>)')
-    parser.add_argument('--no-record', action='store_true', help='do not record MCAP')
+    parser.add_argument('--no-record', action='store_true',
+                        help='do not record the run (no follow/ bag)')
+    parser.add_argument('--repeat-from', default='', metavar='BAG',
+                        help='repeat the follow recorded in this rosbag2 bag (an earlier '
+                        'run\'s follow/ directory) instead of the one just followed; the '
+                        'report then scores no repeat (it scores a repeat against this '
+                        'run\'s follow)')
     parser.add_argument('--report-only', default='', metavar='RUN_DIR',
                         help='only write the report again from a finished run directory')
     parser.add_argument('--quiet-nodes', action='store_true',
@@ -123,6 +186,11 @@ def parse_args(argv):
     args = parser.parse_args(own)                 # a mistyped option is refused
     if args.cv_folds < 0 or args.cv_folds == 1:
         parser.error(f'--cv-folds must be 0 (none) or at least 2, got {args.cv_folds}')
+    if args.repeat_from and not args.report_only:
+        try:   # refused before the graph starts, not minutes later at the repeat
+            args.repeat_from = str(check_repeat_bag(args.repeat_from, args.scenario))
+        except ValueError as exc:
+            parser.error(f'--repeat-from: {exc}')
     return args
 
 
@@ -144,7 +212,7 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     out = out.resolve()
     memory_dir = out / 'memory'
-    recording = None if args.no_record else out / 'follow.mcap'
+    recording = None if args.no_record else out / RECORDING_NAME
     n_poses = args.poses or (97 if args.scenario == '2d' else 190)
     n_test = args.test_poses if args.test_poses is not None else (
         9 if args.scenario == '2d' else 15)
@@ -155,6 +223,8 @@ def run(args) -> int:
     # its running CV the folds used here, so the training takes the online models
     overrides['eye_arm_neuron'] = {'online_classic_epochs': args.epochs,
                                    'online_cv_folds': args.cv_folds or 5}
+    if recording is not None:
+        overrides['recorder'] = {'topics': recorded_topics(args.scenario)}
     if args.scenario == '2d':
         overrides['master_arm'] = {'appearance': args.appearance}
         overrides['human_overhead'] = {'appearance': args.appearance}
@@ -291,7 +361,10 @@ def run(args) -> int:
 
         step = time.monotonic()
         client.set_master_mode('hold')
-        response = client.set_behaviour('repeat')
+        # --repeat-from: TINMAN loads the follow recorded in that bag (mode names it)
+        response = client.set_behaviour('repeat', args.repeat_from)
+        if args.repeat_from:
+            say(f'repeat from {args.repeat_from}: {response.message}')
         if response.success:
             # TINMAN first brings the arm to the first command; the replayed time begins
             # with the state that says so (stamped by TINMAN in the recording's clock)
@@ -302,8 +375,9 @@ def run(args) -> int:
             if client.state.status.startswith(REPLAYING):
                 t_repeat = stamp_seconds(client.state.header.stamp)
             client.wait_behaviour('idle', 600.0, guard)
-            record.segments.append(Segment(
-                'repeat', t_repeat, client.node.get_clock().now().nanoseconds * 1e-9))
+            if not args.repeat_from:   # the report scores a repeat of this run's follow
+                record.segments.append(Segment(
+                    'repeat', t_repeat, client.node.get_clock().now().nanoseconds * 1e-9))
             say('repeat done')
         else:
             say(f'repeat refused: {response.message}')

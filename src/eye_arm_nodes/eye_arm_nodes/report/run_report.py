@@ -1,7 +1,8 @@
 """The scenario's report: weight maps, outputs against targets, tracking plots, error tables.
 
 Everything is computed from open files the run left behind: the memory generation (examples
-and models, npz and JSON) and the MCAP recording of the follow and the repeat. Figures are
+and models, npz and JSON) and the recording of the follow and the repeat (a rosbag2 bag
+directory; older runs' single MCAP file is read too). Figures are
 PNG (drawn by :mod:`eye_arm_nodes.report.plots`); the text is Markdown; every number also
 goes to ``figures.json``.  Errors are in the report units of
 :func:`rtx_sim.commands.joint_span` (degrees for shoulder and elbow, millimetres for z).
@@ -431,7 +432,8 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
             out / 'live_learning.png')
 
     tracks = {}
-    if record.recording is not None and Path(record.recording).is_file():
+    # the recording: a rosbag2 bag directory, or the single MCAP file of older runs
+    if record.recording is not None and Path(record.recording).exists():
         tracks = joint_tracks(record.recording, record.scenario)
         figures['tracking'] = {}
         follow = next((seg for seg in record.segments if seg.name == 'follow'), None)
