@@ -1,8 +1,10 @@
 <?xml version="1.0"?>
 <!-- The recorder of a run: the graph's joint states, commands and TINMAN's state (no images)
-     into one MCAP file. Included by apprentice_2d and apprentice_3d when record:=true. -->
+     into one rosbag2 bag directory (record_file/ with metadata.yaml and record_file_0.mcap,
+     as ros2 bag record -o record_file -s mcap writes it). Included by apprentice_2d and
+     apprentice_3d when record:=true. The main job records the cameras and the eyes too. -->
 <launch>
-  <arg name="record_file" description="MCAP file to record the run to"/>
+  <arg name="record_file" description="rosbag2 bag directory to record the run to (written under record_file.part until the recorder stops)"/>
   <node pkg="eye_arm_nodes" exec="recorder" name="recorder" output="screen">
     <param from="$(find-pkg-share eye_arm_nodes)/config/scenario_$(var scenario).yaml"/>
     <param name="output" value="$(var record_file)" type="str"/>
