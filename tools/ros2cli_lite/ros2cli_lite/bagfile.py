@@ -530,28 +530,29 @@ def _seconds_text(ns: int) -> str:
     return f'{ns // 1_000_000_000}.{ns % 1_000_000_000:09d}'
 
 
-def format_time_point(ns: int) -> str:
-    """Format nanoseconds since the epoch as rosbag2 does (local time).
+def format_time_point(ns: int, utc: bool = False) -> str:
+    """Format nanoseconds since the epoch as rosbag2 does (local time, or UTC).
 
     Examples
     --------
-    >>> import os, time
-    >>> os.environ['TZ'] = 'UTC'; time.tzset()
-    >>> format_time_point(1_700_000_000_123_456_789)
+    >>> format_time_point(1_700_000_000_123_456_789, utc=True)
     'Nov 14 2023 22:13:20.123456789 (1700000000.123456789)'
+    >>> format_time_point((1_700_000_000 + 17 * 86400) * 10**9, utc=True)[:11]
+    'Dec  1 2023'
     """
-    moment = time.localtime(ns // 1_000_000_000)
+    seconds = ns // 1_000_000_000
+    moment = time.gmtime(seconds) if utc else time.localtime(seconds)
     day = f'{moment.tm_mday:2d}'     # %e: space-padded day of the month
     date = time.strftime(f'%b {day} %Y', moment)
     clock = time.strftime('%H:%M:%S', moment)
     return f'{date} {clock}.{ns % 1_000_000_000:09d} ({_seconds_text(ns)})'
 
 
-def format_bag_info(info: BagInfo) -> str:
+def format_bag_info(info: BagInfo, utc: bool = False) -> str:
     """Return the text ``ros2 bag info`` prints, laid out as rosbag2 Jazzy's.
 
     Service event topics are counted and listed under "Service information", not among
-    the topics, as rosbag2 does.
+    the topics, as rosbag2 does. Times are local unless ``utc``.
     """
     topics = [t for t in info.topics if not is_service_event_topic(t.name, t.type)]
     services = [t for t in info.topics if is_service_event_topic(t.name, t.type)]
@@ -562,8 +563,8 @@ def format_bag_info(info: BagInfo) -> str:
         'Storage id:        ' + info.storage_id,
         'ROS Distro:        ' + (info.ros_distro or 'unknown'),
         'Duration:          ' + _seconds_text(info.duration_ns) + 's',
-        'Start:             ' + format_time_point(info.start_ns),
-        'End:               ' + format_time_point(info.start_ns + info.duration_ns),
+        'Start:             ' + format_time_point(info.start_ns, utc),
+        'End:               ' + format_time_point(info.start_ns + info.duration_ns, utc),
         'Messages:          ' + str(info.message_count - sum(s.count for s in services)),
     ]
     topic_lines = [f'Topic: {t.name} | Type: {t.type} | Count: {t.count} | '

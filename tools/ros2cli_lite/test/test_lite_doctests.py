@@ -5,8 +5,8 @@ import importlib
 
 import pytest
 
-MODULES = ['ament', 'argtypes', 'interfaces', 'msgconv', 'paramvalues', 'session', 'stats',
-           'cli', 'verbs.node', 'verbs.topic']
+MODULES = ['ament', 'argtypes', 'bagfile', 'completion', 'interfaces', 'msgconv',
+           'paramvalues', 'session', 'stats', 'cli', 'verbs.bag', 'verbs.node', 'verbs.topic']
 
 
 @pytest.mark.parametrize('name', MODULES)
