@@ -1,3 +1,4 @@
+# PYTHON_ARGCOMPLETE_OK
 """Entry point of the ``ros2`` command: argument parsing, dispatch and error reporting.
 
 Every verb module registers its sub-commands on the parser; rclpy and the message
@@ -14,7 +15,7 @@ import os
 import signal
 import sys
 
-from ros2cli_lite import __version__, interrupts
+from ros2cli_lite import __version__, completion, interrupts
 from ros2cli_lite.errors import CliError
 from ros2cli_lite.interrupts import Terminated
 
@@ -84,6 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     except (AttributeError, ValueError):
         pass
     parser = build_parser()
+    completion.autocomplete(parser)      # answers a shell's <TAB> and exits, when asked
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     debug = args.debug or os.environ.get('ROS2CLI_LITE_DEBUG', '') not in ('', '0')
     logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING,
