@@ -285,8 +285,12 @@ def test_corrupt_and_truncated_files(tmp_path):
     cut.write_bytes(data[:len(data) // 2])
     with pytest.raises(ValueError, match='cut.mcap'):
         list(read_messages(cut))
-    with pytest.raises(ValueError, match='does not exist or is not a file'):
+    # a directory is read as a rosbag2 bag: this one has no metadata.yaml
+    with pytest.raises(ValueError, match=r'is not a finished rosbag2 bag: it has no '
+                       r'metadata.yaml$'):
         read_messages(tmp_path)
+    with pytest.raises(ValueError, match=r'missing.mcap does not exist \(a rosbag2 bag'):
+        read_messages(tmp_path / 'missing.mcap')
 
 
 def test_writer_errors(tmp_path):

@@ -78,7 +78,8 @@ def check_repeat_bag(path: str, scenario: str) -> Path:
     path : str
         A rosbag2 bag directory of an earlier run (or an older run's MCAP file).
     scenario : str
-        ``2d`` or ``3d``: the commands must have that many joints.
+        ``2d`` or ``3d``: the follow must have been recorded in this scenario (as TINMAN's
+        recorded state says), its commands read with that many joints.
 
     Returns
     -------
@@ -90,11 +91,17 @@ def check_repeat_bag(path: str, scenario: str) -> Path:
     ValueError
         Saying what is wrong with the bag.
     """
+    from eye_arm_nodes.recording.mcap_io import read_messages
     from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
     bag = Path(path).expanduser().absolute()
     buffer = repeat_buffer_from_recording(bag, get_scenario(scenario).n_commands)
     if not len(buffer.times):
         raise ValueError(f'{bag} holds no command of a follow')
+    recorded = {msg.scenario for _, _, _, msg in read_messages(bag, ['/tinman/state'])
+                if msg.scenario}
+    if recorded - {scenario}:
+        raise ValueError(f'{bag} was recorded in the {", ".join(sorted(recorded))} scenario; '
+                         f'this run is {scenario} (--scenario)')
     return bag
 
 
@@ -156,6 +163,10 @@ def parse_args(argv):
                         help='teaching plan of the watch: the thesis\' serpentine, poses '
                         'that cover what the camera sees, or each next pose where the poses '
                         'taught so far leave most doubt (TINMAN\'s pose_plan)')
+    parser.add_argument('--self-taught', type=int, default=0, metavar='N',
+                        help='before the watch, learn from N poses of the robot\'s own arm '
+                        'on its own cameras (TINMAN\'s learn: exact labels, no person); the '
+                        'examples join the training set (default 0: none)')
     parser.add_argument('--models', default=','.join(DEFAULT_MODELS),
                         help='comma-separated model kinds to train')
     parser.add_argument('--follow-model', default='',
@@ -186,6 +197,9 @@ def parse_args(argv):
     args = parser.parse_args(own)                 # a mistyped option is refused
     if args.cv_folds < 0 or args.cv_folds == 1:
         parser.error(f'--cv-folds must be 0 (none) or at least 2, got {args.cv_folds}')
+    if args.self_taught < 0 or args.self_taught == 1:
+        parser.error(f'--self-taught must be 0 (none) or at least 2 poses, got '
+                     f'{args.self_taught}')
     if args.repeat_from and not args.report_only:
         try:   # refused before the graph starts, not minutes later at the repeat
             args.repeat_from = str(check_repeat_bag(args.repeat_from, args.scenario))
@@ -206,6 +220,7 @@ def run(args) -> int:
     from std_srvs.srv import Trigger
 
     from eye_arm_nodes.job.graph_client import GraphClient, GraphTimeout
+    from eye_arm_nodes.job.self_taught import learn_own_arm
 
     t_start = time.monotonic()
     out = Path(args.out) if args.out else default_out()
@@ -256,6 +271,14 @@ def run(args) -> int:
                                   (TrainModel, '/eye_arm/train')], timeout=120.0)
         client.wait_for(lambda: client.state is not None, 60.0, 'TINMAN state')
         timings['start-up'] = time.monotonic() - step
+
+        if args.self_taught:   # 0. the robot teaches itself on its own arm
+            step = time.monotonic()
+            taught = learn_own_arm(client, args.self_taught, 0, {
+                'n_poses': n_poses, 'n_test': n_test, 'pose_seed': 0,
+                'pose_plan': args.pose_plan}, say, guard)
+            record.self_taught = taught.n_examples
+            timings['learn (self-taught)'] = time.monotonic() - step
 
         # 1. watch: the human imitates the robot over the teaching poses (the neuron learns
         # each example online; its progress is recorded until the trainings are done)

@@ -375,7 +375,7 @@ def bag_storage_files(path: str | os.PathLike[str]) -> list[Path]:
     if not meta_path.is_file():
         hint = (' (the recorder was killed before it finished; its MCAP data may still be '
                 'readable one file at a time)' if bag.name.endswith(PART_SUFFIX)
-                or any(bag.glob('*.mcap*')) else '')
+                or any(bag.glob('*_0.mcap*')) else '')
         raise ValueError(f'{bag} is not a finished rosbag2 bag: it has no {METADATA_FILE}'
                          f'{hint}')
     try:

@@ -45,9 +45,11 @@ def repeat_buffer_from_recording(path, n_commands: int, topic: str = COMMAND_TOP
     from eye_arm_nodes.recording.mcap_io import read_messages
     path = Path(path)
     if not path.is_dir() and path.suffix != '.mcap':
-        raise ValueError(f'{path} is not an MCAP recording: a rosbag2 bag directory (with '
-                         'metadata.yaml and its .mcap file) or an MCAP file (.mcap) is '
-                         'accepted')
+        what = 'it does not exist' if not path.exists() else \
+            'neither a directory nor a .mcap file'
+        raise ValueError(f'{path} is not an MCAP recording ({what}): a rosbag2 bag '
+                         'directory (with metadata.yaml and its .mcap file) or an MCAP file '
+                         '(.mcap) is accepted')
     states: list[tuple[float, str]] = []
     commands: list[tuple[float, np.ndarray]] = []
     for name, _, log_time_ns, msg in read_messages(path, [topic, '/tinman/state']):
