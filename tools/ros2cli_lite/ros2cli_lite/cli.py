@@ -17,13 +17,10 @@ import sys
 
 from ros2cli_lite import __version__, completion, interrupts
 from ros2cli_lite.errors import CliError
+from ros2cli_lite.helplayout import apply_ros2cli_layout
 from ros2cli_lite.interrupts import Terminated
 
-DESCRIPTION = (
-    'ros2 is an extensible command-line tool for ROS 2.\n\n'
-    'This is ros2cli_lite, a small rclpy implementation of the ros2cli verbs run, pkg,\n'
-    'topic, service, node, interface and param for ROS 2 installed from PyPI wheels;\n'
-    'launch hands XML and YAML launch files to the workspace\'s launch runner.')
+DESCRIPTION = 'ros2 is an extensible command-line tool for ROS 2.'
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,14 +50,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='ros2', description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--version', action='version', version=f'ros2cli_lite {__version__}')
-    parser.add_argument('--debug', action='store_true',
-                        help='Show the Python traceback of an error')
-    commands = parser.add_subparsers(
-        title='Commands', metavar='<command>', dest='command',
-        description='Call `ros2 <command> -h` for more detailed usage.')
+    parser.add_argument(
+        '--use-python-default-buffering', action='store_true', default=False,
+        help='Do not force line buffering in stdout and instead use the python default '
+             'buffering, which might be affected by PYTHONUNBUFFERED/-u and depends on '
+             'whatever stdout is interactive or not')
+    # ros2cli_lite's own options, left out of the help to keep ros2cli's (see the README)
+    parser.add_argument('--version', action='version', version=f'ros2cli_lite {__version__}',
+                        help=argparse.SUPPRESS)
+    parser.add_argument('--debug', action='store_true', help=argparse.SUPPRESS)
+    commands = parser.add_subparsers(title='Commands', dest='command')
     for module in (bag, interface, launch, node, param, pkg, run, service, topic):
         module.register(commands)
+    apply_ros2cli_layout(parser)
     parser.set_defaults(_help_parser=parser)
     return parser
 
@@ -80,13 +82,14 @@ def main(argv: list[str] | None = None) -> int:
         ros2cli, the signal number on Ctrl-C (``SIGINT``, 2) and on ``SIGTERM`` (15).
         ``ros2 run`` replaces the process with the node and exits with its code.
     """
-    try:
-        sys.stdout.reconfigure(line_buffering=True)
-    except (AttributeError, ValueError):
-        pass
     parser = build_parser()
     completion.autocomplete(parser)      # answers a shell's <TAB> and exits, when asked
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if not args.use_python_default_buffering:
+        try:
+            sys.stdout.reconfigure(line_buffering=True)
+        except (AttributeError, ValueError):
+            pass
     debug = args.debug or os.environ.get('ROS2CLI_LITE_DEBUG', '') not in ('', '0')
     logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING,
                         format='%(levelname)s %(name)s: %(message)s')

@@ -171,4 +171,4 @@ def autocomplete(parser: argparse.ArgumentParser) -> None:
     except ImportError:
         return
     attach(parser)
-    argcomplete.autocomplete(parser)
+    argcomplete.autocomplete(parser, exclude=['-h', '--help'])   # as ros2cli

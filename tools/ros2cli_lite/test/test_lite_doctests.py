@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ['ament', 'argtypes', 'bagfile', 'completion', 'interfaces', 'msgconv',
+MODULES = ['ament', 'argtypes', 'bagfile', 'completion', 'helplayout', 'interfaces', 'msgconv',
            'paramvalues', 'session', 'stats', 'cli', 'verbs.bag', 'verbs.node', 'verbs.topic']
 
 
