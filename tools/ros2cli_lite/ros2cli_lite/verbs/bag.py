@@ -137,6 +137,14 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.set_defaults(func=play_main, _help_parser=p)
 
 
+def _need_rosbags() -> None:
+    try:
+        import rosbags  # noqa: F401
+    except ImportError as exc:
+        raise CliError("ros2 bag needs the Python package 'rosbags' (pip install rosbags); "
+                       'it is not installed') from exc
+
+
 def _log(level: str, node: str, text: str) -> None:
     """Print a line as rclcpp's console logger does (on stderr)."""
     print(f'[{level}] [{time.time():.9f}] [{node}]: {text}', file=sys.stderr, flush=True)
@@ -146,6 +154,7 @@ def _log(level: str, node: str, text: str) -> None:
 
 def info_main(args: argparse.Namespace) -> int:
     """Print the summary of a bag directory as rosbag2's ``ros2 bag info`` does."""
+    _need_rosbags()
     from ros2cli_lite.bagfile import format_bag_info, is_service_event_topic, read_bag_info
     info = read_bag_info(args.bag_path)
     if args.topic_name:
@@ -260,6 +269,7 @@ def record_main(args: argparse.Namespace) -> int:
         load_qos_overrides,
         qos_to_dict,
     )
+    _need_rosbags()
     uri = args.output or default_bag_name()
     _validate_record_args(args, uri)
     overrides = ({absolute(k): v for k, v in
@@ -403,6 +413,7 @@ def play_main(args: argparse.Namespace) -> int:
     """Publish a bag's messages with their recorded timing until the end or Ctrl-C."""
     from ros2cli_lite import msgconv
     from ros2cli_lite.bagfile import load_qos_overrides, parse_offered_qos, profile_for_playback
+    _need_rosbags()
     remaps = _parse_remaps(args.remap)
     overrides = ({absolute(k): v for k, v in
                   load_qos_overrides(args.qos_profile_overrides_path).items()}
