@@ -159,13 +159,22 @@ def test_short_scenario_end_to_end(tmp_path):
     assert follow['duration'] > 5.0
     for png in ('weights.png', 'outputs.png', 'tracking.png'):
         assert (out / png).stat().st_size > 1000
-    # the recording opens as MCAP with the topics of the follow
-    from mcap.reader import make_reader
-    with open(out / 'follow.mcap', 'rb') as handle:
-        summary = make_reader(handle).get_summary()
-    topics = {c.topic for c in summary.channels.values()}
-    assert {'/apprentice/joint_states', '/master/joint_states'} <= topics
-    assert sum(summary.statistics.channel_message_counts.values()) > 100
+    # the recording is a rosbag2 bag (rosbags reads it) with the topics of the follow, the
+    # cameras' images and the eyes, each with its publishers' QoS
+    from rosbags.highlevel import AnyReader
+    from rosbags.interfaces import QosReliability
+    from rosbags.typesys import Stores, get_typestore
+    bag = out / 'follow'
+    assert sorted(p.name for p in bag.iterdir()) == ['follow_0.mcap', 'metadata.yaml']
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        connections = {c.topic: c for c in reader.connections}
+    assert {'/apprentice/joint_states', '/master/joint_states', '/apprentice/command',
+            '/human_overhead/image_raw', '/apprentice_overhead/image_raw',
+            '/eye_arm/master_eye', '/eye_arm/own_eye'} <= set(connections)
+    assert sum(c.msgcount for c in connections.values()) > 100
+    assert connections['/human_overhead/image_raw'].msgtype == 'sensor_msgs/msg/Image'
+    assert [q.reliability for q in connections['/human_overhead/image_raw'].ext
+            .offered_qos_profiles] == [QosReliability.BEST_EFFORT]   # sensor-data QoS
     assert (out / 'memory' / 'CURRENT').is_file()
 
 
