@@ -1,5 +1,6 @@
 # Parameters of the 3D scenario: the apprentice RTX imitates a second, identical RTX seen by
-# one oblique camera at a person's eye position and (beyond the thesis) a side camera.
+# one oblique camera at a person's eye position and (beyond the thesis) a side camera; the
+# apprentice is seen by the same two views of its own arm.
 /**:
   ros__parameters:
     scenario: 3d
@@ -39,15 +40,23 @@
     backend: sim
     rate: 20.0
 
+# the same view of the robot's own arm as master_side's of the master
+/apprentice_side/apprentice_side:
+  ros__parameters:
+    camera: apprentice_side
+    backend: sim
+    rate: 20.0
+
 /eye_arm/eye_arm_neuron:
   ros__parameters:
     eye_rows: 12
     eye_cols: 16
     master_image_topic: /master_oblique/image_raw
-    # its eye is stacked under master_oblique's (the robot's own arm keeps one camera, so
-    # closed-loop follow falls back to open loop with two master views)
+    # its eye is stacked under master_oblique's, and apprentice_side's under
+    # apprentice_oblique's: the model reads the robot's own arm as it reads the master
     master_second_image_topic: /master_side/image_raw
     own_image_topic: /apprentice_oblique/image_raw
+    own_second_image_topic: /apprentice_side/image_raw
 
 /tinman/tinman:
   ros__parameters:

@@ -1,12 +1,13 @@
 <?xml version="1.0"?>
 <!-- The 3D scenario of the thesis: the apprentice RTX imitates a second, identical RTX seen
-     by one oblique camera and (beyond the thesis) a side camera. The same nodes, names,
+     by one oblique camera and (beyond the thesis) a side camera; the apprentice's own arm is
+     seen by the same two views (apprentice_oblique, apprentice_side). The same nodes, names,
      namespaces and parameters as `ros2 run eye_arm_nodes bringup` with scenario 3d;
      parameters come from config/scenario_3d.yaml, the arguments below override some.
      Every node but the recorder ends the launch when it exits (on_exit="shutdown"). -->
 <launch>
   <arg name="memory_dir" default="" description="TINMAN's memory directory ('' = none: sleep and wake are refused)"/>
-  <arg name="follow_mode" default="open_loop" description="TINMAN's follow mode: open_loop | closed_loop (with two master views closed_loop falls back to open_loop)"/>
+  <arg name="follow_mode" default="open_loop" description="TINMAN's follow mode: open_loop | closed_loop (both read the two views of each arm)"/>
   <arg name="respawn" default="false" description="start a node again, from a warm spare, when its process dies (all but the recorder)"/>
   <arg name="record" default="false" description="record the run (joint states, commands, TINMAN's state) with the recorder"/>
   <arg name="record_file" default="apprentice_3d.mcap" description="MCAP file the recorder writes when record:=true"/>
@@ -44,6 +45,14 @@
           respawn="$(var respawn)" on_exit="shutdown" output="screen">
       <param from="$(var params)"/>
       <param name="camera" value="apprentice_oblique"/>
+    </node>
+  </group>
+  <group>
+    <push-ros-namespace namespace="apprentice_side"/>
+    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_side"
+          respawn="$(var respawn)" on_exit="shutdown" output="screen">
+      <param from="$(var params)"/>
+      <param name="camera" value="apprentice_side"/>
     </node>
   </group>
   <node pkg="eye_arm_nodes" exec="eye_arm_neuron" name="eye_arm_neuron" namespace="eye_arm"

@@ -181,7 +181,7 @@ def test_respawn_asks_every_node_but_the_recorder_to_respawn_from_a_warm_spare(t
                                           respawn=True), tmp_path)
     flags = {s.name: (s.respawn, s.warm_spare) for s in specs}
     assert flags.pop('recorder') == (False, False)   # it would start its file anew
-    assert len(flags) == 7 and set(flags.values()) == {(True, True)}
+    assert len(flags) == 8 and set(flags.values()) == {(True, True)}   # 4 cameras in 3D
     with pytest.raises(SystemExit):      # the bringup offers it
         bringup_main(['--help'])
     assert '--respawn' in capsys.readouterr().out

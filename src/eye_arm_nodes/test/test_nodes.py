@@ -101,21 +101,50 @@ def test_neuron_stacks_two_master_views_taken_together(graph):
     assert graph.spin_until(lambda: first.get_subscription_count() > 0 and
                             second.get_subscription_count() > 0)
     first.publish(_grey_image(255, 100.0))               # no second view yet: held back
-    assert graph.spin_until(lambda: neuron.pairer.waiting == 1)
+    assert graph.spin_until(lambda: neuron.pairers['master'].waiting == 1)
     second.publish(_grey_image(0, 100.95))                # 0.95 s later: 100.0 is given up
-    assert graph.spin_until(lambda: neuron.pairer.unpaired == 1)
+    assert graph.spin_until(lambda: neuron.pairers['master'].unpaired == 1)
     first.publish(_grey_image(255, 101.0))                # 100.95 is near, a nearer may come
-    assert graph.spin_until(lambda: neuron.pairer.waiting == 1)
+    assert graph.spin_until(lambda: neuron.pairers['master'].waiting == 1)
     second.publish(_grey_image(0, 100.99))                # still earlier than 101.0: waits on
     second.publish(_grey_image(0, 101.08))                # later: 100.99 is the nearest
     assert graph.spin_until(lambda: bool(eyes))
-    assert not eyes[1:] and neuron.pairer.unpaired == 1
+    assert not eyes[1:] and neuron.pairers['master'].unpaired == 1
     eye = eyes[-1]
     assert (eye.rows, eye.cols) == (24, 16)
     data = np.asarray(eye.data).reshape(24, 16)
     np.testing.assert_allclose(data[:12], 0.0, atol=1e-6)      # first camera: white
     np.testing.assert_allclose(data[12:], 1.0, atol=1e-6)      # second camera: black
     assert (eye.header.stamp.sec, round(eye.header.stamp.nanosec, -6)) == (100, 990_000_000)
+
+
+def test_neuron_stacks_two_views_of_its_own_arm_as_of_the_master(graph):
+    """own_second_image_topic pairs the robot's own views as the master's are paired."""
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm', parameter_overrides=[
+        Parameter('own_second_image_topic', value='/own_second/image_raw'),
+        Parameter('view_sync_tolerance', value=0.1)])
+    assert set(neuron.pairers) == {'own'}
+    eyes = []
+    graph.probe.create_subscription(EyeImage, '/eye_arm/own_eye', eyes.append, 10)
+    first = graph.probe.create_publisher(Image, '/apprentice_overhead/image_raw',
+                                         qos_profile_sensor_data)
+    second = graph.probe.create_publisher(Image, '/own_second/image_raw',
+                                          qos_profile_sensor_data)
+    assert graph.spin_until(lambda: first.get_subscription_count() > 0 and
+                            second.get_subscription_count() > 0)
+    first.publish(_grey_image(0, 50.0))
+    assert graph.spin_until(lambda: neuron.pairers['own'].waiting == 1)
+    assert not eyes
+    second.publish(_grey_image(255, 50.02))
+    assert graph.spin_until(lambda: bool(eyes))
+    data = np.asarray(eyes[-1].data).reshape(eyes[-1].rows, eyes[-1].cols)
+    assert data.shape == (24, 16)
+    np.testing.assert_allclose(data[:12], 1.0, atol=1e-6)      # own first view: black
+    np.testing.assert_allclose(data[12:], 0.0, atol=1e-6)      # own second view: white
+    assert (eyes[-1].header.stamp.sec, round(eyes[-1].header.stamp.nanosec, -6)) == (50, 0)
 
 
 def _example(eye):

@@ -342,6 +342,48 @@ def test_follow_closed_loop_moves_by_the_difference_of_the_two_readings():
     assert machine.status.startswith('following (open_loop: no own_command)')
 
 
+def test_closed_loop_steps_from_the_posture_the_own_image_showed():
+    machine, _ = make(follow_mode='closed_loop', follow_gain=0.5)
+    machine.request(0.0, 'follow')
+    _sent(machine.master_command(0.0, 0.0, np.array([0.4, 0.6])))
+    shown = np.array([0.35, 0.65])                 # where the arm was at the own image (t=0.2)
+    machine.joints(0.2, commands.to_joint('rtx', shown), np.zeros(2), stamp=0.2)
+    machine.joints(0.3, commands.to_joint('rtx', [0.38, 0.62]), np.zeros(2), stamp=0.3)
+    machine.own_command(np.array([0.3, 0.7]), stamp=0.21)
+    step = _sent(machine.master_command(0.3, 0.3, np.array([0.5, 0.5])))[0]
+    # c + g (m - o) with c the posture at 0.2 (nearest the image's stamp), not the last command
+    np.testing.assert_allclose(step, shown + 0.5 * (np.array([0.5, 0.5]) - [0.3, 0.7]))
+
+
+@pytest.mark.parametrize('delay', [1, 4, 8])
+def test_closed_loop_follow_settles_on_the_master_whatever_the_own_image_s_delay(delay):
+    """A simulated loop: the arm goes half way to each command per frame; the own image and its
+    reading arrive ``delay`` frames late; the model reads both arms with the same bias. The
+    follow converges to the master's posture without growing oscillation (stepping from the
+    last command sent oscillated with 4 frames of delay)."""
+    machine, _ = make(follow_mode='closed_loop', follow_gain=0.5)
+    machine.request(0.0, 'follow')
+    bias = np.array([0.04, -0.03])
+    def model(x):
+        return x + bias
+    target = np.array([0.5, 0.6])
+    arm = np.array([0.3, 0.8])
+    past = []
+    errors = []
+    for k in range(80):
+        t = 0.05 * k
+        past.append((t, arm.copy()))
+        machine.joints(t, commands.to_joint('rtx', arm), np.zeros(2), stamp=t)
+        if len(past) > delay:
+            t_img, seen = past[-1 - delay]
+            machine.own_command(model(seen), stamp=t_img)
+        cmd = _sent(machine.master_command(t, t, model(target)))[0]
+        arm = arm + 0.5 * (cmd - arm)
+        errors.append(np.abs(arm - target).max())
+    assert errors[-1] < 1e-3                        # settles on the master's posture
+    assert max(errors[20:]) <= max(errors[:20])     # and no oscillation grows
+
+
 def test_readings_are_ignored_unless_following():
     machine, _ = make()
     assert not machine.reads_master

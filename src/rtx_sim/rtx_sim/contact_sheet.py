@@ -74,7 +74,7 @@ def _variants() -> list[tuple[str, str, SceneOptions, tuple[str, ...]]]:
         out.append(('scene_2d', label, opts, ('apprentice_overhead', 'human_overhead')))
     # every camera of the 3D scene, the side view of the master (beyond the thesis) included
     out.append(('scene_3d', 'normal', SceneOptions(),
-                ('master_oblique', 'master_side', 'apprentice_oblique')))
+                ('master_oblique', 'master_side', 'apprentice_oblique', 'apprentice_side')))
     for label, opts in extras:
         out.append(('scene_3d', label, opts, ('master_oblique',)))
     return out

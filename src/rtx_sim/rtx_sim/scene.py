@@ -52,7 +52,7 @@ _JOINTS = {
     'human': ('shoulder', 'elbow', 'wrist'),
 }
 #: Surface (z, m) on which distractors stand, per camera that looks down at one; the others
-#: (master_side, horizontal) get none.
+#: (master_side and apprentice_side, horizontal) get none.
 _SURFACE_Z = {
     'apprentice_overhead': 0.0,
     'human_overhead': 0.75,

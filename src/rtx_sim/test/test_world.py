@@ -30,7 +30,8 @@ def test_arms_and_names():
     w3 = World('scene_3d')
     assert w3.arms == ('apprentice', 'master')
     assert w3.joint_names('master')[0] == 'master_zed'
-    assert set(w3.camera_names) == {'master_oblique', 'apprentice_oblique', 'master_side'}
+    assert set(w3.camera_names) == {'master_oblique', 'apprentice_oblique', 'master_side',
+                                    'apprentice_side'}
     w2.close()
     w3.close()
 
@@ -239,3 +240,50 @@ def test_the_appearance_table_is_shared_and_is_what_scene_options_accept():
         world._APPEARANCE.pop('test_look')
     with pytest.raises(ValueError, match="appearance must be one of .*got 'test_look'"):
         SceneOptions(appearance='test_look')
+
+
+#: Postures at the corners and the middle of the 3D teaching range (shoulder, elbow, z).
+_CORNERS_3D = ([0.1, 0.3, 0.05], [0.9, 0.95, 0.95], [0.5, 0.5, 0.5], [0.1, 0.95, 0.95],
+               [0.9, 0.3, 0.05])
+
+
+def test_no_3d_camera_sees_the_other_robot():
+    """Each camera of one RTX renders the same image whatever the other RTX does."""
+    w = World('scene_3d')
+    try:
+        for cams, other in ((('master_oblique', 'master_side'), 'apprentice'),
+                            (('apprentice_oblique', 'apprentice_side'), 'master')):
+            images = {cam: [] for cam in cams}
+            for cmd in _CORNERS_3D:
+                w.set_command(other, cmd)
+                w.set_joint_positions(other, w.targets(other))
+                for cam in cams:
+                    images[cam].append(w.render(cam))
+            for cam in cams:
+                for image in images[cam][1:]:
+                    np.testing.assert_array_equal(image, images[cam][0], err_msg=cam)
+    finally:
+        w.close()
+
+
+def test_the_apprentice_s_3d_cameras_see_it_as_the_master_s_see_the_master():
+    """Same posture, same view: the apprentice's images are the master's (one model reads
+    both); a different posture gives a different image (the check can fail)."""
+    w = World('scene_3d')
+    try:
+        for cmd in _CORNERS_3D[:3]:
+            for arm in ('master', 'apprentice'):
+                w.set_command(arm, cmd)
+                w.set_joint_positions(arm, w.targets(arm))
+            for own, master in (('apprentice_oblique', 'master_oblique'),
+                                ('apprentice_side', 'master_side')):
+                diff = np.abs(w.render(own).astype(float) - w.render(master).astype(float))
+                assert diff.mean() < 0.1, (own, cmd, diff.mean())
+        w.set_command('apprentice', [0.5, 0.9, 0.2])
+        w.set_joint_positions('apprentice', w.targets('apprentice'))
+        for own, master in (('apprentice_oblique', 'master_oblique'),
+                            ('apprentice_side', 'master_side')):
+            diff = np.abs(w.render(own).astype(float) - w.render(master).astype(float))
+            assert diff.mean() > 1.0, own
+    finally:
+        w.close()

@@ -18,6 +18,7 @@ class Scenario:
     own_camera: str
     joints: tuple[str, ...]  # neurons / normalised command components
     master_second_camera: str = ''   # a second view of the master ('' = none)
+    own_second_camera: str = ''      # the same second view of the robot's own arm
 
     @property
     def n_commands(self) -> int:
@@ -29,9 +30,10 @@ SCENARIOS = {
     '2d': Scenario('2d', 'scene_2d', 'human', 'human', 'human_overhead', 'apprentice_overhead',
                    ('shoulder', 'elbow')),
     # 3D: beyond the thesis' one camera, master_side sees the master's column from the side
-    # (eye_arm_nodes EXPERIMENTS.md, experiment 6: two views read z and the shoulder better)
+    # (eye_arm_nodes EXPERIMENTS.md, experiment 6: two views read z and the shoulder better),
+    # and apprentice_side sees the robot's own arm the same way (closed loop and learn in 3D)
     '3d': Scenario('3d', 'scene_3d', 'master', 'rtx', 'master_oblique', 'apprentice_oblique',
-                   ('shoulder', 'elbow', 'z'), 'master_side'),
+                   ('shoulder', 'elbow', 'z'), 'master_side', 'apprentice_side'),
 }
 
 

@@ -11,7 +11,8 @@ a kind and makes it active; the parameter then says so, and every change is logg
 thesis, e.g. ``master_side`` in 3D): each eye of the first camera waits for the second
 camera's frame nearest to it in time (within ``view_sync_tolerance``; cores/view_sync.py), that
 eye is stacked under the first camera's, and the pair is stamped with the older of the two
-stamps. Run it in the ``/eye_arm`` namespace.
+stamps. ``own_second_image_topic`` does the same for the robot's own arm (``apprentice_side``
+in 3D), so that the model reads both arms alike. Run it in the ``/eye_arm`` namespace.
 
 Online learning (``online_learning``, on by default; issue 18): every training example
 added is learned at once by the one-pass fuzzy models, and the classic and RBF models
@@ -101,6 +102,10 @@ class EyeArmNeuron(Node):
                                'Images of the master from a second camera, whose eye is '
                                'stacked under the first one\'s (\'\' = one camera).',
                                read_only=True)
+        own_second_topic = declare(self, 'own_second_image_topic', '',
+                                   'Images of the robot\'s own arm from a second camera (the '
+                                   'same view as master_second_image_topic\'s of the master; '
+                                   '\'\' = one camera).', read_only=True)
         self.view_sync = declare(self, 'view_sync_tolerance', 0.1,
                                  'Largest stamp difference of the two master views paired '
                                  'into one eye (s).', (0.001, 5.0), read_only=True)
@@ -140,7 +145,10 @@ class EyeArmNeuron(Node):
                     'options': {'classic': {'epochs': classic_epochs}},
                     'on_refit': lambda *_: self._refitted.trigger()} if online else None)
         self.dropped = 0
-        self.pairer = ViewPairer(self.view_sync)   # the two views of the master
+        # the two views of each arm, paired by stamp ('' = that arm has one camera)
+        self.pairers = {arm: ViewPairer(self.view_sync)
+                        for arm, topic in (('master', second_topic), ('own', own_second_topic))
+                        if topic}
         self._size_warned: set[str] = set()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._on_parameters_set)
@@ -164,11 +172,11 @@ class EyeArmNeuron(Node):
                                  qos_profile_sensor_data)
         self.create_subscription(Image, own_topic, lambda m: self.on_image('own', m),
                                  qos_profile_sensor_data)
-        self.two_views = bool(second_topic)
-        if self.two_views:
-            self.create_subscription(Image, second_topic,
-                                     lambda m: self.on_image('master_second', m),
-                                     qos_profile_sensor_data)
+        for arm, topic in (('master', second_topic), ('own', own_second_topic)):
+            if topic:
+                self.create_subscription(Image, topic,
+                                         lambda m, arm=arm: self.on_image(arm + '_second', m),
+                                         qos_profile_sensor_data)
         for srv_type, name, handler in (
                 (AddExample, 'add_example', self.on_add_example),
                 (ClearExamples, 'clear_examples', self.on_clear),
@@ -181,7 +189,8 @@ class EyeArmNeuron(Node):
         self.get_logger().info(f'eye-arm neuron up: eye {rows}x{cols}, joints '
                                f'{", ".join(self.scenario.joints)}, images {master_topic}'
                                f'{" + " + second_topic if second_topic else ""} and '
-                               f'{own_topic}')
+                               f'{own_topic}'
+                               f'{" + " + own_second_topic if own_second_topic else ""}')
         if memory_dir:
             self._wake(MemoryStore(memory_dir))
 
@@ -257,17 +266,19 @@ class EyeArmNeuron(Node):
             self.get_logger().info(f'first {which} image received')
         eye = self.brain.see(grey)
         stamp = msg.header.stamp
-        if which in ('master', 'master_second') and self.two_views:
-            lost = self.pairer.unpaired
-            pairs = self.pairer.add('first' if which == 'master' else 'second',
-                                    View(stamp_to_seconds(stamp), eye, stamp))
-            if self.pairer.unpaired > lost:
+        arm = which.removesuffix('_second')
+        pairer = self.pairers.get(arm)
+        if pairer is not None:
+            lost = pairer.unpaired
+            pairs = pairer.add('second' if which.endswith('_second') else 'first',
+                               View(stamp_to_seconds(stamp), eye, stamp))
+            if pairer.unpaired > lost:
                 self.get_logger().info(
-                    f'master image without a second view within {self.view_sync:g} s '
-                    f'({self.pairer.unpaired} so far); waiting for both cameras',
+                    f'{arm} image without a second view within {self.view_sync:g} s '
+                    f'({pairer.unpaired} so far); waiting for both cameras',
                     throttle_duration_sec=5.0)
             for pair in pairs:      # stamped with the older view: both show the arm by then
-                self._serve('master', pair.eye, pair.older.stamp)
+                self._serve(arm, pair.eye, pair.older.stamp)
             return
         self._serve(which, eye, stamp)
 

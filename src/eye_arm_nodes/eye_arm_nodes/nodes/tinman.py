@@ -213,7 +213,8 @@ class Tinman(Node):
         except ValueError as exc:
             self.get_logger().warning(f'dropped joint state: {exc}', throttle_duration_sec=5.0)
             return
-        self._apply(self.machine.joints(self._now(), q, _speeds(msg, self.joint_names)))
+        self._apply(self.machine.joints(self._now(), q, _speeds(msg, self.joint_names),
+                                        stamp_to_seconds(msg.header.stamp)))
 
     def on_master_joints(self, msg: JointState) -> None:
         """The master's posture (a live test compares the readings with it)."""
@@ -245,7 +246,8 @@ class Tinman(Node):
     def on_own_command(self, msg: ArmCommand) -> None:
         """The model's command for the own arm's image (closed-loop follow)."""
         try:
-            self.machine.own_command(command_to_array(msg, use_z=self.scenario.n_commands == 3))
+            self.machine.own_command(command_to_array(msg, use_z=self.scenario.n_commands == 3),
+                                     stamp_to_seconds(msg.header.stamp))
         except ValueError:
             self.machine.own_command(None)
 

@@ -124,6 +124,9 @@ def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
     if scenario.master_second_camera:
         cam = scenario.master_second_camera
         nodes.insert(3, (cam, 'camera', '/' + cam, {'camera': cam}, True))
+    if scenario.own_second_camera:
+        cam = scenario.own_second_camera
+        nodes.insert(5, (cam, 'camera', '/' + cam, {'camera': cam}, True))
     if options.record:
         nodes.append(('recorder', 'recorder', '/', {'output': options.record,
                                                     'topics': list(RECORDED_TOPICS)}, False))

@@ -8,6 +8,7 @@ log, send a command, call a service, end. The behaviours are its subclasses (``t
 """
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable
 
 import numpy as np
@@ -88,7 +89,12 @@ class MachineBase:
         #: the master's last "ready": (stamp, copied posture, still_since) in s
         self._ready: tuple[float, np.ndarray, float] = (0.0, np.zeros(0), 0.0)
         self._eyes: dict[Eye, tuple[float, object] | None] = {Eye.MASTER: None, Eye.OWN: None}
+        #: the model's command for the own arm's image and that image's stamp (None: unknown)
         self._own_pred: np.ndarray | None = None
+        self._own_stamp: float | None = None
+        #: the apprentice's recent postures (stamp s, positions), for the posture an own image
+        #: showed (closed-loop follow)
+        self._q_history: deque[tuple[float, np.ndarray]] = deque(maxlen=400)
         self._follow_since = 0.0
         #: the master's newest posture: (positions, speeds) of shoulder, elbow[, zed]
         self._master_q: tuple[np.ndarray, np.ndarray] | None = None
@@ -188,3 +194,15 @@ class MachineBase:
                test_mode: str = 'offline') -> None:
         """Switch to ``behaviour`` (:class:`~eye_arm_nodes.cores.tinman.machine.TinmanMachine`)."""
         raise NotImplementedError
+
+    def posture_at(self, stamp: float, tolerance: float = 0.1) -> np.ndarray | None:
+        """The apprentice's posture (normalised command) nearest ``stamp``, within ``tolerance`` s.
+
+        None when no joint state of the recent history is that close.
+        """
+        if not self._q_history:
+            return None
+        t, q = min(self._q_history, key=lambda item: abs(item[0] - stamp))
+        if abs(t - stamp) > tolerance:
+            return None
+        return commands.to_normalized('rtx', q)

@@ -33,6 +33,14 @@ def closed_loop_command(current: np.ndarray, master_pred: np.ndarray, own_pred: 
     The robot moves by the difference between the model's command for the master's image
     and the model's command for its own arm's image: ``c + gain * (m - o)``, kept inside the
     safe envelope. The model's own errors cancel where both arms look alike.
+
+    ``c`` is the posture the own image showed (its stamp's joint state), so that ``c`` and
+    ``o`` describe the same moment: then ``c_next = (1 - gain) c + gain (m + c - o)`` is a
+    first-order lag towards the master's posture that stays stable whatever the delay of
+    the own image (for 0 < gain < 2). Stepping from the last command sent instead
+    integrates the difference, and with the delay of a camera frame and of the arm it
+    oscillates (in 3D, with two views of each arm: +-40 deg at 0.5 Hz); it is the fallback
+    when the posture at the image's stamp is not known.
     """
     step = np.asarray(current) + gain * (np.asarray(master_pred) - np.asarray(own_pred))
     return np.clip(step, envelope[:, 0], envelope[:, 1])
@@ -50,9 +58,10 @@ class FollowBehaviour(MachineBase):
         """Follow the model's reading ``master`` of the master's image with a command."""
         env = self.envelope
         mode = self.settings.follow_mode
-        if mode == 'closed_loop' and self._own_pred is not None \
-                and self.current_cmd is not None:
-            cmd = closed_loop_command(self.current_cmd, master, self._own_pred,
+        shown = None if self._own_stamp is None else self.posture_at(self._own_stamp)
+        base = self.current_cmd if shown is None else shown[:len(master)]
+        if mode == 'closed_loop' and self._own_pred is not None and base is not None:
+            cmd = closed_loop_command(base, master, self._own_pred,
                                       self.settings.follow_gain, env)
         else:
             cmd = np.clip(master, env[:, 0], env[:, 1])

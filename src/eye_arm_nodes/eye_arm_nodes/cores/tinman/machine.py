@@ -91,13 +91,16 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             self._start(now, Behaviour.WAKE)
         return self._take()
 
-    def joints(self, now: float, q: np.ndarray, speed: np.ndarray) -> list[Action]:
+    def joints(self, now: float, q: np.ndarray, speed: np.ndarray,
+               stamp: float | None = None) -> list[Action]:
         """The apprentice's posture: positions and speeds of shoulder, elbow[, zed].
 
-        ``speed`` may be empty (a joint state without velocities).
+        ``speed`` may be empty (a joint state without velocities); ``stamp`` is the joint
+        state's (``now`` when None).
         """
         self._q = np.asarray(q, dtype=float)
         self._qd = np.asarray(speed, dtype=float)
+        self._q_history.append((now if stamp is None else float(stamp), self._q))
         return self._kick(now, TeachPhase.MOVE)
 
     def master_joints(self, q: np.ndarray, speed: np.ndarray) -> None:
@@ -119,9 +122,13 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
         self._eyes[Eye(which)] = (float(stamp), image)
         return self._kick(now, TeachPhase.LOOK)
 
-    def own_command(self, command: np.ndarray | None) -> None:
-        """The model's command for the own arm's image (closed-loop follow); None: none."""
+    def own_command(self, command: np.ndarray | None, stamp: float | None = None) -> None:
+        """The model's command for the own arm's image (closed-loop follow); None: none.
+
+        ``stamp`` is the image's: the follow then steps from the posture that image showed.
+        """
         self._own_pred = None if command is None else np.asarray(command, dtype=float)
+        self._own_stamp = None if command is None or stamp is None else float(stamp)
 
     def active_model(self, kind: str) -> list[Action]:
         """The neuron's active model changed (a training, a parameter set, a load)."""
