@@ -194,11 +194,33 @@ class GraphClient:
     def set_string_parameter(self, node: str, name: str, value: str,
                              timeout: float = 30.0) -> tuple[bool, str]:
         """Set a string parameter of a node; return (successful, reason)."""
-        request = SetParameters.Request(parameters=[ParameterMsg(
-            name=name, value=ParameterValue(type=ParameterType.PARAMETER_STRING,
-                                            string_value=value))])
-        result = self.call(SetParameters, f'{node}/set_parameters', request, timeout)
-        return result.results[0].successful, result.results[0].reason
+        return self.set_parameters(node, {name: value}, timeout)
+
+    def set_parameters(self, node: str, values: dict[str, str | int | float | bool],
+                       timeout: float = 30.0) -> tuple[bool, str]:
+        """Set parameters of a node (str, int, float or bool values) in one call.
+
+        Returns (all successful, the reasons of those refused, joined).
+        """
+        params = []
+        for name, value in values.items():
+            if isinstance(value, bool):
+                v = ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
+            elif isinstance(value, int):
+                v = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+            elif isinstance(value, float):
+                v = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+            elif isinstance(value, str):
+                v = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
+            else:
+                raise TypeError(f'parameter {name}: a str, int, float or bool, got '
+                                f'{type(value).__name__}')
+            params.append(ParameterMsg(name=name, value=v))
+        result = self.call(SetParameters, f'{node}/set_parameters',
+                           SetParameters.Request(parameters=params), timeout)
+        refused = [f'{p.name}: {r.reason}' for p, r in zip(params, result.results, strict=True)
+                   if not r.successful]
+        return not refused, '; '.join(refused)
 
     def wait_behaviour(self, behaviour: str, timeout: float,
                        on_tick: Callable[[], None] | None = None) -> TinmanState:

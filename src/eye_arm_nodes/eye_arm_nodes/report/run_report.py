@@ -63,6 +63,8 @@ class RunRecord:
     readies: list = field(default_factory=list)
     #: TINMAN's teaching plan of the watch (``thesis``, ``covering`` or ``active``)
     pose_plan: str = 'thesis'
+    #: training examples of the robot's own arm stored before the watch (``--self-taught``)
+    self_taught: int = 0
 
 
 def save_record(record: RunRecord) -> Path:
@@ -78,7 +80,7 @@ def save_record(record: RunRecord) -> Path:
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
         'timings': record.timings, 'follow_by_cv': record.follow_by_cv,
         'learning': record.learning, 'readies': record.readies,
-        'pose_plan': record.pose_plan}, sort_keys=False)
+        'pose_plan': record.pose_plan, 'self_taught': record.self_taught}, sort_keys=False)
     return path
 
 
@@ -97,7 +99,7 @@ def load_record(run_dir: Path) -> RunRecord:
         data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
         data.get('timings', {}), bool(data.get('follow_by_cv', False)),
         list(data.get('learning', [])), list(data.get('readies', [])),
-        str(data.get('pose_plan', 'thesis')))
+        str(data.get('pose_plan', 'thesis')), int(data.get('self_taught', 0)))
 
 
 def live_curves(learning: list[dict]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -402,7 +404,7 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                      'n_train': brain.memory.count('train'),
                      'n_test': brain.memory.count('test'), 'models': {},
                      'follow_model': record.follow_model, 'demo': record.demo,
-                     'pose_plan': record.pose_plan}
+                     'pose_plan': record.pose_plan, 'self_taught': record.self_taught}
     for kind in kinds:
         figures['models'][kind] = {
             which: {'rmse': _to_units(res.rmse, sc.joints),
@@ -473,7 +475,10 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
     lines = [f'# Robot apprentice: {record.scenario.upper()} scenario', '',
              f'Run directory: `{out.name}`. Memory generation: `{record.memory_gen.name}`. '
              f'{figures["n_train"]} training and {figures["n_test"]} test examples from "the '
-             f'human imitates the robot", taught with the {record.pose_plan} pose plan.', '',
+             f'human imitates the robot", taught with the {record.pose_plan} pose plan'
+             + (f', {record.self_taught} of the training examples self-taught (the robot\'s own '
+                'arm on its own cameras, before the watch)' if record.self_taught else '')
+             + '.', '',
              '## Eye-arm models: errors per joint', '',
              'RMSE and maximum error on the training and the held-out test examples '
              '(degrees for shoulder and elbow, millimetres for z), and the RMSE of a k-fold '
