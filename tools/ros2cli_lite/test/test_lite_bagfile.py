@@ -150,3 +150,8 @@ def test_writer_names_the_first_file_as_rosbag2(tmp_path):
         assert (got[0][2].header.frame_id, got[0][2].pose.position.y) == ('map', 2.5)
         assert reader.connections[0].ext.offered_qos_profiles[0].reliability.name == \
             'BEST_EFFORT'
+    # without a type store of its own, the reader decodes with the definition we stored
+    from rosbags.highlevel import AnyReader
+    with AnyReader([bag]) as reader:
+        (conn, _, raw), = reader.messages()
+        assert reader.deserialize(raw, conn.msgtype).header.frame_id == 'map'
