@@ -21,7 +21,7 @@ echo "[test] colcon test-result"
 colcon test-result --verbose || status=1
 
 echo "[test] the ros2 command's unit tests and the workspace system tests (tests/)"
-python -m pytest tools/ros2cli_lite/test tests -ra -p no:cacheprovider "$@" || status=1
+python -m pytest tools/ros2cli_lite/test tests -ra -p no:cacheprovider --durations=25 "$@" || status=1
 
 echo "[test] all tests took $(( $(date +%s) - start )) s; $([ $status = 0 ] && echo PASSED || echo FAILED)"
 exit $status
