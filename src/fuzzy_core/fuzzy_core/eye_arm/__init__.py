@@ -21,7 +21,7 @@ Public API (used by the ``eye_arm_neuron`` node)::
     MODEL_KINDS
     make_model(kind, **options) -> EyeArmModel
     cross_validate(kind, X, Y, k=5, **options) -> RMSE per joint
-    EyeArmModel.fit(X, Y) -> FitSummary
+    EyeArmModel.fit(X, Y, progress=None) -> FitSummary (progress: FitProgress per epoch)
     EyeArmModel.partial_fit(x, y)
     EyeArmModel.predict(X)
     EyeArmModel.weights
@@ -33,6 +33,7 @@ from .base import (
     MODEL_KINDS,
     ClassicOptions,
     EyeArmModel,
+    FitProgress,
     FitSummary,
     FuzzyOptions,
     NotFittedError,
@@ -50,6 +51,7 @@ __all__ = [
     'ClassicModel',
     'ClassicOptions',
     'EyeArmModel',
+    'FitProgress',
     'FitSummary',
     'FuzzyOptions',
     'MaxMinModel',

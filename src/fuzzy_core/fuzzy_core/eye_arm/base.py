@@ -24,15 +24,22 @@ Public API (used by the ``eye_arm_neuron`` node)::
     MODEL_KINDS
     make_model(kind, **options) -> EyeArmModel
     cross_validate(kind, X, Y, k=5, **options) -> RMSE per joint
-    EyeArmModel.fit(X, Y) -> FitSummary
+    EyeArmModel.fit(X, Y, progress=None) -> FitSummary
     EyeArmModel.partial_fit(x, y)
     EyeArmModel.predict(X)
     EyeArmModel.weights
     EyeArmModel.to_arrays() / EyeArmModel.from_arrays(d)
+    FitProgress (what a fit's progress callback receives)
+
+A ``progress`` callback given to ``fit`` (or to ``cross_validate``) is called between epochs
+(the classic model, the refinement of ``maxt_frank``) or once after a one-pass fit; an
+exception it raises stops the fit there and propagates (how a training is cancelled).
+Without it, every fit runs exactly as before.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
 import json
 from typing import Any, ClassVar
@@ -47,6 +54,7 @@ __all__ = [
     'MODEL_KINDS',
     'ClassicOptions',
     'EyeArmModel',
+    'FitProgress',
     'FitSummary',
     'FuzzyOptions',
     'NotFittedError',
@@ -85,6 +93,49 @@ class FitSummary:
     epochs: int
     train_rmse: np.ndarray
     history: list[float] = field(default_factory=list)
+
+
+class FitProgress:
+    """Where a fit is: what its ``progress`` callback receives after each epoch.
+
+    Parameters
+    ----------
+    epoch : int
+        Epochs done (1 for the one-pass solution).
+    epochs : int
+        Epochs the fit was asked for (it can stop earlier, e.g. the classic error goal).
+    rmse : callable
+        Returns the RMSE per output on the fit's training set, in the [0, 1] target scale,
+        of the predictions (clipped to [0, 1]) of the weights at this epoch; called only
+        when :meth:`train_rmse` is (so a callback that reports now and then costs little).
+
+    Examples
+    --------
+    >>> step = FitProgress(3, 10, lambda: np.array([0.25, 0.5]))
+    >>> step.epoch, step.epochs, step.train_rmse().tolist()
+    (3, 10, [0.25, 0.5])
+    """
+
+    __slots__ = ('_rmse', '_value', 'epoch', 'epochs')
+
+    def __init__(self, epoch: int, epochs: int, rmse: Callable[[], np.ndarray]) -> None:
+        self.epoch = int(epoch)
+        self.epochs = int(epochs)
+        self._rmse = rmse
+        self._value: np.ndarray | None = None
+
+    def __repr__(self) -> str:
+        return f'FitProgress(epoch={self.epoch}, epochs={self.epochs})'
+
+    def train_rmse(self) -> np.ndarray:
+        """RMSE per output on the training set at this epoch (computed once, on demand)."""
+        if self._value is None:
+            self._value = np.asarray(self._rmse(), dtype=float).copy()
+        return self._value
+
+
+#: A fit's progress callback: called with each :class:`FitProgress`; raising stops the fit.
+ProgressCallback = Callable[[FitProgress], None]
 
 
 # -- options ---------------------------------------------------------------------------
@@ -304,7 +355,8 @@ class EyeArmModel:
                 f'n_outputs={self.n_outputs})')
 
     # public API ------------------------------------------------------------------------
-    def fit(self, X: np.ndarray, Y: np.ndarray) -> FitSummary:
+    def fit(self, X: np.ndarray, Y: np.ndarray,
+            progress: ProgressCallback | None = None) -> FitSummary:
         """Learn from scratch on a whole training set.
 
         Parameters
@@ -313,6 +365,13 @@ class EyeArmModel:
             Eye images, flattened, in [0, 1] (1 = black).
         Y : numpy.ndarray, shape (p, n)
             Normalised joint commands in [0, 1].
+        progress : callable, optional
+            Called with a :class:`FitProgress` after each epoch of the models that learn
+            in epochs (``classic``; ``maxt_frank``: its one-pass solution is epoch 1, each
+            refinement epoch one more), and once, as epoch 1 of 1, after a one-pass fit.
+            An exception it raises stops the fit and propagates; the model is then to be
+            discarded (a classic model keeps its previous weights). The fit's arithmetic
+            is the same with or without it.
 
         Returns
         -------
@@ -330,11 +389,16 @@ class EyeArmModel:
         X, Y = _pair(X, Y, None, None)
         previous = (self.n_inputs, self.n_outputs)
         self.n_inputs, self.n_outputs = X.shape[1], Y.shape[1]
+        self._progress, self._reported = progress, False
         try:
             epochs, history = self._fit(X, Y)
+            if progress is not None and not self._reported:   # a one-pass fit
+                progress(FitProgress(epochs, epochs, lambda: _rmse(self.predict(X), Y)))
         except Exception:
             self.n_inputs, self.n_outputs = previous
             raise
+        finally:
+            self._progress = None
         rmse = _rmse(self.predict(X), Y)
         if not history:
             history = [float(np.sqrt(np.mean(rmse ** 2)))]
@@ -468,6 +532,21 @@ class EyeArmModel:
         return model
 
     # subclass hooks ----------------------------------------------------------------------
+    #: the progress callback of the fit that runs (None: none given, or no fit runs)
+    _progress: ProgressCallback | None = None
+    _reported = False
+
+    def _report(self, epoch: int, epochs: int, rmse: Callable[[], np.ndarray]) -> None:
+        """Hand the progress of an epoch to the running fit's callback, if it has one.
+
+        ``_fit`` of a model that learns in epochs calls this after each epoch; ``rmse`` gives
+        the RMSE per output on the training set (target scale, clipped predictions) of the
+        weights at that epoch.
+        """
+        if self._progress is not None:
+            self._reported = True
+            self._progress(FitProgress(epoch, epochs, rmse))
+
     def _is_fitted(self) -> bool:
         raise NotImplementedError
 
@@ -561,7 +640,12 @@ def make_model(kind: str, **options: Any) -> EyeArmModel:
     return _REGISTRY[kind](**options)
 
 
-def cross_validate(kind: str, X: Any, Y: Any, k: int = 5, **options: Any) -> np.ndarray:
+#: A cross-validation's progress callback: ``(fold, folds, step)``, see :func:`cross_validate`.
+FoldCallback = Callable[[int, int, 'FitProgress | None'], None]
+
+
+def cross_validate(kind: str, X: Any, Y: Any, k: int = 5, *,
+                   progress: FoldCallback | None = None, **options: Any) -> np.ndarray:
     """k-fold cross-validated RMSE per joint of a model kind on examples.
 
     Parameters
@@ -574,6 +658,12 @@ def cross_validate(kind: str, X: Any, Y: Any, k: int = 5, **options: Any) -> np.
         Normalised commands in [0, 1].
     k : int
         Folds, ``2 <= k <= p``.
+    progress : callable, optional
+        Called as ``progress(fold, k, None)`` before fold ``fold`` (0-based) is fitted and
+        as ``progress(fold, k, step)`` with each :class:`FitProgress` of that fold's fit
+        (see :meth:`EyeArmModel.fit`). An exception it raises stops the cross-validation
+        and propagates; so a one-pass kind stops between folds. Without it the result is
+        the same.
     **options
         Model options, as for :func:`make_model`.
 
@@ -611,7 +701,11 @@ def cross_validate(kind: str, X: Any, Y: Any, k: int = 5, **options: Any) -> np.
     for f in range(k):
         inner = fold != f
         model = make_model(kind, **options)
-        model.fit(X[inner], Y[inner])
+        if progress is None:
+            model.fit(X[inner], Y[inner])
+        else:
+            progress(f, k, None)
+            model.fit(X[inner], Y[inner], lambda step, f=f: progress(f, k, step))
         pred[~inner] = np.clip(np.asarray(model.predict(X[~inner])).reshape(-1, Y.shape[1]),
                                0.0, 1.0)
     return _rmse(pred, Y)

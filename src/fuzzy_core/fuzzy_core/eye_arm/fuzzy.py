@@ -10,6 +10,7 @@ an optional gradient refinement). Options :class:`FuzzyOptions`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import logging
 from typing import Any
 
@@ -400,11 +401,26 @@ class MaxTFrankModel(_FuzzyModel):
         Yc = self.compress(Y)
         history = [self._rmse_c(X, Yc, self._W_great)]
         if self.options.refine_epochs > 0:
+            epochs = 1 + self.options.refine_epochs
+            on_epoch = None
+            if self._progress is not None:
+                # epoch 1 is the greatest solution; the refinement's epochs follow it
+                W_great = self._W_great
+                self._report(1, epochs, lambda: self._rmse_clipped(X, Y, W_great))
+
+                def on_epoch(done: int, W: np.ndarray) -> None:
+                    self._report(1 + done, epochs, lambda: self._rmse_clipped(X, Y, W))
             W, hist = _refine_maxt(X, Yc, self._W_great, self.options.s,
-                                   self.options.refine_epochs, self.options.refine_lr)
+                                   self.options.refine_epochs, self.options.refine_lr,
+                                   on_epoch)
             self._W_refined = W
             history += [h / (self._hi - self._lo) for h in hist]
         return 1 + self.options.refine_epochs, history
+
+    def _rmse_clipped(self, X: np.ndarray, Y: np.ndarray, W: np.ndarray) -> np.ndarray:
+        # what predict gives with weights W: RMSE per output, target scale
+        P = np.clip(self.decompress(maxt(X, W, self.options.s)), 0.0, 1.0)
+        return np.sqrt(np.mean((P - Y) ** 2, axis=0))
 
     def _rmse_c(self, X: np.ndarray, Yc: np.ndarray, W: np.ndarray) -> float:
         # same measure as the refinement history: unclipped outputs, target units
@@ -459,10 +475,13 @@ def _mbms_in_band(mbms: MBMS, lo: float, hi: float) -> MBMS:
 
 
 def _refine_maxt(X: np.ndarray, Yc: np.ndarray, W0: np.ndarray, s: float, epochs: int,
-                 lr: float) -> tuple[np.ndarray, list[float]]:
+                 lr: float, on_epoch: Callable[[int, np.ndarray], None] | None = None
+                 ) -> tuple[np.ndarray, list[float]]:
     """Gradient descent on SSE of the MAX-T composition, W kept in [0, 1].
 
-    Returns the refined W and the RMSE (compressed scale) after each epoch.
+    Returns the refined W and the RMSE (compressed scale) after each epoch. ``on_epoch``,
+    if given, is called with the epochs done and the kept W after each epoch (an exception
+    it raises stops the refinement).
     """
     p, n = Yc.shape
     W = W0.copy()
@@ -494,6 +513,8 @@ def _refine_maxt(X: np.ndarray, Yc: np.ndarray, W0: np.ndarray, s: float, epochs
         else:
             rate *= 0.5
         history.append(float(np.sqrt(sse / (p * n))))
+        if on_epoch is not None:
+            on_epoch(len(history), W)
     return W, history
 
 
