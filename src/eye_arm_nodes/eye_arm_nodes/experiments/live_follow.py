@@ -173,8 +173,12 @@ def run(cfg: ExperimentConfig, out: Path, timeout: float = 1200.0) -> Result:
     fig['models_test_rmse'] = {k: v.get('test', {}).get('rmse')
                                for k, v in run_fig.get('models', {}).items()}
     fig['follow'] = {k: follow.get(k) for k in ('n', 'duration', 'rmse', 'rmse_aligned', 'lag')}
-    recording = run_dir / 'follow.mcap'
-    lat = command_latencies(recording) if recording.is_file() else np.zeros(0)
+    # the run's recording as run.json names it (a bag directory; older runs: follow.mcap)
+    name = json.loads((run_dir / 'run.json').read_text()).get('recording', '') \
+        if (run_dir / 'run.json').is_file() else ''
+    recording = run_dir / name if name else None
+    lat = command_latencies(recording) if recording is not None and recording.exists() \
+        else np.zeros(0)
     if lat.size:
         fig['latency_ms'] = {'count': int(lat.size),
                              'median': round(float(np.median(lat)) * 1e3, 2),
