@@ -5,6 +5,7 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(builtin_interfaces REQUIRED)
+find_package(action_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ArmCommand.msg"
@@ -21,7 +22,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/SaveMemory.srv"
   "srv/LoadMemory.srv"
   "srv/MoveHome.srv"
-  DEPENDENCIES std_msgs builtin_interfaces
+  "action/Train.action"
+  DEPENDENCIES std_msgs builtin_interfaces action_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -7,7 +7,7 @@
     Interfaces of the robot apprentice: the normalised arm command of the thesis (shoulder,
     elbow, z in [0,1]), the low-resolution eye image, training examples, the TINMAN state, and
     the services to set the behaviour, add and clear examples, train and evaluate models, save
-    and load memory, and move home.
+    and load memory, and move home; the training also as an action with feedback and cancel.
   </description>
   <maintainer email="apprentice@example.org">Robot apprentice maintainers</maintainer>
   <license>Apache-2.0</license>
@@ -17,6 +17,7 @@
 
   <depend>std_msgs</depend>
   <depend>builtin_interfaces</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 

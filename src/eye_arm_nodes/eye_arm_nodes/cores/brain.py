@@ -6,6 +6,7 @@ normalised commands (shoulder, elbow[, z]) (thesis sec. 6.1.4, Fig. 6.4).
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import logging
 import math
@@ -16,7 +17,7 @@ import numpy as np
 
 from eye_arm_nodes.cores.memory import ExampleMemory, atomic_write_json, load_json_object
 from eye_arm_nodes.cores.online import OnlineLearner
-from fuzzy_core.eye_arm import MODEL_KINDS, cross_validate, make_model
+from fuzzy_core.eye_arm import MODEL_KINDS, FitProgress, cross_validate, make_model
 from fuzzy_core.persistence import load_model, save_model
 from rtx_sim import Eye, commands
 
@@ -40,6 +41,46 @@ class TrainResult:
     rmse: np.ndarray
     history: list[float] = field(default_factory=list)
     cv_rmse: np.ndarray | None = None   # per joint, normalised; None without cross-validation
+
+
+class TrainingCancelled(Exception):
+    """Raised by a training's progress callback to stop it; the brain is left as it was."""
+
+
+@dataclass(frozen=True)
+class TrainProgress:
+    """Where a training is, as :meth:`EyeArmBrain.train` hands it to its progress callback.
+
+    Attributes
+    ----------
+    phase : str
+        ``cross-validating fold k/K``, ``fitting`` or ``waiting for the background refit``.
+    epoch, epochs : int
+        Epochs done and asked of the fit that runs (0 and 0 before it reports).
+    step : FitProgress or None
+        The fit's own progress (its training RMSE on demand); None before it reports.
+    """
+
+    phase: str
+    epoch: int = 0
+    epochs: int = 0
+    step: FitProgress | None = None
+
+    def train_rmse(self) -> np.ndarray | None:
+        """RMSE per joint (normalised) of the running fit on its examples; None if none."""
+        return None if self.step is None else self.step.train_rmse()
+
+
+#: A training's progress callback; raising :class:`TrainingCancelled` in it stops the training.
+TrainCallback = Callable[[TrainProgress], None]
+#: How often a training with a progress callback looks up from waiting for a refit (s).
+_WAIT_SLICE_S = 0.2
+
+
+def _phase(phase: str, step: FitProgress | None) -> TrainProgress:
+    if step is None:
+        return TrainProgress(phase)
+    return TrainProgress(phase, step.epoch, step.epochs, step)
 
 
 @dataclass
@@ -220,7 +261,8 @@ class EyeArmBrain:
         if which in ('train', 'all') and self.learner is not None:
             self.learner.reset()
 
-    def train(self, kind: str, options: dict | None = None, cv_folds: int = 0) -> TrainResult:
+    def train(self, kind: str, options: dict | None = None, cv_folds: int = 0,
+              progress: TrainCallback | None = None) -> TrainResult:
         """Train a model of ``kind`` on the train set and make it the active one.
 
         Parameters
@@ -233,6 +275,13 @@ class EyeArmBrain:
             0, or the folds of a cross-validation on the training examples run first
             (:func:`fuzzy_core.eye_arm.cross_validate`), from 2 to their number: an error
             estimate that does not look at the test set, to choose a model by.
+        progress : callable, optional
+            Called from the training's thread with a :class:`TrainProgress` before each
+            cross-validation fold, after each epoch of a fit that learns in epochs (once
+            after a one-pass fit), and every 0.2 s while waiting for a background refit.
+            An exception it raises (:class:`TrainingCancelled` to cancel) stops the
+            training there and propagates, and the brain is left unchanged: the previous
+            models, the active one and the examples. Without it the training is the same.
 
         Returns
         -------
@@ -254,22 +303,34 @@ class EyeArmBrain:
         if self.learner is not None and kind in self.learner.refit_kinds and \
                 self.learner.learns_with(kind, options):
             # the background refit of these examples is the fit asked for: wait for it
-            self.learner.wait_refit(kind, REFIT_WAIT_S)
+            if progress is None:
+                self.learner.wait_refit(kind, REFIT_WAIT_S)
+            else:       # in slices, so that the callback can stop the wait
+                deadline = time.monotonic() + REFIT_WAIT_S
+                while not self.learner.wait_refit(kind, _WAIT_SLICE_S) and \
+                        time.monotonic() < deadline:
+                    progress(TrainProgress('waiting for the background refit'))
         online = self.learner.fitted(kind, X, Y, options) if self.learner is not None \
             else None
         if online is not None and cv_folds == self.learner.cv_folds and \
                 np.all(np.isfinite(self.learner.cv[kind])):
             cv_rmse = self.learner.cv[kind].copy()   # the same k-fold CV, already run
         else:
-            cv_rmse = cross_validate(kind, X, Y, k=int(cv_folds), **(options or {})) \
-                if cv_folds else None
+            on_fold = None if progress is None else (
+                lambda f, k, step: progress(_phase(f'cross-validating fold {f + 1}/{k}', step)))
+            cv_rmse = cross_validate(kind, X, Y, k=int(cv_folds), progress=on_fold,
+                                     **(options or {})) if cv_folds else None
         if online is not None:
             # the time it took to learn these examples: its one-pass updates, or its refit
             model, summary, duration = online
+            if progress is not None:
+                epochs = int(getattr(summary, 'epochs', 1))
+                progress(TrainProgress('fitting', epochs, epochs))
             self.tracking.add(kind)
         else:
             start = time.perf_counter()
-            summary = model.fit(X, Y)
+            summary = model.fit(X, Y, None if progress is None else (
+                lambda step: progress(_phase('fitting', step))))
             duration = time.perf_counter() - start
             self.tracking.discard(kind)
         self.models[kind] = model

@@ -31,8 +31,11 @@ while the arm rests, holds the images for its file writes).
 """
 from __future__ import annotations
 
+import sys
 import threading
+import time
 
+from apprentice_msgs.action import Train
 from apprentice_msgs.msg import ArmCommand, EyeImage, LearningProgress
 from apprentice_msgs.srv import (
     AddExample,
@@ -42,8 +45,10 @@ from apprentice_msgs.srv import (
     SaveMemory,
     TrainModel,
 )
+from builtin_interfaces.msg import Duration
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -53,6 +58,8 @@ from sensor_msgs.msg import Image
 
 from eye_arm_nodes.cores.brain import (
     EyeArmBrain,
+    TrainingCancelled,
+    TrainProgress,
     counted,
     describe_known,
     parse_options,
@@ -73,6 +80,83 @@ from eye_arm_nodes.nodes.conversions import (
 from eye_arm_nodes.nodes.params import declare
 from eye_arm_nodes.nodes.spin import run_node
 from fuzzy_core.eye_arm import MODEL_KINDS
+
+#: Shortest time between two feedback messages of the train action (s): at most 5 Hz.
+FEEDBACK_PERIOD_S = 0.2
+
+
+def seconds_to_duration(seconds: float) -> Duration:
+    """A builtin_interfaces/Duration of ``seconds`` (>= 0).
+
+    Examples
+    --------
+    >>> d = seconds_to_duration(2.25)
+    >>> d.sec, d.nanosec
+    (2, 250000000)
+    """
+    nanoseconds = max(0, round(float(seconds) * 1e9))
+    return Duration(sec=nanoseconds // 10**9, nanosec=nanoseconds % 10**9)
+
+
+def eye_to_image(eye: np.ndarray, stamp, frame_id: str) -> Image:
+    """The eye as a sensor_msgs/Image of encoding 32FC1 (rows x cols float32 cells in [0, 1]).
+
+    The cells are those of the EyeImage the neuron publishes beside it (1 = black).
+    """
+    cells = np.ascontiguousarray(eye, dtype=np.float32)
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = cells.shape
+    msg.encoding = '32FC1'
+    msg.is_bigendian = int(sys.byteorder == 'big')
+    msg.step = 4 * msg.width
+    msg.data = cells.tobytes()
+    return msg
+
+
+class _TrainFeedback:
+    """The progress callback of an action's training (worker thread): feedback, cancel.
+
+    Publishes the goal's feedback at most every :data:`FEEDBACK_PERIOD_S` (and always the
+    first progress and the final fit's last epoch), and raises :class:`TrainingCancelled`
+    at the first progress after ``cancel`` is set: between epochs, or between CV folds.
+    """
+
+    def __init__(self, goal_handle, brain: EyeArmBrain, cancel: threading.Event,
+                 start: float) -> None:
+        self.goal_handle, self.brain, self.cancel, self.start = goal_handle, brain, cancel, start
+        self.last: TrainProgress | None = None
+        self.sent = 0
+        self._sent_at = -np.inf
+
+    def where(self) -> str:
+        """Where the training was at its last progress, as text."""
+        p = self.last
+        if p is None:
+            return 'before its first epoch'
+        return f'{p.phase}' + (f', epoch {p.epoch}/{p.epochs}' if p.epochs else '')
+
+    def __call__(self, progress: TrainProgress) -> None:
+        if self.cancel.is_set():
+            raise TrainingCancelled(self.where())
+        self.last = progress
+        now = time.monotonic()
+        final = progress.phase == 'fitting' and progress.epochs and \
+            progress.epoch == progress.epochs
+        if self.sent and not final and now - self._sent_at < FEEDBACK_PERIOD_S:
+            return
+        feedback = Train.Feedback()
+        feedback.phase = progress.phase
+        feedback.epoch, feedback.epochs = progress.epoch, progress.epochs
+        rmse = progress.train_rmse()
+        if rmse is not None:
+            feedback.joints = list(self.brain.joints)
+            feedback.rmse_si = [float(v) for v in self.brain.to_si(rmse)]
+        feedback.elapsed = seconds_to_duration(now - self.start)
+        self.goal_handle.publish_feedback(feedback)
+        self.sent += 1
+        self._sent_at = now
 
 
 class EyeArmNeuron(Node):
@@ -159,10 +243,22 @@ class EyeArmNeuron(Node):
             'own': (self.create_publisher(EyeImage, 'own_eye', 10),
                     self.create_publisher(ArmCommand, 'own_command', 10)),
         }
+        # each eye also as a standard image (32FC1), for any image viewer
+        self.image_pubs = {arm: self.create_publisher(Image, f'{arm}_eye_image', 10)
+                           for arm in ('master', 'own')}
+        #: the frame_id of each camera's images (the first camera's names a stacked eye)
+        self._frame_ids: dict[str, str] = {}
         services = MutuallyExclusiveCallbackGroup()
         self._seen: set[str] = set()
         #: the training in progress (its worker thread completes it), or None
         self._training: Future | None = None
+        #: the training that holds the one training slot (a service call's or an action
+        #: goal's, from its acceptance), done when it ends; None when none runs
+        self._slot: Future | None = None
+        self._slot_what = ''
+        #: set to cancel the action goal that trains (``_cancel_goal``)
+        self._running_goal = None
+        self._cancel = threading.Event()
         # wakes the executor when a training ends, so its service call answers at once
         self._trained = self.create_guard_condition(lambda: None)
         # a background refit landed (worker thread): publish the progress from the node's
@@ -186,6 +282,11 @@ class EyeArmNeuron(Node):
                 (LoadMemory, 'load', self.on_load)):
             # one group: a training's call holds it (awaiting its worker) until it is done
             self.create_service(srv_type, name, handler, callback_group=services)
+        # the training as an action (feedback, cancel); the same training as the service's
+        self.train_action = ActionServer(
+            self, Train, 'train', execute_callback=self._execute_train,
+            goal_callback=self._on_goal, handle_accepted_callback=self._on_accepted,
+            cancel_callback=self._cancel_goal)
         self.get_logger().info(f'eye-arm neuron up: eye {rows}x{cols}, joints '
                                f'{", ".join(self.scenario.joints)}, images {master_topic}'
                                f'{" + " + second_topic if second_topic else ""} and '
@@ -264,6 +365,7 @@ class EyeArmNeuron(Node):
         if which not in self._seen:  # a (re)started neuron says when each camera reached it
             self._seen.add(which)
             self.get_logger().info(f'first {which} image received')
+        self._frame_ids[which] = msg.header.frame_id
         eye = self.brain.see(grey)
         stamp = msg.header.stamp
         arm = which.removesuffix('_second')
@@ -286,6 +388,7 @@ class EyeArmNeuron(Node):
         """Publish an eye and, when the serving model reads it, the command it predicts."""
         eye_pub, cmd_pub = self.pubs[which]
         eye_pub.publish(array_to_eye(EyeImage, eye, stamp, which))
+        self.image_pubs[which].publish(eye_to_image(eye, stamp, self._frame_ids.get(which, '')))
         if not self.brain.reads(eye):
             if which not in self._size_warned:   # e.g. one own camera, two master views
                 self._size_warned.add(which)
@@ -328,13 +431,14 @@ class EyeArmNeuron(Node):
         response.n_test = self.brain.memory.count('test')
         return response
 
-    def _train_in_worker(self, kind: str, options: dict, cv_folds: int) -> Future:
+    def _train_in_worker(self, kind: str, options: dict, cv_folds: int,
+                         progress=None) -> Future:
         """Run ``brain.train`` in a worker thread; the returned future completes with it."""
         done = Future()
 
         def work() -> None:
             try:
-                done.set_result(self.brain.train(kind, options, cv_folds))
+                done.set_result(self.brain.train(kind, options, cv_folds, progress))
             except BaseException as exc:  # noqa: BLE001 - handed to the service call
                 done.set_exception(exc)
             finally:
@@ -343,44 +447,127 @@ class EyeArmNeuron(Node):
         threading.Thread(target=work, name=f'train-{kind}', daemon=True).start()
         return done
 
-    async def on_train(self, request, response):
-        """Train a model kind on the stored training examples and make it active."""
+    def _checked_options(self, request) -> dict:
+        """The options of a TrainModel request or a Train goal; ValueError saying what is wrong."""
+        options = parse_options(request.option_names, request.option_values)
+        for name in ('epochs', 'refine_epochs'):
+            if name in options and options[name] > self.max_epochs:
+                raise ValueError(f'{name} must be <= max_epochs ({self.max_epochs}), got '
+                                 f'{options[name]}')
+        described = ', '.join(f'{k} {v}' for k, v in options.items())
+        self.get_logger().info(
+            f'training {request.model_kind} on '
+            f'{counted(self.brain.memory.count("train"), "training example")}'
+            + (f' ({described})' if described else '')
+            + (f', after a {request.cv_folds}-fold cross-validation'
+               if request.cv_folds else ''))
+        return options
+
+    async def _train(self, request, progress=None):
+        """Train as a request or goal asks, in the worker; its result (brain.TrainResult)."""
+        options = self._checked_options(request)
+        self._training = self._train_in_worker(request.model_kind, options,
+                                               int(request.cv_folds), progress)
         try:
-            options = parse_options(request.option_names, request.option_values)
-            for name in ('epochs', 'refine_epochs'):
-                if name in options and options[name] > self.max_epochs:
-                    raise ValueError(f'{name} must be <= max_epochs ({self.max_epochs}), got '
-                                     f'{options[name]}')
-            described = ', '.join(f'{k} {v}' for k, v in options.items())
-            self.get_logger().info(
-                f'training {request.model_kind} on '
-                f'{counted(self.brain.memory.count("train"), "training example")}'
-                + (f' ({described})' if described else '')
-                + (f', after a {request.cv_folds}-fold cross-validation'
-                   if request.cv_folds else ''))
-            self._training = self._train_in_worker(request.model_kind, options,
-                                                   int(request.cv_folds))
-            try:
-                result = await self._training
-            finally:
-                self._training = None
-        except (ValueError, TypeError) as exc:
-            response.success, response.message = False, str(exc)
-            return response
+            return await self._training
+        finally:
+            self._training = None
+
+    def _summarise(self, response, result, cv_folds: int) -> None:
+        """Fill a TrainModel response or a Train result (all but its duration); activate."""
         self.set_parameters([Parameter('active_model', value=result.kind)])
         response.success = True
         response.message = (f'trained {result.kind}: {counted(result.epochs, "epoch")} in '
                             f'{result.duration:.2f} s')
-        response.epochs, response.duration = result.epochs, result.duration
+        response.epochs = result.epochs
         response.joints = list(self.brain.joints)
         response.rmse = [float(v) for v in result.rmse]
         response.rmse_si = [float(v) for v in self.brain.to_si(result.rmse)]
         if result.cv_rmse is not None:
             response.cv_rmse = [float(v) for v in result.cv_rmse]
             response.cv_rmse_si = [float(v) for v in self.brain.to_si(result.cv_rmse)]
-            response.message += f', cross-validated over {request.cv_folds} folds first'
+            response.message += f', cross-validated over {cv_folds} folds first'
         self.get_logger().info(response.message)
+
+    def _take_slot(self, what: str) -> None:
+        self._slot, self._slot_what = Future(), what
+
+    def _free_slot(self) -> None:
+        slot, self._slot, self._slot_what = self._slot, None, ''
+        if slot is not None:
+            slot.set_result(None)       # a service call waiting for it goes on
+
+    async def on_train(self, request, response):
+        """Train a model kind on the stored training examples and make it active."""
+        while self._slot is not None:   # an action goal trains: this call waits for it
+            await self._slot
+        self._take_slot(f'{request.model_kind} (a train service call)')
+        try:
+            result = await self._train(request)
+        except (ValueError, TypeError) as exc:
+            response.success, response.message = False, str(exc)
+            return response
+        finally:
+            self._free_slot()
+        self._summarise(response, result, request.cv_folds)
+        response.duration = result.duration
         return response
+
+    # ------------------------------------------------------------------ the train action
+    def _on_goal(self, goal) -> GoalResponse:
+        """Accept a goal when no training runs; reject it (logging why) while one does."""
+        if self._slot is not None:
+            self.get_logger().warning(
+                f'train goal for {goal.model_kind!r} rejected: the training of '
+                f'{self._slot_what} runs, and the neuron trains one model at a time; send '
+                'it again when that one has ended (or cancel that goal first)')
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _on_accepted(self, goal_handle) -> None:
+        """Hold the training slot from the acceptance (no await since ``_on_goal``)."""
+        self._take_slot(f'{goal_handle.request.model_kind} (a train action goal)')
+        goal_handle.execute()
+
+    def _cancel_goal(self, goal_handle) -> CancelResponse:
+        """Accept every cancel: the training stops at its next epoch or fold."""
+        if goal_handle is self._running_goal:
+            self._cancel.set()
+        self.get_logger().info(f'train goal for {goal_handle.request.model_kind!r}: cancel '
+                               'requested')
+        return CancelResponse.ACCEPT
+
+    async def _execute_train(self, goal_handle):
+        """Train as the goal asks, with feedback; succeed, abort (bad goal) or cancel."""
+        goal = goal_handle.request
+        result = Train.Result()
+        start = time.monotonic()
+        self._cancel.clear()
+        self._running_goal = goal_handle
+        feedback = _TrainFeedback(goal_handle, self.brain, self._cancel, start)
+        try:
+            if goal_handle.is_cancel_requested:     # cancelled before it started
+                raise TrainingCancelled(feedback.where())
+            trained = await self._train(goal, feedback)
+        except TrainingCancelled as exc:
+            goal_handle.canceled()
+            result.message = (f'training of {goal.model_kind} cancelled ({exc}) after '
+                              f'{time.monotonic() - start:.2f} s; the active model is still '
+                              f'{self.brain.active or "none"} and the examples are untouched')
+            self.get_logger().info(result.message)
+            return result
+        except (ValueError, TypeError) as exc:
+            goal_handle.abort()
+            result.message = str(exc)
+            self.get_logger().warning(f'train goal aborted: {exc}')
+            return result
+        finally:
+            self._running_goal = None
+            self._free_slot()
+        self._summarise(result, trained, goal.cv_folds)
+        result.duration = seconds_to_duration(trained.duration)
+        goal_handle.succeed()
+        return result
 
     def on_evaluate(self, request, response):
         """Errors per joint of the active model on a set."""
