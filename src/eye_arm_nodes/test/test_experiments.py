@@ -785,3 +785,31 @@ def test_docstring_examples_run(name):
     module = importlib.import_module(f'eye_arm_nodes.experiments.{name}')
     result = doctest.testmod(module)
     assert result.failed == 0 and result.attempted > 0
+
+
+@needs_gl
+def test_self_taught_experiment_judges_each_goal_by_its_own_figure(tmp_path):
+    """Experiment 9 (quick): both curves for every seed; each verdict follows from the numbers
+    in the JSON (a goal missed gives 'no' or 'partly')."""
+    from eye_arm_nodes.experiments import self_taught
+    assert cli.main(['--quick', '--only', 'self_taught', '--out', str(tmp_path)]) == 0
+    exp = json.loads((tmp_path / 'figures.json').read_text())['experiments']['self_taught']
+    fig = exp['figures']
+    assert (tmp_path / 'self_taught_3d.png').stat().st_size > 1000
+    assert fig['budgets'][0] == 0 and len(fig['seeds']) == 3
+    for b in fig['budgets']:
+        cell = fig['curves']['with_self'][str(b)]
+        assert len(cell['per_seed']) == 3 and len(cell['mean']) == 3
+        np.testing.assert_allclose(cell['mean'], np.mean(cell['per_seed'], axis=0), atol=1e-3)
+    assert '0' not in fig['curves']['master_only']       # no model from no example
+    goals = self_taught.GOALS
+    verdicts = [c['agree'] for c in exp['claims']]
+
+    def expected(values, limits):
+        hits = sum(v <= g for v, g in zip(values, limits, strict=True))
+        return 'yes' if hits == len(limits) else ('partly' if hits else 'no')
+    assert verdicts[0] == expected(fig['curves']['with_self']['0']['mean'][:2],
+                                   goals['self_only_deg'])
+    full = str(fig['budgets'][-1])
+    assert verdicts[-1] == ('yes' if fig['curves']['with_self'][full]['mean'][2]
+                            <= goals['z_175_mm'] else 'no')

@@ -39,6 +39,7 @@ EXPERIMENTS = {
     'three_d': 'eye_arm_nodes.experiments.three_d',
     'live_follow': 'eye_arm_nodes.experiments.live_follow',
     'pose_plans': 'eye_arm_nodes.experiments.pose_plans',
+    'self_taught': 'eye_arm_nodes.experiments.self_taught',
 }
 
 

@@ -371,9 +371,9 @@ def two_views(first: DataSet, second: DataSet) -> DataSet:
 
 
 def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),
-              camera: str = 'master_oblique', view: CameraView | None = None
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """Render the 3D master RTX at each command and reduce the images with the eye.
+              camera: str = 'master_oblique', view: CameraView | None = None,
+              arm: str = 'master') -> tuple[np.ndarray, np.ndarray]:
+    """Render a 3D RTX (the master by default) at each command and reduce the images.
 
     Parameters
     ----------
@@ -386,6 +386,8 @@ def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),
     view : CameraView, optional
         Placement that replaces the scene's for ``camera`` (a ``targetbody`` camera: the
         look-at body is moved to ``view.target``).
+    arm : {'master', 'apprentice'}
+        The arm posed (``apprentice`` with its own cameras: the robot's self-taught examples).
 
     Returns
     -------
@@ -406,15 +408,15 @@ def render_3d(H: np.ndarray, eye_shape: tuple[int, int] = (12, 16),
     try:
         if view is not None:
             view.apply(world, camera)
-        base = world.keyframe_positions('master')
-        names = world.joint_names('master')
-        idx = [names.index(f'master_{j}') for j in ('shoulder', 'elbow', 'zed')]
-        limits = world.joint_limits('master')
+        base = world.keyframe_positions(arm)
+        names = world.joint_names(arm)
+        idx = [names.index(f'{arm}_{j}') for j in ('shoulder', 'elbow', 'zed')]
+        limits = world.joint_limits(arm)
         images = []
         for h in H:
             full = base.copy()
             full[idx] = commands.to_joint('rtx', h)
-            world.set_joint_positions('master', np.clip(full, limits[:, 0], limits[:, 1]))
+            world.set_joint_positions(arm, np.clip(full, limits[:, 0], limits[:, 1]))
             images.append(world.render(camera))
     finally:
         world.close()
