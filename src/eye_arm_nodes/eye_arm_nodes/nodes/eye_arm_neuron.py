@@ -4,9 +4,30 @@ Subscribes the master camera and the robot's own camera (sensor_msgs/Image, sens
 turns each image into the low-resolution eye, publishes it (``master_eye``, ``own_eye``,
 apprentice_msgs/EyeImage) and, once a model is trained, the command the neurons give for it
 (``master_command``, ``own_command``, apprentice_msgs/ArmCommand, stamped with the image's
-time). Services: ``add_example``, ``clear_examples``, ``train``, ``evaluate``, ``save``,
-``load``. The parameter ``active_model`` selects among the trained models (``train`` trains
-a kind and makes it active; the parameter then says so, and every change is logged). With
+time). Each eye also goes out as a standard image for any viewer (``master_eye_image``,
+``own_eye_image``, sensor_msgs/Image of encoding 32FC1: rows x cols float32 cells in [0, 1],
+1 = black, the cells of the EyeImage beside it, its stamp, and the frame_id of the camera's
+images; of the first camera's for an eye of two stacked views). Services:
+``add_example``, ``clear_examples``, ``train``, ``evaluate``, ``save``, ``load``. The
+parameter ``active_model`` selects among the trained models (``train`` trains a kind and
+makes it active; the parameter then says so, and every change is logged).
+
+The training is also an action, ``train`` (apprentice_msgs/action/Train, beside the
+``train`` service of the same name, which stays for its users; both run the same training).
+Its goal is the TrainModel request; its feedback, at most every 0.2 s (and always the first
+and the final epoch), the phase (``cross-validating fold k/K``, ``fitting``, or ``waiting for
+the background refit``), the epochs done and asked of the fit that runs, its training RMSE
+per joint in SI units and the time elapsed; its result the TrainModel response, with the
+duration as builtin_interfaces/Duration. A cancel stops the training at its next epoch (the
+classic model, maxt_frank's refinement) or cross-validation fold (the models that fit in one
+pass): the goal ends CANCELED, the previously active model stays active and the examples
+untouched. A goal that asks for something wrong (an unknown kind or option, epochs above
+``max_epochs``, cv_folds out of range, too few examples) is accepted and ABORTED, its
+result's message saying what was wrong and what is accepted. One training at a time: while
+one runs (a goal's or a service call's), a new goal is rejected (the reason is logged; the
+action protocol's goal response carries no text), so that a client learns at once that it
+must wait or cancel rather than hold a goal that starts minutes later; a service call made
+meanwhile waits for it, as service calls always waited for the training before them. With
 ``master_second_image_topic`` set, the master is seen by a second camera too (beyond the
 thesis, e.g. ``master_side`` in 3D): each eye of the first camera waits for the second
 camera's frame nearest to it in time (within ``view_sync_tolerance``; cores/view_sync.py), that
@@ -26,8 +47,9 @@ cross-validated RMSE per kind and joint after each example and each refit
 One thread spins the node (rclpy's multi-threaded executor cost four times the CPU for the
 same images). A training runs in a worker thread while images keep flowing; the services are
 one mutually exclusive callback group, so they answer one at a time, each after the training
-before it. The other services are short and run on the node's thread (a save or a load, done
-while the arm rests, holds the images for its file writes).
+before it (an action goal's too); the action's feedback is published from the worker thread.
+The other services are short and run on the node's thread (a save or a load, done while the
+arm rests, holds the images for its file writes).
 """
 from __future__ import annotations
 
