@@ -176,8 +176,7 @@ def ros2(request, tmp_path_factory) -> Ros2:
     yield impl
     for proc in impl.procs:
         stop(proc)
-    if not impl.lite:
-        impl.run('daemon', 'stop')
+    impl.run('daemon', 'stop')     # both spawn one on the first graph verb
 
 
 def wait_until(probe: Callable[[], object], what: str,

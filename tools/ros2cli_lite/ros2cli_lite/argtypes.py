@@ -50,14 +50,15 @@ def nonnegative_int(text: str) -> int:
 
 
 def add_discovery_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--spin-time`` and ``--no-daemon`` (accepted for ros2cli compatibility)."""
+    """Add ``--spin-time`` and ``--no-daemon``, as ros2cli's graph verbs have them."""
     from ros2cli_lite.session import DEFAULT_SPIN_TIME
     parser.add_argument(
         '--spin-time', type=nonnegative_float, default=DEFAULT_SPIN_TIME, metavar='SECONDS',
-        help='Minimum time to spin for discovery before listing (default: %(default)s)')
+        help='Spin time in seconds to wait for discovery (only applies when not using an '
+             'already running daemon) (default: %(default)s)')
     parser.add_argument(
         '--no-daemon', action='store_true',
-        help='Accepted for compatibility: ros2cli_lite never uses a daemon')
+        help='Do not spawn nor use an already running daemon')
 
 
 def discovery_from_args(args: argparse.Namespace) -> object:

@@ -1,7 +1,8 @@
 """A short-lived, hidden rclpy node for one ``ros2`` command, with discovery helpers.
 
-There is no daemon: every command creates its own DDS participant, so the ROS graph is
-empty at first and fills in as discovery proceeds (typically 0.05 to 2 s on one host).
+Without the daemon (:mod:`ros2cli_lite.daemon`) a command creates its own DDS participant,
+so the ROS graph is empty at first and fills in as discovery proceeds (typically 0.05 to 2 s
+on one host).
 Listing verbs therefore spin until the graph has been quiet for a moment after a minimum
 time, and look-ups of one named entity poll until it appears or a timeout passes.
 """
@@ -311,6 +312,23 @@ class RosSession:
             if include_hidden or not name.startswith('_'):
                 out.append((fqn, name, namespace))
         return sorted(set(out))
+
+    def action_names_and_types(self) -> list[tuple[str, list[str]]]:
+        """Return the actions of the graph and their types, sorted by name."""
+        from rclpy.action import graph as action_graph
+        return [(n, list(t)) for n, t in action_graph.get_action_names_and_types(self.node)]
+
+    def action_servers_by_node(self, name: str, namespace: str) -> list:
+        """Return the action servers of one node and their types."""
+        from rclpy.action import graph as action_graph
+        return action_graph.get_action_server_names_and_types_by_node(
+            self.node, name, namespace)
+
+    def action_clients_by_node(self, name: str, namespace: str) -> list:
+        """Return the action clients of one node and their types."""
+        from rclpy.action import graph as action_graph
+        return action_graph.get_action_client_names_and_types_by_node(
+            self.node, name, namespace)
 
     def find_node(self, name: str, include_hidden: bool = True) -> list[tuple[str, str, str]]:
         """Look up the nodes with this full name (see :meth:`lookup`); return them."""

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ros2cli_lite.argtypes import add_discovery_arguments, discovery_from_args
+from ros2cli_lite.argtypes import add_discovery_arguments
+from ros2cli_lite.daemon import graph_session
 from ros2cli_lite.errors import CliError
-from ros2cli_lite.session import RosSession, absolute
+from ros2cli_lite.session import absolute
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -33,7 +34,7 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def list_main(args: argparse.Namespace) -> int:
     """Print the fully qualified node names, sorted."""
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         session.settle()
         nodes = session.nodes(include_hidden=args.all)
     if args.count_nodes:
@@ -72,11 +73,9 @@ def format_section(title: str, names_and_types: list[tuple[str, list[str]]]) -> 
 
 def info_main(args: argparse.Namespace) -> int:
     """Print the publishers, subscribers, services and actions of a node."""
-    from rclpy.action import graph as action_graph
-
     from ros2cli_lite.session import is_hidden
     fqn = absolute(args.node_name)
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         # As ros2cli, a hidden node is only found with --include-hidden.
         matches = session.find_node(fqn, include_hidden=args.include_hidden)
         if not matches:
@@ -102,10 +101,8 @@ def info_main(args: argparse.Namespace) -> int:
             ('Publishers', node.get_publisher_names_and_types_by_node(name, namespace)),
             ('Service Servers', node.get_service_names_and_types_by_node(name, namespace)),
             ('Service Clients', node.get_client_names_and_types_by_node(name, namespace)),
-            ('Action Servers', action_graph.get_action_server_names_and_types_by_node(
-                node, name, namespace)),
-            ('Action Clients', action_graph.get_action_client_names_and_types_by_node(
-                node, name, namespace)),
+            ('Action Servers', session.action_servers_by_node(name, namespace)),
+            ('Action Clients', session.action_clients_by_node(name, namespace)),
         ]
         text = fqn + '\n' + ''.join(format_section(t, visible(e)) for t, e in sections)
     print(text, end='')

@@ -8,6 +8,7 @@ import time
 from typing import Any
 
 from ros2cli_lite.argtypes import add_discovery_arguments, discovery_from_args, positive_float
+from ros2cli_lite.daemon import graph_session
 from ros2cli_lite.errors import CliError
 from ros2cli_lite.session import RosSession, absolute
 
@@ -76,7 +77,7 @@ def _include_hidden(args: argparse.Namespace) -> bool:
 
 def list_main(args: argparse.Namespace) -> int:
     """Print the services (``-t`` with types, ``-c`` count)."""
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         session.settle()
         services = session.services(_include_hidden(args))
     if args.count_services:
@@ -97,7 +98,7 @@ def type_main(args: argparse.Namespace) -> int:
 
     A hidden service counts only with ``ros2 service --include-hidden-services type``.
     """
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         types = _lookup_service(session, args)
     if not types:
         return 1

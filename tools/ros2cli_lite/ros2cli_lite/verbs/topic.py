@@ -15,6 +15,7 @@ from ros2cli_lite.argtypes import (
     positive_float,
     positive_int,
 )
+from ros2cli_lite.daemon import graph_session
 from ros2cli_lite.errors import CliError
 from ros2cli_lite.session import RosSession, absolute
 
@@ -297,7 +298,7 @@ def _include_hidden(args: argparse.Namespace) -> bool:
 
 def list_main(args: argparse.Namespace) -> int:
     """Print the topics (``-t`` with types, ``-c`` count, ``-v`` publishers/subscribers)."""
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         session.settle()
         topics = session.topics(_include_hidden(args))
         if args.count_topics:
@@ -328,7 +329,7 @@ def _lookup_topic(session: RosSession, topic: str) -> list[str]:
 
 def info_main(args: argparse.Namespace) -> int:
     """Print the type and publisher/subscription counts (``-v``: endpoints and QoS)."""
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         topic = absolute(args.topic_name)
         types = _lookup_topic(session, topic)
         node = session.node
@@ -358,7 +359,7 @@ def type_main(args: argparse.Namespace) -> int:
     A hidden topic counts only with ``ros2 topic --include-hidden-topics type``.
     """
     name = absolute(args.topic_name)
-    with RosSession(discovery_from_args(args)) as session:
+    with graph_session(args) as session:
         types = session.lookup(lambda: session.topics(_include_hidden(args)).get(name))
     if not types:
         return 1
