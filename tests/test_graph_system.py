@@ -180,7 +180,9 @@ def test_short_scenario_end_to_end(tmp_path):
 
 def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     """3D, beyond the thesis' one camera: the master is seen by master_oblique and master_side,
-    the neuron learns from both views stacked (2 x 12 x 16 cells) and the apprentice follows.
+    the apprentice by the same two views of its own arm; the robot first teaches itself on 30
+    poses of its own arm, the neuron learns from both views stacked (2 x 12 x 16 cells) and
+    the apprentice follows in closed loop (its own views' reading against the master's).
 
     The scenario teaches the thesis' 3D protocol (sec. 6.7: 175 training examples, here with
     15 held-out poses beside them), the RBF network and the classic neuron are trained and the
@@ -205,7 +207,8 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     out = tmp_path / 'run3d'
     result = subprocess.run(
         [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--scenario', '3d',
-         '--models', 'rbf,classic', '--out', str(out), '--quiet-nodes'],
+         '--models', 'rbf,classic', '--self-taught', '30', '--follow-mode', 'closed_loop',
+         '--out', str(out), '--quiet-nodes'],
         env=env, capture_output=True, text=True, timeout=1200, check=False)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert 'master_side' in result.stdout     # the graph started the second camera
@@ -214,7 +217,9 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     brain = EyeArmBrain(('shoulder', 'elbow', 'z'))
     brain.load(load_record(out).memory_gen)
     X, _ = brain.memory.arrays('train')
-    assert X.shape == (175, 2 * 12 * 16)
+    # the person's 175 and 30 of the robot's own arm, seen by its own two cameras
+    assert X.shape == (175 + 30, 2 * 12 * 16)
+    assert json.loads((out / 'run.json').read_text())['self_taught'] == 30
     X_test, _ = brain.memory.arrays('test')
     assert X_test.shape == (15, 2 * 12 * 16)
     follow = json.loads((out / 'figures.json').read_text())['tracking']['follow']
@@ -225,3 +230,5 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     report = (out / 'report.md').read_text()
     assert aligned < 0.6 * still, (follow, report[:4000])
     assert 'no master_command' not in (out / 'logs' / 'eye_arm_neuron.log').read_text()
+    # closed loop in 3D: the model read the apprentice's own two views (no open-loop fallback)
+    assert 'without an own_command' not in (out / 'logs' / 'tinman.log').read_text()
