@@ -220,6 +220,59 @@ def test_watch_takes_the_masters_ready_for_this_pose_and_an_eye_of_it_at_rest():
     assert of(Call, machine.eye(3.5, Eye.MASTER, 3.41, 'after the ready'))
 
 
+def _learn_one_pose(machine, t):
+    """Drive learn through its present pose: move, settle, look; return the Add call."""
+    pose = machine.task.plan[machine.task.i][0]
+    machine.tick(t)
+    machine.joints(t + 0.1, commands.to_joint('rtx', pose), np.zeros(2))
+    calls = of(Call, machine.eye(t + 0.2, Eye.OWN, t + 0.15, f'eye at {t}'))
+    assert len(calls) == 1
+    return pose, calls[0]
+
+
+def test_a_learn_interrupted_by_follow_resumes_at_the_pose_it_was_at():
+    machine, _ = make(n_poses=4, n_test=0, settle_time=0.0, auto_train=False)
+    machine.request(0.0, 'learn')
+    plan = [pose.copy() for pose, _ in machine.task.plan]
+    first, call = _learn_one_pose(machine, 0.0)
+    machine.reply(0.3, call.call_id, Reply(True, n_train=1))
+    assert machine.task.i == 1
+    answer = machine.request(1.0, 'follow')                 # switch to follow mid-learn
+    assert answer.success and any(text.startswith('learn interrupted by follow at pose 2 of 4')
+                                  for text in texts(answer.actions))
+    machine.master_command(1.1, 1.1, np.array([0.4, 0.6]))
+    answer = machine.request(2.0, 'learn')                  # back: it goes on from pose 2
+    assert 'learn resumed at pose 2 of 4 (1 examples stored before)' in texts(answer.actions)
+    assert machine.task.added == 1 and machine.progress == 0.25
+    sent = _sent(machine.tick(2.0))
+    assert len(sent) == 1 and np.array_equal(sent[0], plan[1])
+    actions = []
+    for k in (1, 2, 3):                                      # the rest of the plan, in order
+        pose, call = _learn_one_pose(machine, 2.0 + k)
+        assert np.array_equal(pose, plan[k])
+        actions += machine.reply(2.5 + k, call.call_id, Reply(True, n_train=1 + k))
+    actions += machine.tick(6.0)
+    assert 'learn done: 4 examples stored' in texts(actions)
+    assert machine.behaviour is Behaviour.IDLE
+
+
+def test_learn_anew_or_with_another_plan_starts_from_the_first_pose():
+    machine, _ = make(n_poses=4, n_test=0, settle_time=0.0, auto_train=False)
+    machine.request(0.0, 'learn')
+    _, call = _learn_one_pose(machine, 0.0)
+    machine.request(1.0, 'idle')
+    assert machine.request(2.0, 'learn', 'anew').success
+    assert machine.task.i == 0 and machine.task.added == 0
+    machine.request(3.0, 'idle')                             # interrupted at pose 1 now
+    machine.settings.pose_seed = 5                           # another plan: not resumed
+    answer = machine.request(4.0, 'learn', 'resume')
+    assert not answer.success and 'no interrupted learn of the same plan' in answer.message
+    assert machine.request(4.0, 'learn').success and machine.task.i == 0
+    refused = machine.request(5.0, 'watch', 'sideways')
+    assert not refused.success and 'accepted: resume, anew, open_loop, closed_loop' in \
+        refused.message
+
+
 def test_a_ready_must_name_two_or_three_finite_values():
     machine, _ = make()
     for copied in ([], [0.5], [np.nan, 0.5], [0.1, 0.2, 0.3, 0.4]):

@@ -6,10 +6,14 @@ Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehavi
 * ``watch`` - poses; the master (a person in 2D) imitates; stores the master's eye images
   with the commands ("the human imitates the robot"), then trains ``model_kind``. The look
   for a pose is the first eye of the master stamped at or after the ``still_since`` of the
-  master's ready for that pose; the next pose is commanded while the neuron stores it;
+  master's ready for that pose; the next pose is commanded while the neuron stores it.
+  A ``learn`` or ``watch`` that another behaviour interrupts (a ``follow`` mid-watch, say)
+  resumes at the pose it was at when it is asked again with the same plan (``mode`` empty
+  or ``resume``); ``mode`` ``anew`` starts the plan again (a follow mode in ``mode`` is
+  taken for the follow after it, as before);
 * ``follow`` - imitates the master live at the camera rate, ``open_loop`` (master camera
   alone) or ``closed_loop`` (moving by the difference between the model's command for the
-  master's image and for its own arm's image);
+  master's image and for its own arm's image, from the posture that image showed);
 * ``repeat`` - replays what it followed (or, with ``mode`` naming an MCAP file, the follow
   recorded there);
 * ``test`` - ``offline`` (the default): the neuron scores the active model on the stored

@@ -26,6 +26,7 @@ from eye_arm_nodes.cores.tinman.evaluate import RESTORABLE_MASTER_MODES
 from eye_arm_nodes.cores.tinman.events import (
     FOLLOW_MODES,
     SERVICE_NAMES,
+    TEACH_MODES,
     TEST_MODES,
     Action,
     Add,
@@ -89,6 +90,7 @@ from eye_arm_nodes.cores.tinman.tasks import (
 __all__ = [
     'CHANGEABLE',
     'FOLLOW_MODES',
+    'TEACH_MODES',
     'REPEAT_FILE',
     'RESTORABLE_MASTER_MODES',
     'SERVICE_NAMES',

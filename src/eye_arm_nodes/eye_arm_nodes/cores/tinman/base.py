@@ -96,6 +96,10 @@ class MachineBase:
         #: showed (closed-loop follow)
         self._q_history: deque[tuple[float, np.ndarray]] = deque(maxlen=400)
         self._follow_since = 0.0
+        #: an unfinished learn/watch another behaviour interrupted: (plan key, task)
+        self._paused: tuple[tuple, object] | None = None
+        #: the plan key of the running learn/watch (behaviour, n_poses, n_test, seed, plan)
+        self._running_key: tuple = ()
         #: the master's newest posture: (positions, speeds) of shoulder, elbow[, zed]
         self._master_q: tuple[np.ndarray, np.ndarray] | None = None
         self._master_sent: tuple[float, np.ndarray] | None = None

@@ -14,6 +14,10 @@ from typing import ClassVar
 import numpy as np
 
 FOLLOW_MODES = ('open_loop', 'closed_loop')
+#: ``learn`` / ``watch`` modes: ``resume`` goes on with a session another behaviour
+#: interrupted (the same plan: behaviour, n_poses, n_test, pose_seed, pose_plan), ``anew``
+#: starts the plan from its first pose; ``''`` resumes when there is such a session.
+TEACH_MODES = ('resume', 'anew')
 #: ``test`` modes: ``offline`` scores the stored held-out examples; ``live`` has the master
 #: take test poses and scores the apprentice's reading of each, seen live (the listing's
 #: human test, Appendix I).

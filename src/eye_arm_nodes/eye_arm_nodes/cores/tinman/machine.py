@@ -24,6 +24,7 @@ from eye_arm_nodes.cores.brain import counted
 from eye_arm_nodes.cores.tinman.evaluate import TestBehaviour
 from eye_arm_nodes.cores.tinman.events import (
     FOLLOW_MODES,
+    TEACH_MODES,
     TEST_MODES,
     Action,
     Answer,
@@ -201,6 +202,17 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             if test_mode not in TEST_MODES:
                 return refused(f'unknown test mode {test_mode!r}; accepted: '
                                + ', '.join(TEST_MODES))
+        teach_mode = ''
+        if behaviour in (Behaviour.LEARN, Behaviour.WATCH) and mode not in FOLLOW_MODES:
+            # a follow mode (for the follow after it) or how to begin: resume or anew
+            teach_mode, mode = mode, ''
+            if teach_mode and teach_mode not in TEACH_MODES:
+                return refused(f'unknown {behaviour} mode {teach_mode!r}; accepted: '
+                               + ', '.join(TEACH_MODES + FOLLOW_MODES) + " (or '': resume "
+                               'when there is an interrupted session of the same plan)')
+            if teach_mode == 'resume' and self._resumable(Behaviour(behaviour)) is None:
+                return refused(f'no interrupted {behaviour} of the same plan to resume '
+                               f'({self._paused_text()}); ask {behaviour} or {behaviour} anew')
         if mode and mode not in FOLLOW_MODES:
             return refused(f'unknown follow mode {mode!r}; accepted: ' + ', '.join(FOLLOW_MODES))
         if mode:
@@ -210,7 +222,8 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
                 name, self.repeat = recorded
                 self._out.append(Log(f'loaded {len(self.repeat)} commands of the follow '
                                      f'recorded in {name}'))
-            self._start(now, Behaviour(behaviour), test_mode=test_mode)
+            self._start(now, Behaviour(behaviour), test_mode=test_mode,
+                        teach_mode=teach_mode)
         except (RuntimeError, ValueError) as exc:
             return refused(str(exc))
         # at once: a recording sees the change before its commands
@@ -226,8 +239,44 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             return Answer(False, str(exc), previous, self._take())
         return Answer(True, self.status, previous, self._take())
 
+    def _plan_key(self, behaviour: Behaviour) -> tuple:
+        s = self.settings
+        return (str(behaviour), s.n_poses, s.n_test, s.pose_seed, s.pose_plan)
+
+    def _resumable(self, behaviour: Behaviour) -> TeachTask | None:
+        """The unfinished session of ``behaviour`` with today's plan settings, if any.
+
+        The one running (asked again) or the one another behaviour interrupted.
+        """
+        task = self.task
+        if self.behaviour is behaviour and isinstance(task, TeachTask) and \
+                task.phase is not TeachPhase.TRAIN and task.i < len(task.plan) and \
+                self._running_key == self._plan_key(behaviour):
+            return task
+        if self._paused is not None and self._paused[0] == self._plan_key(behaviour):
+            return self._paused[1]
+        return None
+
+    def _paused_text(self) -> str:
+        if self._paused is None:
+            return 'none was interrupted'
+        (name, n, t, seed, plan), task = self._paused
+        return (f'the interrupted one is {name} of {n} poses, {t} held out, seed {seed}, '
+                f'{plan} plan, at pose {task.i + 1}')
+
+    def _pause_teaching(self, behaviour: Behaviour) -> None:
+        """Keep a learn/watch that ``behaviour`` interrupts, to be resumed later."""
+        task = self.task
+        if self.behaviour in (Behaviour.LEARN, Behaviour.WATCH) and \
+                behaviour is not self.behaviour and isinstance(task, TeachTask) and \
+                task.phase is not TeachPhase.TRAIN and task.i < len(task.plan):
+            self._paused = (self._running_key, task)
+            self._log(f'{self.behaviour} interrupted by {behaviour} at pose {task.i + 1} of '
+                      f'{len(task.plan)} ({task.added} examples stored): it resumes at that '
+                      f'pose when {self.behaviour} is asked again with the same plan')
+
     def _start(self, now: float, behaviour: Behaviour, move_home: bool = True,
-               test_mode: str = 'offline') -> None:
+               test_mode: str = 'offline', teach_mode: str = '') -> None:
         s = self.settings
         if behaviour in (Behaviour.SLEEP, Behaviour.WAKE) and self.store is None:
             raise ValueError(f'{behaviour} needs the memory_dir parameter to name a directory')
@@ -237,9 +286,11 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
                              'never loaded (the neuron did not answer the wake); saving now '
                              'would put these newborn memories over them. Wake first '
                              '(behaviour wake); the memories on disk are kept')
-        live = teach = None
+        live = teach = resumed = None
         if behaviour in (Behaviour.LEARN, Behaviour.WATCH):
             teach = self._teach_task(now)   # refuses an unknown plan before anything changes
+            if teach_mode != 'anew':
+                resumed = self._resumable(behaviour)
         if behaviour is Behaviour.TEST and test_mode == 'live':
             live = self._live_test_plan()   # refuses before anything changes
         if behaviour is Behaviour.REPEAT and not len(self.repeat):
@@ -248,12 +299,30 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             self._taught_since = True
         if self.behaviour is Behaviour.FOLLOW and behaviour is not Behaviour.FOLLOW:
             self._log(f'follow ended: {counted(len(self.repeat), "command")} to repeat')
+        if resumed is not None or behaviour is Behaviour.WAKE:
+            self._paused = None      # it runs again, or the memories are replaced
+        else:
+            if self._paused is not None and self._paused[0][0] == str(behaviour):
+                self._paused = None  # started anew: the interrupted one is given up
+            self._pause_teaching(behaviour)
         self._give_master_back()
         self.task = None
         self.progress = 0.0
         self.behaviour = behaviour
-        if behaviour in (Behaviour.LEARN, Behaviour.WATCH):
+        if behaviour in (Behaviour.LEARN, Behaviour.WATCH) and resumed is not None:
+            # the pose it was at begins again: move there, then the master's copy, then look
+            resumed.phase, resumed.t = TeachPhase.MOVE, now
+            resumed.look_from = resumed.moved_at = resumed.settled_at = None
+            resumed.still_since = resumed.mismatch = None
+            resumed.waits = 0
+            self.task = resumed
+            self._running_key = self._plan_key(behaviour)
+            self.progress = resumed.i / len(resumed.plan)
+            self._log(f'{behaviour} resumed at pose {resumed.i + 1} of {len(resumed.plan)} '
+                      f'({resumed.added} examples stored before)')
+        elif behaviour in (Behaviour.LEARN, Behaviour.WATCH):
             self.task = teach
+            self._running_key = self._plan_key(behaviour)
             plan = '' if s.pose_plan == 'thesis' else f' ({s.pose_plan} plan)'
             self._log(f'{behaviour}: {s.n_poses} poses, {s.n_test} held out{plan}')
         elif behaviour is Behaviour.FOLLOW:
