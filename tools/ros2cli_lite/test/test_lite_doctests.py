@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 MODULES = ['ament', 'argtypes', 'bagfile', 'completion', 'helplayout', 'interfaces', 'msgconv',
-           'paramvalues', 'session', 'stats', 'cli', 'daemon', 'verbs.bag', 'verbs.node',
+           'paramvalues', 'session', 'stats', 'cli', 'daemon', 'verbs.action', 'verbs.bag', 'verbs.node',
            'verbs.topic']
 
 
