@@ -6,8 +6,8 @@ import importlib
 import pytest
 
 MODULES = ['ament', 'argtypes', 'bagfile', 'completion', 'helplayout', 'interfaces', 'msgconv',
-           'paramvalues', 'session', 'stats', 'cli', 'daemon', 'verbs.action', 'verbs.bag', 'verbs.node',
-           'verbs.topic']
+           'paramvalues', 'session', 'stats', 'cli', 'daemon', 'verbs.action', 'verbs.bag',
+           'verbs.node', 'verbs.topic']
 
 
 @pytest.mark.parametrize('name', MODULES)

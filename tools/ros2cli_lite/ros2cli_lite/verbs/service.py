@@ -7,10 +7,20 @@ import sys
 import time
 from typing import Any
 
-from ros2cli_lite.argtypes import add_discovery_arguments, discovery_from_args, positive_float
+from ros2cli_lite.argtypes import (
+    add_discovery_arguments,
+    discovery_from_args,
+    nonnegative_int,
+    positive_float,
+)
 from ros2cli_lite.daemon import graph_session
 from ros2cli_lite.errors import CliError
 from ros2cli_lite.session import RosSession, absolute
+
+DEFAULT_TRUNCATE_LENGTH = 128
+# service_msgs/msg/ServiceEventInfo's constants, by value
+EVENT_TYPE_NAMES = {0: 'REQUEST_SENT', 1: 'REQUEST_RECEIVED', 2: 'RESPONSE_SENT',
+                    3: 'RESPONSE_RECEIVED'}
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -42,6 +52,31 @@ def register(commands: argparse._SubParsersAction) -> None:
                                         "'/add_two_ints')")
     add_discovery_arguments(p)
     p.set_defaults(func=info_main, _help_parser=p)
+
+    p = verbs.add_parser('echo', help='Echo a service')
+    p.add_argument('service_name',
+                   help="Name of the ROS service to echo (e.g. '/add_two_ints')")
+    p.add_argument('service_type', nargs='?',
+                   help="Type of the ROS service (e.g. 'example_interfaces/srv/AddTwoInts')")
+    p.add_argument('--csv', action='store_true', default=False,
+                   help='Output all recursive fields separated by commas (e.g. for plotting).')
+    p.add_argument('--full-length', '-f', action='store_true',
+                   help='Output all elements for arrays, bytes, and string with a length > '
+                        "'--truncate-length', by default they are truncated after "
+                        "'--truncate-length' elements with '...''")
+    p.add_argument('--truncate-length', '-l', type=nonnegative_int,
+                   default=DEFAULT_TRUNCATE_LENGTH,
+                   help='The length to truncate arrays, bytes, and string to '
+                        f'(default: {DEFAULT_TRUNCATE_LENGTH})')
+    p.add_argument('--no-arr', action='store_true', help="Don't print array fields of messages")
+    p.add_argument('--no-str', action='store_true', help="Don't print string fields of messages")
+    p.add_argument('--flow-style', action='store_true',
+                   help='Print collections in the block style (not available with csv format)')
+    p.add_argument('--timeout', metavar='SECONDS', type=positive_float, default=None,
+                   help='Stop after this many seconds (ros2cli_lite extension; default: run '
+                        'until Ctrl-C, as ros2cli)')
+    add_discovery_arguments(p)
+    p.set_defaults(func=echo_main, _help_parser=p)
 
     p = verbs.add_parser('find', help='Output a list of available services of a given type')
     p.add_argument('service_type', help="Name of the ROS service type (e.g. "
@@ -176,3 +211,73 @@ def _call(session: RosSession, client: Any, request: Any, timeout: float | None,
     if future.exception() is not None:
         raise CliError(f'Exception while calling service: {future.exception()!r}')
     return future.result()
+
+
+def format_event(event: Any, options: Any, csv: bool = False) -> str:
+    r"""Return what ``ros2 service echo`` prints for one service event message.
+
+    Parameters
+    ----------
+    event : message instance
+        A ``<service type>_Event`` message.
+    options : msgconv.YamlOptions
+        Truncation, abbreviation and style.
+    csv : bool
+        One comma-separated line (the event type stays a number, as ros2cli's).
+
+    Returns
+    -------
+    str
+        YAML with ``info.event_type`` by name (``REQUEST_SENT``, ``REQUEST_RECEIVED``,
+        ``RESPONSE_SENT``, ``RESPONSE_RECEIVED``), then ``---``; ends with a newline.
+    """
+    from ros2cli_lite import msgconv
+    from ros2cli_lite.verbs.topic import format_echo
+    if csv:
+        return format_echo(event, options, csv=True)
+    data = msgconv.message_to_dict(event, options)
+    info = data.get('info')
+    if isinstance(info, dict) and 'event_type' in info:
+        info['event_type'] = EVENT_TYPE_NAMES.get(info['event_type'], info['event_type'])
+    return msgconv.dump_yaml(data, flow_style=options.flow_style) + '---\n'
+
+
+def echo_main(args: argparse.Namespace) -> int:
+    """Print the events of a service's introspection topic (``<service>/_service_event``)."""
+    from rclpy.qos import QoSPresetProfiles
+
+    from ros2cli_lite import msgconv
+    name = absolute(args.service_name)
+    options = msgconv.YamlOptions(
+        truncate_length=None if args.full_length else args.truncate_length,
+        no_arr=args.no_arr, no_str=args.no_str, flow_style=args.flow_style)
+    srv_class = None
+    if args.service_type is not None:
+        try:
+            srv_class = msgconv.import_type(args.service_type, 'srv')
+        except CliError as exc:
+            raise CliError(f"The service type '{args.service_type}' is invalid: "
+                           f'{exc.message}') from None
+    event_topic = name + '/_service_event'
+    with RosSession(discovery_from_args(args)) as session:
+        if srv_class is None:
+            types = session.find_service_types(name)
+            if not types:
+                raise CliError('Could not load the type for the passed service '
+                               f"('{name}' was not found; give its type after the name)")
+            srv_class = msgconv.import_type(types[0], 'srv')
+
+        def callback(event: Any) -> None:
+            print(format_event(event, options, args.csv), end='')
+
+        sub = session.node.create_subscription(
+            srv_class.Event, event_topic, callback,
+            QoSPresetProfiles.get_from_short_key('services_default'))
+        if not session.wait_for(lambda: sub.get_publisher_count() > 0,
+                                session.discovery.spin_time):
+            print(f"No publishers on topic '{event_topic}'; is service introspection on the "
+                  'client or server enabled?')
+        end = None if args.timeout is None else time.monotonic() + args.timeout
+        while end is None or time.monotonic() < end:
+            session.spin_once(0.05)
+    return 0
