@@ -30,6 +30,7 @@ setup(
             'eye_arm_neuron = eye_arm_nodes.nodes.eye_arm_neuron:main',
             'tinman = eye_arm_nodes.nodes.tinman:main',
             'recorder = eye_arm_nodes.nodes.recorder:main',
+            'arm_state_publisher = eye_arm_nodes.nodes.arm_state_publisher:main',
             'bringup = eye_arm_nodes.supervision.bringup:main',
             'apprentice_scenario = eye_arm_nodes.job.apprentice_scenario:main',
             'experiments = eye_arm_nodes.experiments.cli:main',
