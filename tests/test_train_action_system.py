@@ -88,13 +88,25 @@ def test_train_action_trains_with_feedback_and_a_cancel_keeps_the_model(neuron, 
     from action_msgs.msg import GoalStatus
     from apprentice_msgs.action import Train
     from apprentice_msgs.msg import ArmCommand, EyeImage, TrainingExample
-    from apprentice_msgs.srv import AddExample, Evaluate
+    from apprentice_msgs.srv import AddExample, ClearExamples, Evaluate
     from rclpy.action import ActionClient
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import Image
 
     proc, log = neuron
     node = client_node
+    assert node.spin_until(lambda: 'eye-arm neuron up' in log.read_text()
+                           or proc.poll() is not None, timeout=120.0), 'the neuron did not start'
+    assert proc.poll() is None, log.read_text()[-3000:]
+    # a first round trip, repeated until answered (a request sent before the service's
+    # endpoints are matched both ways is lost; clearing the empty memory is harmless)
+    clear = node.create_client(ClearExamples, '/eye_arm/clear_examples')
+    for _ in range(12):
+        assert node.spin_until(clear.service_is_ready, timeout=60.0)
+        answer = clear.call_async(ClearExamples.Request(set='all'))
+        if node.spin_until(answer.done, timeout=5.0):
+            break
+    assert answer.done() and answer.result().success, log.read_text()[-3000:]
     add = node.create_client(AddExample, '/eye_arm/add_example')
     rng = np.random.default_rng(11)
     X, Y = rng.uniform(0.0, 1.0, (N_EXAMPLES, 192)), rng.uniform(0.1, 0.9, (N_EXAMPLES, 2))
@@ -130,6 +142,9 @@ def test_train_action_trains_with_feedback_and_a_cancel_keeps_the_model(neuron, 
     assert trained.success and trained.epochs == 3000 and list(trained.joints) == [
         'shoulder', 'elbow']
     assert len(trained.cv_rmse_si) == 2 and len(trained.rmse_si) == 2
+    # the final epoch's feedback is always sent (before the result; it may arrive after it)
+    assert node.spin_until(lambda: any(f.epoch == 3000 and f.phase == 'fitting'
+                                       for f in feedback))
     assert feedback[0].phase == 'cross-validating fold 1/3'
     fitting = [f for f in feedback if f.phase == 'fitting']
     assert fitting and fitting[-1].epoch == 3000

@@ -97,7 +97,8 @@ def test_action_feedback_climbs_and_the_result_is_the_services(graph, cv_folds):
     result = answer.result
     assert result.success and result.message.startswith('trained classic: 4000 epochs')
     assert neuron.get_parameter('active_model').value == 'classic'
-    assert graph.spin_until(lambda: len(feedback) >= 2)
+    # the final epoch's feedback is always sent (before the result; it may arrive after it)
+    assert graph.spin_until(lambda: any(f.epoch == 4000 for f in feedback))
     fitting = [f for f in feedback if f.phase == 'fitting']
     epochs = [f.epoch for f in fitting]
     assert epochs == sorted(set(epochs)) and epochs[-1] == 4000

@@ -47,12 +47,14 @@ cross-validated RMSE per kind and joint after each example and each refit
 One thread spins the node (rclpy's multi-threaded executor cost four times the CPU for the
 same images). A training runs in a worker thread while images keep flowing; the services are
 one mutually exclusive callback group, so they answer one at a time, each after the training
-before it (an action goal's too); the action's feedback is published from the worker thread.
-The other services are short and run on the node's thread (a save or a load, done while the
-arm rests, holds the images for its file writes).
+before it (an action goal's too); the action's feedback, made by the worker, is published
+from the node's thread, all of it before the goal's result. The other services are short and
+run on the node's thread (a save or a load, done while the arm rests, holds the images for
+its file writes).
 """
 from __future__ import annotations
 
+from collections import deque
 import sys
 import threading
 import time
@@ -140,14 +142,15 @@ def eye_to_image(eye: np.ndarray, stamp, frame_id: str) -> Image:
 class _TrainFeedback:
     """The progress callback of an action's training (worker thread): feedback, cancel.
 
-    Publishes the goal's feedback at most every :data:`FEEDBACK_PERIOD_S` (and always the
-    first progress and the final fit's last epoch), and raises :class:`TrainingCancelled`
-    at the first progress after ``cancel`` is set: between epochs, or between CV folds.
+    Makes the goal's feedback at most every :data:`FEEDBACK_PERIOD_S` (and always for the
+    first progress and the final fit's last epoch) and hands it to ``send`` (which has the
+    node's thread publish it), and raises :class:`TrainingCancelled` at the first progress
+    after ``cancel`` is set: between epochs, or between CV folds.
     """
 
-    def __init__(self, goal_handle, brain: EyeArmBrain, cancel: threading.Event,
+    def __init__(self, send, brain: EyeArmBrain, cancel: threading.Event,
                  start: float) -> None:
-        self.goal_handle, self.brain, self.cancel, self.start = goal_handle, brain, cancel, start
+        self.send, self.brain, self.cancel, self.start = send, brain, cancel, start
         self.last: TrainProgress | None = None
         self.sent = 0
         self._sent_at = -np.inf
@@ -176,7 +179,7 @@ class _TrainFeedback:
             feedback.joints = list(self.brain.joints)
             feedback.rmse_si = [float(v) for v in self.brain.to_si(rmse)]
         feedback.elapsed = seconds_to_duration(now - self.start)
-        self.goal_handle.publish_feedback(feedback)
+        self.send(feedback)
         self.sent += 1
         self._sent_at = now
 
@@ -281,6 +284,9 @@ class EyeArmNeuron(Node):
         #: set to cancel the action goal that trains (``_cancel_goal``)
         self._running_goal = None
         self._cancel = threading.Event()
+        # feedback made by the training's worker, published from the node's thread
+        self._feedback: deque = deque()
+        self._feedback_ready = self.create_guard_condition(self._publish_feedback)
         # wakes the executor when a training ends, so its service call answers at once
         self._trained = self.create_guard_condition(lambda: None)
         # a background refit landed (worker thread): publish the progress from the node's
@@ -551,6 +557,17 @@ class EyeArmNeuron(Node):
         self._take_slot(f'{goal_handle.request.model_kind} (a train action goal)')
         goal_handle.execute()
 
+    def _send_feedback(self, goal_handle, feedback) -> None:
+        """Queue a goal's feedback (training worker) for the node's thread to publish."""
+        self._feedback.append((goal_handle, feedback))
+        self._feedback_ready.trigger()
+
+    def _publish_feedback(self) -> None:
+        """Publish the queued feedback, in order (node's thread)."""
+        while self._feedback:
+            goal_handle, feedback = self._feedback.popleft()
+            goal_handle.publish_feedback(feedback)
+
     def _cancel_goal(self, goal_handle) -> CancelResponse:
         """Accept every cancel: the training stops at its next epoch or fold."""
         if goal_handle is self._running_goal:
@@ -566,7 +583,8 @@ class EyeArmNeuron(Node):
         start = time.monotonic()
         self._cancel.clear()
         self._running_goal = goal_handle
-        feedback = _TrainFeedback(goal_handle, self.brain, self._cancel, start)
+        feedback = _TrainFeedback(lambda msg: self._send_feedback(goal_handle, msg),
+                                  self.brain, self._cancel, start)
         try:
             if goal_handle.is_cancel_requested:     # cancelled before it started
                 raise TrainingCancelled(feedback.where())
@@ -584,6 +602,7 @@ class EyeArmNeuron(Node):
             self.get_logger().warning(f'train goal aborted: {exc}')
             return result
         finally:
+            self._publish_feedback()            # all of it before the goal's result
             self._running_goal = None
             self._free_slot()
         self._summarise(result, trained, goal.cv_folds)
