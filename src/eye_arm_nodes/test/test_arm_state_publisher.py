@@ -160,3 +160,71 @@ def test_link_transforms_chain_to_the_link_poses():
     for link, t in poses.items():
         if link != 'map':
             np.testing.assert_allclose(t, expected[link], atol=1e-12)
+
+
+def _layout_panels(node, found):
+    """Panel ids of a Foxglove layout tree (a panel id, or a split of first and second)."""
+    if isinstance(node, str):
+        found.append(node)
+    else:
+        assert set(node) >= {'first', 'second', 'direction'}, node
+        assert node['direction'] in ('row', 'column')
+        _layout_panels(node['first'], found)
+        _layout_panels(node['second'], found)
+    return found
+
+
+def test_foxglove_layout_names_only_graph_topics():
+    import json
+    from pathlib import Path
+    import re
+
+    from eye_arm_nodes.cores.scenarios import SCENARIOS
+    from rtx_sim.urdf import describe_arm, scene_arms
+
+    path = Path(__file__).resolve().parents[1] / 'config' / 'foxglove_layout.json'
+    layout = json.loads(path.read_text())
+    configs = layout['configById']
+    # the tree: the root is a Tab panel whose tabs hold split trees; every panel is placed
+    placed = _layout_panels(layout['layout'], [])
+    for panel in list(placed):
+        if panel.startswith('Tab!'):
+            for tab in configs[panel]['tabs']:
+                placed += _layout_panels(tab['layout'], [])
+    assert sorted(placed) == sorted(configs)
+    assert all(re.fullmatch(r'[A-Za-z0-9]+![A-Za-z0-9_]+', p) for p in placed)
+
+    allowed = {'/apprentice/joint_states', '/master/joint_states', '/tinman/state',
+               '/eye_arm/master_eye_image', '/eye_arm/own_eye_image'}
+    cameras, markers = set(), set()
+    for s in SCENARIOS.values():
+        cameras |= {f'/{c}/image_raw' for c in (s.master_camera, s.own_camera,
+                                                s.master_second_camera, s.own_second_camera)
+                    if c}
+        markers |= {f'/{arm}/arm_markers' for arm in scene_arms(s.scene)}
+    allowed |= cameras | markers
+    used = set()
+    for panel, config in configs.items():
+        kind = panel.split('!')[0]
+        if kind == 'Image':
+            used.add(config['imageMode']['imageTopic'])
+        elif kind == '3D':
+            assert config['followTf'] == 'world'   # the node's frame_id
+            used |= set(config['topics'])
+        elif kind == 'RawMessages':
+            used.add(config['topicPath'])
+        elif kind == 'Plot':
+            for p in config['paths']:
+                topic, field = p['value'].split('.', 1)
+                used.add(topic)
+                # the label names the joint the index picks, in the publishers' order
+                index = int(re.fullmatch(r'position\[(\d)\]', field).group(1))
+                scenario = '3d' if panel.endswith('3d') else '2d'
+                arm = 'apprentice' if topic == '/apprentice/joint_states' else \
+                    SCENARIOS[scenario].master_arm
+                assert describe_arm(scenario, arm).joint_names[index] == p['label']
+        else:
+            assert kind == 'Tab', panel
+    assert used <= allowed, used - allowed
+    # and it shows every camera, both eyes, both arms' joint states and every arm
+    assert used == allowed
