@@ -227,3 +227,10 @@ def test_bad_input_is_refused_with_the_accepted_values():
 def test_matrix_to_quaternion_is_ros_order():
     x, y, z, w = matrix_to_quaternion(np.array([[0., -1, 0], [1, 0, 0], [0, 0, 1]]))
     np.testing.assert_allclose([x, y, z, w], [0, 0, math.sqrt(0.5), math.sqrt(0.5)])
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    import rtx_sim.urdf
+    assert doctest.testmod(rtx_sim.urdf).failed == 0

@@ -11,8 +11,9 @@ What it publishes, per arm of the scene (2d: ``apprentice``, ``human``; 3d: ``ap
   (a box, cylinder or sphere; a capsule is a cylinder and two spheres), namespace the arm,
   in the frame ``frame_id`` (``world``), posed by forward kinematics of the newest joint
   state, at most ``rate`` times a second and only after a new joint state;
-* ``/tf`` (tf2_msgs/TFMessage), only where ``tf2_msgs`` can be imported (a system ROS 2): a
-  TransformStamped from the parent link to each link of each arm, from the same kinematics.
+* ``/tf`` (tf2_msgs/TFMessage), only where ``tf2_msgs`` can be imported (a system ROS 2) and
+  ``publish_tf`` is true: a TransformStamped from the parent link to each link of each arm,
+  from the same kinematics.
 
 It reads ``/apprentice/joint_states`` for the apprentice and ``/master/joint_states`` for the
 master arm of the scenario (the person, ``human_*`` joints, in 2d; the second RTX in 3d). A
@@ -23,11 +24,12 @@ one each 5 s); it never stops the node.
 What was chosen for wheel mode, and why: the ROS 2 wheels have no ``tf2_msgs``, so no /tf
 can be published and the distro's robot_state_publisher is not there either. A MarkerArray
 of the arm's shapes, all in one fixed frame, is drawn by RViz (Marker display, fixed frame
-``world``) and by Foxglove's 3D panel without any transform tree, on this machine or on
-another one over DDS; the shapes are the URDF's own, posed by the URDF's own kinematics, so
-the markers show what a RobotModel display of ``/robot_description`` would show with TF.
-With a system ROS 2 the same node also publishes /tf, and the distro's robot_state_publisher
-(``robot_description`` from this node's topic, joint states remapped) can be used instead.
+``world``) and by Foxglove's 3D panel (through a foxglove_bridge, or from a recorded bag)
+without any transform tree, on this machine or on another one on the same DDS domain; the
+shapes are the URDF's own, posed by the URDF's own kinematics, so the markers show what a
+RobotModel display of ``/robot_description`` would show with TF. With a system ROS 2 the
+same node also publishes /tf, or the distro's robot_state_publisher (``robot_description``
+from this node's topic, joint states remapped) does it instead, with ``publish_tf`` false.
 ``visualization_msgs`` is a wheel of its own (``ros-jazzy-visualization-msgs``); without
 it the node publishes the descriptions only and says so at start-up.
 """
@@ -229,7 +231,11 @@ class ArmStatePublisher(Node):
             source = 'apprentice' if arm == 'apprentice' else 'master'
             self.create_subscription(JointState, f'/{source}/joint_states',
                                      lambda msg, arm=arm: self.on_joint_state(arm, msg), 10)
-        self._tf_pub = self.create_publisher(TFMessage, '/tf', 100) if TFMessage else None
+        publish_tf = declare(self, 'publish_tf', True, 'Publish /tf of every link where '
+                             'tf2_msgs exists (false when robot_state_publisher does it).',
+                             read_only=True)
+        self._tf_pub = (self.create_publisher(TFMessage, '/tf', 100)
+                        if TFMessage is not None and publish_tf else None)
         self.create_timer(1.0 / rate, self.on_tick)
         if MarkerArray is None:
             self.get_logger().warning(
@@ -237,7 +243,8 @@ class ArmStatePublisher(Node):
                 'ros-jazzy-visualization-msgs): publishing the descriptions only, no markers')
         self.get_logger().info(
             f'arm state publisher up: {", ".join(arms)} ({self.scenario.name}); markers '
-            f'{"on" if MarkerArray else "off"}, /tf {"on" if TFMessage else "off (no tf2_msgs)"}')
+            f'{"on" if MarkerArray else "off"}, /tf '
+            f'{"on" if self._tf_pub else "off" if TFMessage else "off (no tf2_msgs)"}')
 
     def on_joint_state(self, arm: str, msg: JointState) -> None:
         """Keep the newest valid joint state of an arm; drop a malformed one with a warning."""
