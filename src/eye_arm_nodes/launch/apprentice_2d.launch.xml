@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
 <!-- The 2D scenario of the thesis: the apprentice RTX imitates a person's arm seen from
-     above. The same nodes, names, namespaces and parameters as
-     `ros2 run eye_arm_nodes bringup` with scenario 2d; parameters come from
-     config/scenario_2d.yaml, the arguments below override some of them.
+     above. The graph's one definition: `ros2 run eye_arm_nodes bringup` with scenario 2d and
+     the main job start these nodes; parameters come from config/scenario_2d.yaml (or the
+     `params` file given), the arguments below override some of them.
      Every node but the recorder ends the launch when it exits (on_exit="shutdown"). -->
 <launch>
   <arg name="memory_dir" default="" description="TINMAN's memory directory ('' = none: sleep and wake are refused)"/>
@@ -10,9 +10,10 @@
   <arg name="follow_mode" default="open_loop" description="TINMAN's follow mode: open_loop | closed_loop"/>
   <arg name="respawn" default="false" description="start a node again, from a warm spare, when its process dies (all but the recorder)"/>
   <arg name="record" default="false" description="record the run (joint states, commands, TINMAN's state) with the recorder"/>
-  <arg name="record_file" default="apprentice_2d.mcap" description="MCAP file the recorder writes when record:=true"/>
+  <arg name="record_file" default="apprentice_2d.mcap" description="rosbag2 bag directory the recorder writes when record:=true"/>
   <let name="scenario" value="2d"/>
-  <let name="params" value="$(find-pkg-share eye_arm_nodes)/config/scenario_2d.yaml"/>
+  <arg name="params" default="$(find-pkg-share eye_arm_nodes)/config/scenario_2d.yaml" description="parameter file of every node (the main job and bringup pass one with their overrides merged in)"/>
+  <arg name="record_topics" default="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]" description="topics the recorder records when record:=true"/>
 
   <node pkg="eye_arm_nodes" exec="rtx_driver" name="rtx_driver" namespace="apprentice"
         respawn="$(var respawn)" on_exit="shutdown" output="screen">
@@ -47,5 +48,7 @@
   </node>
   <include file="$(dirname)/recorder.launch.xml" if="$(var record)">
     <arg name="record_file" value="$(var record_file)"/>
+    <arg name="record_topics" value="$(var record_topics)"/>
+    <arg name="params" value="$(var params)"/>
   </include>
 </launch>

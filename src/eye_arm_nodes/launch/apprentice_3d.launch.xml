@@ -1,18 +1,20 @@
 <?xml version="1.0"?>
 <!-- The 3D scenario of the thesis: the apprentice RTX imitates a second, identical RTX seen
      by one oblique camera and (beyond the thesis) a side camera; the apprentice's own arm is
-     seen by the same two views (apprentice_oblique, apprentice_side). The same nodes, names,
-     namespaces and parameters as `ros2 run eye_arm_nodes bringup` with scenario 3d;
-     parameters come from config/scenario_3d.yaml, the arguments below override some.
+     seen by the same two views (apprentice_oblique, apprentice_side). The graph's one
+     definition: `ros2 run eye_arm_nodes bringup` with scenario 3d and the main job start
+     these nodes; parameters come from config/scenario_3d.yaml (or the `params` file given),
+     the arguments below override some.
      Every node but the recorder ends the launch when it exits (on_exit="shutdown"). -->
 <launch>
   <arg name="memory_dir" default="" description="TINMAN's memory directory ('' = none: sleep and wake are refused)"/>
   <arg name="follow_mode" default="open_loop" description="TINMAN's follow mode: open_loop | closed_loop (both read the two views of each arm)"/>
   <arg name="respawn" default="false" description="start a node again, from a warm spare, when its process dies (all but the recorder)"/>
   <arg name="record" default="false" description="record the run (joint states, commands, TINMAN's state) with the recorder"/>
-  <arg name="record_file" default="apprentice_3d.mcap" description="MCAP file the recorder writes when record:=true"/>
+  <arg name="record_file" default="apprentice_3d.mcap" description="rosbag2 bag directory the recorder writes when record:=true"/>
   <let name="scenario" value="3d"/>
-  <let name="params" value="$(find-pkg-share eye_arm_nodes)/config/scenario_3d.yaml"/>
+  <arg name="params" default="$(find-pkg-share eye_arm_nodes)/config/scenario_3d.yaml" description="parameter file of every node (the main job and bringup pass one with their overrides merged in)"/>
+  <arg name="record_topics" default="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]" description="topics the recorder records when record:=true"/>
 
   <node pkg="eye_arm_nodes" exec="rtx_driver" name="rtx_driver" namespace="apprentice"
         respawn="$(var respawn)" on_exit="shutdown" output="screen">
@@ -67,5 +69,7 @@
   </node>
   <include file="$(dirname)/recorder.launch.xml" if="$(var record)">
     <arg name="record_file" value="$(var record_file)"/>
+    <arg name="record_topics" value="$(var record_topics)"/>
+    <arg name="params" value="$(var params)"/>
   </include>
 </launch>

@@ -5,9 +5,11 @@
      apprentice_3d when record:=true. The main job records the cameras and the eyes too. -->
 <launch>
   <arg name="record_file" description="rosbag2 bag directory to record the run to (written under record_file.part until the recorder stops)"/>
+  <arg name="record_topics" default="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]" description="topics to record"/>
+  <arg name="params" default="$(find-pkg-share eye_arm_nodes)/config/scenario_$(var scenario).yaml" description="parameter file (the including file's)"/>
   <node pkg="eye_arm_nodes" exec="recorder" name="recorder" output="screen">
-    <param from="$(find-pkg-share eye_arm_nodes)/config/scenario_$(var scenario).yaml"/>
+    <param from="$(var params)"/>
     <param name="output" value="$(var record_file)" type="str"/>
-    <param name="topics" value="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]"/>
+    <param name="topics" value="$(var record_topics)"/>
   </node>
 </launch>

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -162,8 +163,10 @@ def test_overrides_win_over_the_scenario_file_and_reach_every_node(tmp_path):
                              tmp_path)
     params = yaml.safe_load((tmp_path / 'params.yaml').read_text())
     assert params['/tinman/tinman']['ros__parameters']['n_poses'] == 20
-    assert params['/tinman/tinman']['ros__parameters']['memory_dir'] == '/mem'
     assert all(p['ros__parameters']['scenario'] == '2d' for p in params.values())
+    tinman = yaml.safe_load(Path(specs[-1].params_file).read_text())   # what TINMAN gets
+    assert tinman['/tinman/tinman']['ros__parameters']['memory_dir'] == '/mem'
+    assert tinman['/tinman/tinman']['ros__parameters']['n_poses'] == 20
     names = [s.name for s in specs]
     assert names == ['rtx_driver', 'master_arm', 'human_overhead', 'apprentice_overhead',
                      'eye_arm_neuron', 'tinman']

@@ -1,5 +1,6 @@
 """Unit tests of the wheel-mode launch runner: every tag, substitution and refusal, on small
-hand-written files, and the package's 2D/3D launch files against the Python graph definition.
+hand-written files, and the package's 2D/3D launch files (the graph's one definition, which
+bringup and the main job start through graph_spec) against a hand-written table of the graph.
 """
 from __future__ import annotations
 
@@ -381,46 +382,77 @@ def test_main_show_args_and_errors(tmp_path, capsys):
 
 
 # ---------------------------------------------------------------------------- the package's files
-def compare_with_graph_spec(tmp_path, file, arguments, options):
-    expected = apprentice_graph(options, tmp_path / 'graph_spec')
-    got = lf.load_launch(lf.find_launch_file('eye_arm_nodes', file), arguments,
-                         tmp_path / 'launch')
-    assert [s.name for s in got] == [s.name for s in expected]
-    expected_params = yaml.safe_load(Path(expected[0].params_file).read_text())
-    for mine, theirs in zip(got, expected, strict=True):
-        assert (mine.executable, mine.package, mine.remaps, mine.required, mine.respawn,
-                mine.warm_spare, mine.env, mine.args) == \
-            (theirs.executable, theirs.package, theirs.remaps, theirs.required, theirs.respawn,
-             theirs.warm_spare, theirs.env, ())
-        fqn = theirs.remaps['__ns'].rstrip('/') + '/' + theirs.name
-        assert params_of(mine) == expected_params[fqn]['ros__parameters'], mine.name
+#: The graph of each scenario, written out by hand: (name, executable, namespace, required).
+GRAPH = {
+    '2d': [('rtx_driver', 'rtx_driver', '/apprentice', True),
+           ('master_arm', 'master_arm', '/master', True),
+           ('human_overhead', 'camera', '/human_overhead', True),
+           ('apprentice_overhead', 'camera', '/apprentice_overhead', True),
+           ('eye_arm_neuron', 'eye_arm_neuron', '/eye_arm', True),
+           ('tinman', 'tinman', '/tinman', True)],
+    '3d': [('rtx_driver', 'rtx_driver', '/apprentice', True),
+           ('master_arm', 'master_arm', '/master', True),
+           ('master_oblique', 'camera', '/master_oblique', True),
+           ('master_side', 'camera', '/master_side', True),
+           ('apprentice_oblique', 'camera', '/apprentice_oblique', True),
+           ('apprentice_side', 'camera', '/apprentice_side', True),
+           ('eye_arm_neuron', 'eye_arm_neuron', '/eye_arm', True),
+           ('tinman', 'tinman', '/tinman', True)],
+}
+RECORDER = ('recorder', 'recorder', '/', False)
+
+
+def final_params(spec) -> dict:
+    """The parameters a node of the graph gets (its per-node file, for its name)."""
+    content = yaml.safe_load(Path(spec.params_file).read_text())
+    return content[spec.namespace.rstrip('/') + '/' + spec.name]['ros__parameters']
+
+
+def table(specs):
+    return [(s.name, s.executable, s.namespace, s.required) for s in specs]
 
 
 @pytest.mark.parametrize('scenario', ['2d', '3d'])
-def test_launch_files_start_the_graph_spec_graph_by_default(tmp_path, scenario):
-    compare_with_graph_spec(tmp_path, f'apprentice_{scenario}.launch.xml', {},
-                            GraphOptions(scenario))
-    compare_with_graph_spec(tmp_path / 'yaml', 'apprentice.launch.yaml',
-                            {'scenario': scenario}, GraphOptions(scenario))
+def test_the_graph_is_the_launch_file_s(tmp_path, scenario):
+    specs = apprentice_graph(GraphOptions(scenario), tmp_path)
+    assert table(specs) == GRAPH[scenario]
+    scenario_file = yaml.safe_load((Path(get_package_share_directory('eye_arm_nodes'))
+                                    / 'config' / f'scenario_{scenario}.yaml').read_text())
+    for spec in specs:
+        params = final_params(spec)
+        assert params['scenario'] == scenario
+        fqn = spec.namespace.rstrip('/') + '/' + spec.name
+        for name, value in scenario_file.get(fqn, {}).get('ros__parameters', {}).items():
+            assert params[name] == value, (spec.name, name)
+        if spec.executable == 'camera':
+            assert params['camera'] == spec.name
+        assert not spec.respawn and not spec.warm_spare
+    assert final_params(specs[-1])['memory_dir'] == ''
+    # the YAML launch file starts the same graph
+    got = lf.load_launch(lf.find_launch_file('eye_arm_nodes', 'apprentice.launch.yaml'),
+                         {'scenario': scenario}, tmp_path / 'yaml')
+    assert table(got) == GRAPH[scenario]
 
 
-def test_2d_launch_file_arguments_match_graph_spec_options(tmp_path):
+def test_options_reach_the_graph_through_launch_arguments_and_the_parameter_file(tmp_path):
     memory = str(tmp_path / 'memory')
-    compare_with_graph_spec(
-        tmp_path, 'apprentice_2d.launch.xml',
-        {'memory_dir': memory, 'appearance': 'grey', 'follow_mode': 'closed_loop',
-         'respawn': 'true', 'record': 'true', 'record_file': 'run.mcap'},
-        GraphOptions('2d', memory, 'run.mcap', respawn=True, overrides={
-            'master_arm': {'appearance': 'grey'}, 'human_overhead': {'appearance': 'grey'},
-            'tinman': {'follow_mode': 'closed_loop'}}))
-
-
-def test_3d_launch_file_arguments_match_graph_spec_options(tmp_path):
-    compare_with_graph_spec(
-        tmp_path, 'apprentice_3d.launch.xml',
-        {'memory_dir': '123', 'respawn': 'True', 'record': '1', 'record_file': 'r.mcap'},
-        GraphOptions('3d', '123', 'r.mcap', respawn=True))
-    compare_with_graph_spec(tmp_path / 'yaml', 'apprentice.launch.yaml',
-                            {'scenario': '3d', 'follow_mode': 'closed_loop'},
-                            GraphOptions('3d', overrides={
-                                'tinman': {'follow_mode': 'closed_loop'}}))
+    specs = apprentice_graph(GraphOptions('2d', memory, 'run_bag', respawn=True, overrides={
+        'master_arm': {'appearance': 'grey'}, 'human_overhead': {'appearance': 'grey'},
+        'tinman': {'follow_mode': 'closed_loop', 'n_poses': 20},
+        'recorder': {'topics': ['/a', '/b']}}), tmp_path)
+    assert table(specs) == GRAPH['2d'] + [RECORDER]
+    by = {s.name: s for s in specs}
+    assert final_params(by['tinman'])['memory_dir'] == memory
+    assert final_params(by['tinman'])['follow_mode'] == 'closed_loop'
+    assert final_params(by['tinman'])['n_poses'] == 20
+    assert final_params(by['master_arm'])['appearance'] == 'grey'
+    assert final_params(by['human_overhead'])['appearance'] == 'grey'
+    assert final_params(by['recorder'])['topics'] == ['/a', '/b']
+    assert final_params(by['recorder'])['output'] == 'run_bag'
+    assert all(s.respawn and s.warm_spare for s in specs if s.name != 'recorder')
+    assert not by['recorder'].respawn
+    with pytest.raises(ValueError, match='unknown nodes'):
+        apprentice_graph(GraphOptions('2d', overrides={'nobody': {}}), tmp_path / 'x')
+    with pytest.raises(ValueError, match='override master_oblique.camera'):
+        apprentice_graph(GraphOptions('3d', overrides={'master_oblique': {'camera': 'x'}}),
+                         tmp_path / 'y')

@@ -100,50 +100,85 @@ def merged_parameters(options: GraphOptions, fqns: dict[str, str]) -> dict:
     return merged
 
 
+#: Parameters the launch files set from their arguments: (node, parameter) -> argument.
+#: An override of one of these goes to the launch argument (a file's ``param`` tag after
+#: ``from`` would set it over the parameter file).
+LAUNCH_ARGUMENTS = {('tinman', 'follow_mode'): 'follow_mode',
+                    ('tinman', 'memory_dir'): 'memory_dir',
+                    ('master_arm', 'appearance'): 'appearance',
+                    ('recorder', 'topics'): 'record_topics',
+                    ('recorder', 'output'): 'record_file'}
+
+
+def launch_file(scenario: str) -> Path:
+    """The installed launch file of a scenario, the graph's one definition."""
+    from eye_arm_nodes.supervision.launch_files import find_launch_file
+    get_scenario(scenario)    # an unknown scenario is refused with the accepted ones
+    return find_launch_file('eye_arm_nodes', f'apprentice_{scenario}.launch.xml')
+
+
+def _yaml_value(value) -> str:
+    """A parameter value as launch argument text (lists in YAML flow style)."""
+    if isinstance(value, (list, tuple)):
+        return '[' + ', '.join(str(v) for v in value) + ']'
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
 def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
     """Return the node specifications of the apprentice graph for a scenario.
+
+    The graph is the package's launch file ``apprentice_<scenario>.launch.xml`` (the file
+    ``ros2 launch eye_arm_nodes ...`` runs), read by the workspace's launch runner
+    (:mod:`~eye_arm_nodes.supervision.launch_files`) with the options as its arguments; the
+    overrides are merged into one parameter file for every node (``params.yaml``, passed as
+    the file's ``params`` argument), or given as the launch argument that sets them
+    (:data:`LAUNCH_ARGUMENTS`).
 
     Parameters
     ----------
     options : GraphOptions
     run_dir : pathlib.Path
-        Directory of this run; the merged parameter file ``params.yaml`` is written there.
+        Directory of this run; ``params.yaml`` and the runner's per-node files
+        (``launch/params/``) are written there.
+
+    Raises
+    ------
+    ValueError
+        For overrides of a node the graph does not have, or of a parameter the launch file
+        fixes (the message names it).
     """
     import yaml
-    scenario = get_scenario(options.scenario)
-    nodes = [  # graph key, executable, namespace, extra parameters, required
-        ('rtx_driver', 'rtx_driver', '/apprentice', {}, True),
-        ('master_arm', 'master_arm', '/master', {}, True),
-        (scenario.master_camera, 'camera', '/' + scenario.master_camera,
-         {'camera': scenario.master_camera}, True),
-        (scenario.own_camera, 'camera', '/' + scenario.own_camera,
-         {'camera': scenario.own_camera}, True),
-        ('eye_arm_neuron', 'eye_arm_neuron', '/eye_arm', {}, True),
-        ('tinman', 'tinman', '/tinman', {'memory_dir': options.memory_dir}, True),
-    ]
-    if scenario.master_second_camera:
-        cam = scenario.master_second_camera
-        nodes.insert(3, (cam, 'camera', '/' + cam, {'camera': cam}, True))
-    if scenario.own_second_camera:
-        cam = scenario.own_second_camera
-        nodes.insert(5, (cam, 'camera', '/' + cam, {'camera': cam}, True))
-    if options.record:
-        nodes.append(('recorder', 'recorder', '/', {'output': options.record,
-                                                    'topics': list(RECORDED_TOPICS)}, False))
-    fqns = {key: (ns.rstrip('/') + '/' + key) for key, _, ns, _, _ in nodes}
-    unknown = set(options.overrides) - set(fqns)
-    if unknown:
-        raise ValueError(f'overrides for unknown nodes {sorted(unknown)}; nodes: '
-                         + ', '.join(fqns))
-    extra = {key: params for key, _, _, params, _ in nodes}
-    merged = merged_parameters(
-        GraphOptions(options.scenario, options.memory_dir, options.record,
-                     {k: {**extra[k], **options.overrides.get(k, {})} for k in fqns}), fqns)
-    respawn = {key: options.respawn and exe != 'recorder' for key, exe, _, _, _ in nodes}
+
+    from eye_arm_nodes.supervision.launch_files import load_launch
+    path = launch_file(options.scenario)
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
+    overrides = {node: dict(values) for node, values in options.overrides.items()}
+    arguments = {'memory_dir': options.memory_dir,
+                 'respawn': 'true' if options.respawn else 'false',
+                 'record': 'true' if options.record else 'false'}
+    if options.record:
+        arguments['record_file'] = options.record
+    for (node, name), argument in LAUNCH_ARGUMENTS.items():
+        if name in overrides.get(node, {}):
+            arguments[argument] = _yaml_value(overrides[node].pop(name))
+    if 'appearance' in overrides.get('human_overhead', {}):   # the same argument sets both
+        if overrides['human_overhead'].pop('appearance') != \
+                options.overrides.get('master_arm', {}).get('appearance'):
+            raise ValueError('the person\'s appearance is one launch argument: override it '
+                             'for master_arm and human_overhead alike')
+    # the nodes the file starts, for the sections of the parameter file
+    probe = load_launch(path, arguments, run_dir / 'launch')
+    fqns = {s.name: s.namespace.rstrip('/') + '/' + s.name for s in probe}
+    merged = merged_parameters(GraphOptions(options.scenario, overrides=overrides), fqns)
     params_file = run_dir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(merged, sort_keys=True))
-    return [NodeSpec(key, exe, params_file=str(params_file), remaps={'__ns': ns},
-                     required=required, respawn=respawn[key], warm_spare=respawn[key])
-            for key, exe, ns, _, required in nodes]
+    specs = load_launch(path, {**arguments, 'params': str(params_file)}, run_dir / 'launch')
+    for spec in specs:      # an override the file's own param tags would have undone
+        got = yaml.safe_load(Path(spec.params_file).read_text()) if spec.params_file else {}
+        got = got.get(fqns[spec.name], {}).get('ros__parameters', {})
+        for name, value in options.overrides.get(spec.name, {}).items():
+            if got.get(name) != value:
+                raise ValueError(f'override {spec.name}.{name}={value!r} did not reach the '
+                                 f'node (the launch file sets {got.get(name)!r})')
+    return specs
