@@ -40,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
         action,
         bag,
         daemon,
+        doctor,
         interface,
         launch,
         node,
@@ -62,7 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help=argparse.SUPPRESS)
     parser.add_argument('--debug', action='store_true', help=argparse.SUPPRESS)
     commands = parser.add_subparsers(title='Commands', dest='command')
-    for module in (action, bag, daemon, interface, launch, node, param, pkg, run, service, topic):
+    for module in (action, bag, daemon, doctor, interface, launch, node, param, pkg, run,
+                   service, topic):
         module.register(commands)
     apply_ros2cli_layout(parser)
     parser.set_defaults(_help_parser=parser)

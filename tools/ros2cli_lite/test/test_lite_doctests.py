@@ -7,7 +7,7 @@ import pytest
 
 MODULES = ['ament', 'argtypes', 'bagfile', 'completion', 'helplayout', 'interfaces', 'msgconv',
            'paramvalues', 'session', 'stats', 'cli', 'daemon', 'verbs.action', 'verbs.bag',
-           'verbs.node', 'verbs.topic']
+           'verbs.doctor', 'verbs.node', 'verbs.service', 'verbs.topic']
 
 
 @pytest.mark.parametrize('name', MODULES)

@@ -27,10 +27,10 @@ def test_top_level_help_has_ros2clis_layout(capsys, monkeypatch):
     commands = lines[start + 1:end]
     # one line per command, sorted, names padded to the longest ('interface') plus two
     assert [c.split()[0] for c in commands] == [
-        'action', 'bag', 'daemon', 'interface', 'launch', 'node', 'param', 'pkg', 'run',
-        'service', 'topic']
+        'action', 'bag', 'daemon', 'doctor', 'interface', 'launch', 'node', 'param', 'pkg',
+        'run', 'service', 'topic', 'wtf']
     assert commands[0] == '  action     Various action related sub-commands'
-    assert commands[-1] == '  topic      Various topic related sub-commands'
+    assert commands[-1] == '  wtf        Use `wtf` as alias to `doctor`'
     assert lines[end + 1] == '  Call `ros2 <command> -h` for more detailed usage.'
     assert not any('--debug' in line or '--version' in line for line in lines)
 
