@@ -12,6 +12,7 @@
   <arg name="respawn" default="false" description="start a node again, from a warm spare, when its process dies (all but the recorder)"/>
   <arg name="record" default="false" description="record the run (joint states, commands, TINMAN's state) with the recorder"/>
   <arg name="record_file" default="apprentice_3d.mcap" description="rosbag2 bag directory the recorder writes when record:=true"/>
+  <arg name="visualize" default="false" description="also start arm_state_publisher: the arms' URDF on /robot_description and their markers for RViz or Foxglove (optional: its exit does not end the launch)"/>
   <let name="scenario" value="3d"/>
   <arg name="params" default="$(find-pkg-share eye_arm_nodes)/config/scenario_3d.yaml" description="parameter file of every node (the main job and bringup pass one with their overrides merged in)"/>
   <arg name="record_topics" default="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]" description="topics the recorder records when record:=true"/>
@@ -66,6 +67,11 @@
     <param from="$(var params)"/>
     <param name="memory_dir" value="$(var memory_dir)" type="str"/>
     <param name="follow_mode" value="$(var follow_mode)" type="str"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="arm_state_publisher" name="arm_state_publisher"
+        if="$(var visualize)" output="screen">
+    <param from="$(var params)"/>
+    <param name="scene" value="3d" type="str"/>
   </node>
   <include file="$(dirname)/recorder.launch.xml" if="$(var record)">
     <arg name="record_file" value="$(var record_file)"/>

@@ -456,3 +456,15 @@ def test_options_reach_the_graph_through_launch_arguments_and_the_parameter_file
     with pytest.raises(ValueError, match='override master_oblique.camera'):
         apprentice_graph(GraphOptions('3d', overrides={'master_oblique': {'camera': 'x'}}),
                          tmp_path / 'y')
+
+
+@pytest.mark.parametrize('scenario', ['2d', '3d'])
+def test_visualize_adds_the_optional_arm_state_publisher(tmp_path, scenario):
+    specs = apprentice_graph(GraphOptions(scenario, visualize=True,
+                                          overrides={'arm_state_publisher': {'rate': 5.0}}),
+                             tmp_path)
+    assert table(specs) == GRAPH[scenario] + [('arm_state_publisher', 'arm_state_publisher',
+                                               '/', False)]
+    params = final_params(specs[-1])
+    assert params['scene'] == scenario and params['rate'] == 5.0
+    assert not specs[-1].respawn

@@ -1,7 +1,7 @@
 """bringup: start the whole apprentice graph for a scenario, as separate processes.
 
     ros2 run eye_arm_nodes bringup [--scenario 2d|3d] [--memory-dir DIR] [--record FILE]
-                                   [--respawn] [--set NODE.PARAM=VALUE ...]
+                                   [--respawn] [--visualize] [--set NODE.PARAM=VALUE ...]
 
 Every node runs in its own process with the scenario's parameters (``config/``); the
 bringup prints a line when TINMAN's state changes - its behaviour, model, age or follow mode,
@@ -126,6 +126,9 @@ def main(argv=None) -> None:
     parser.add_argument('--memory-dir', default='', help='TINMAN\'s memory directory')
     parser.add_argument('--record', default='', help='MCAP file to record the run to')
     parser.add_argument('--run-dir', default='', help='logs and parameters (default: a tmp dir)')
+    parser.add_argument('--visualize', action='store_true',
+                        help='also start arm_state_publisher: the arms\' URDF on '
+                        '/robot_description and their markers for RViz or Foxglove')
     parser.add_argument('--respawn', action='store_true',
                         help='start a node that dies again, from a warm spare')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
@@ -136,7 +139,8 @@ def main(argv=None) -> None:
         overrides = parse_overrides(args.set)
         run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix='apprentice-'))
         specs = apprentice_graph(GraphOptions(args.scenario, args.memory_dir, args.record,
-                                              overrides, respawn=args.respawn), run_dir)
+                                              overrides, respawn=args.respawn,
+                                              visualize=args.visualize), run_dir)
     except ValueError as exc:
         print(f'bringup: {exc}', file=sys.stderr)
         sys.exit(2)

@@ -63,6 +63,8 @@ class GraphOptions:
         Start a node again, from a warm spare, when its process dies (all but the recorder,
         whose file would be started anew); see
         :class:`~eye_arm_nodes.supervision.process_graph.NodeSpec`.
+    visualize : bool
+        Also start ``arm_state_publisher`` (the arms' descriptions and markers, optional).
     """
 
     scenario: str = '2d'
@@ -70,6 +72,7 @@ class GraphOptions:
     record: str = ''
     overrides: dict = field(default_factory=dict)
     respawn: bool = False
+    visualize: bool = False
 
 
 def merged_parameters(options: GraphOptions, fqns: dict[str, str]) -> dict:
@@ -156,7 +159,8 @@ def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
     overrides = {node: dict(values) for node, values in options.overrides.items()}
     arguments = {'memory_dir': options.memory_dir,
                  'respawn': 'true' if options.respawn else 'false',
-                 'record': 'true' if options.record else 'false'}
+                 'record': 'true' if options.record else 'false',
+                 'visualize': 'true' if options.visualize else 'false'}
     if options.record:
         arguments['record_file'] = options.record
     for (node, name), argument in LAUNCH_ARGUMENTS.items():
