@@ -4,12 +4,13 @@ The ROS 2 wheels have no action type (example_interfaces and action_tutorials_in
 are not on PyPI), so the test builds one: a throw-away ament_cmake interface package
 ``lite_test_actions`` with ``Fibonacci.action`` (example_interfaces' definition), built
 once with colcon into pytest's cache directory (about a minute; rebuilt only when its
-sources change). A Fibonacci action server of our own (written out below) runs as a real
-process beside a node holding an action client; ``ros2`` processes are checked against
-ros2cli Jazzy's texts ("Waiting for an action server to become available...", "Sending
-goal:", "Goal accepted with ID:", "Feedback:", "Result:", "Goal finished with status:
-SUCCEEDED", "Canceling goal...", "Goal canceled.", "Goal was rejected.") and against the
-Fibonacci numbers worked out by hand. Every daemon a test starts is stopped.
+sources change; without the cache provider, into a temporary directory at every run). A
+Fibonacci action server of our own (written out below) runs as a real process beside a
+node holding an action client; ``ros2`` processes are checked against ros2cli Jazzy's
+texts ("Waiting for an action server to become available...", "Sending goal:", "Goal
+accepted with ID:", "Feedback:", "Result:", "Goal finished with status: SUCCEEDED",
+"Canceling goal...", "Goal canceled.", "Goal was rejected.") and against the Fibonacci
+numbers worked out by hand. Every daemon a test starts is stopped.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ import time
 
 import pytest
 
-DOMAIN = 76
+# two above the session's domain (tests/conftest.py sets one per run; 76 when run alone)
+DOMAIN = (int(os.environ.get('ROS_DOMAIN_ID') or 74) + 2) % 233
 ROS2 = shutil.which('ros2', path=str(Path(sys.executable).parent))
 if ROS2 is not None and 'ros2cli_lite' not in Path(ROS2).read_text(errors='replace')[:4000]:
     ROS2 = None
@@ -105,13 +107,15 @@ except (KeyboardInterrupt, ExternalShutdownException):
 
 
 @pytest.fixture(scope='session')
-def action_prefix(request) -> Path:
+def action_prefix(request, tmp_path_factory) -> Path:
     """The install prefix of ``lite_test_actions``, built with colcon on first use."""
     colcon = shutil.which('colcon')
     if colcon is None:
         pytest.skip('colcon is not on PATH (enter the workspace environment first)')
     digest = hashlib.sha256((ACTION + CMAKE + PACKAGE_XML).encode()).hexdigest()[:12]
-    root = Path(request.config.cache.mkdir(f'ros2cli_lite_actions_{digest}'))
+    cache = getattr(request.config, 'cache', None)      # None with -p no:cacheprovider
+    root = (Path(cache.mkdir(f'ros2cli_lite_actions_{digest}')) if cache is not None
+            else tmp_path_factory.mktemp('ros2cli_lite_actions'))
     prefix = root / 'install' / 'lite_test_actions'
     if not (root / 'built').exists():
         pkg = root / 'src' / 'lite_test_actions'

@@ -26,8 +26,9 @@ from xmlrpc.server import SimpleXMLRPCRequestHandler, SimpleXMLRPCServer
 
 import pytest
 
-DOMAIN = 74
-OTHER_DOMAIN = 75
+# the session's domain (tests/conftest.py sets one per run; 74 when run alone), and the next
+DOMAIN = int(os.environ.get('ROS_DOMAIN_ID') or 74)
+OTHER_DOMAIN = (DOMAIN + 1) % 233
 ROS2 = shutil.which('ros2', path=str(Path(sys.executable).parent))
 if ROS2 is not None and 'ros2cli_lite' not in Path(ROS2).read_text(errors='replace')[:4000]:
     ROS2 = None
@@ -115,7 +116,7 @@ def test_start_status_stop_texts(no_daemon):
     again = ros2('daemon', 'start')
     assert (again.returncode, again.stdout) == (0, 'The daemon is already running\n')
     assert ros2('daemon', 'status').stdout == 'The daemon is running\n'
-    # the daemon of domain 74 is not the daemon of domain 75
+    # the daemon of DOMAIN is not the daemon of OTHER_DOMAIN
     assert ros2('daemon', 'status', env=env_for(OTHER_DOMAIN)).stdout == \
         'The daemon is not running\n'
     stopped = ros2('daemon', 'stop')
@@ -263,3 +264,31 @@ def test_a_daemon_spawned_on_first_use_stops_when_its_graph_is_empty(no_daemon, 
     assert ros2('daemon', 'status', env=env_for(OTHER_DOMAIN)).stdout == \
         'The daemon is running\n'
     wait_until(lambda: not daemon.is_running(), 'the empty-graph daemon to stop', 30.0)
+
+
+@pytest.mark.parametrize('stand_in_daemon', [(DOMAIN, {})], indirect=True)
+def test_tab_completion_asks_a_running_daemon(stand_in_daemon, tmp_path):
+    pytest.importorskip('argcomplete')
+    out = tmp_path / 'completions.txt'
+    line = 'ros2 topic echo /only/'
+    env = env_for(DOMAIN, _ARGCOMPLETE='1', _ARGCOMPLETE_SHELL='bash', COMP_LINE=line,
+                  COMP_POINT=str(len(line)), _ARGCOMPLETE_IFS='\013',
+                  _ARGCOMPLETE_STDOUT_FILENAME=str(out))
+    result = subprocess.run([ROS2], env=env, capture_output=True, text=True, timeout=60,
+                            check=False)
+    assert result.returncode == 0, result.stderr
+    assert [c.strip() for c in out.read_text().split('\013') if c.strip()] == \
+        ['/only/in/the/stand_in']
+
+
+def test_a_daemon_gone_before_the_command_asks_it_is_replaced_by_discovery(
+        no_daemon, graph_node, monkeypatch):
+    """The status said running, then the daemon stopped: the session discovers itself."""
+    from ros2cli_lite import daemon
+    for key, value in env_for().items():
+        monkeypatch.setenv(key, value)
+    session = daemon.DaemonSession()          # nothing answers on the port
+    with session:
+        assert session.direct is True
+        found = session.find_topic_types('/lite/chatter')
+    assert found == ['std_msgs/msg/String']

@@ -2,8 +2,9 @@
 
 Commands, verbs and options complete from the parser. Positional arguments complete by
 their name (``dest``): packages, executables and interface types from the ament index
-(cheap: files only), topic, service and node names from a short DDS discovery (there is no
-daemon, so these take about a second), bag directories from the file system. Register
+(cheap: files only), topic, service, action and node names from the daemon when one of
+this domain runs (at once), else from a short DDS discovery of their own (about a second;
+a completion does not spawn the daemon), bag directories from the file system. Register
 once per shell with ``eval "$(register-python-argcomplete ros2)"``.
 
 ``argcomplete`` is optional: without it :func:`autocomplete` does nothing.
@@ -47,11 +48,14 @@ def _quiet() -> Iterator[None]:
 
 
 def _graph(query: Callable[[Any], list[str]]) -> list[str]:
+    from ros2cli_lite import daemon
     from ros2cli_lite.session import DiscoveryConfig, RosSession
     config = DiscoveryConfig(spin_time=COMPLETION_SPIN_TIME, quiet_time=0.3,
                              max_time=COMPLETION_MAX_TIME)
     try:
-        with _quiet(), RosSession(config) as session:
+        warm = daemon.compatible(daemon.status())
+        session_class = daemon.DaemonSession if warm else RosSession
+        with _quiet(), session_class(config) as session:
             session.settle()
             return query(session)
     except Exception:  # noqa: BLE001 - a completion never fails the shell
@@ -66,6 +70,11 @@ def topics(**_: Any) -> list[str]:
 def services(**_: Any) -> list[str]:
     """Service names in the graph (hidden ones left out)."""
     return _graph(lambda s: list(s.services()))
+
+
+def actions(**_: Any) -> list[str]:
+    """Action names in the graph."""
+    return _graph(lambda s: [n for n, _t in s.action_names_and_types()])
 
 
 def nodes(**_: Any) -> list[str]:
@@ -110,6 +119,11 @@ def service_types(**_: Any) -> list[str]:
     return _interface_types('srv')
 
 
+def action_types(**_: Any) -> list[str]:
+    """``pkg/action/Name`` of every installed action."""
+    return _interface_types('action')
+
+
 def interface_types(**_: Any) -> list[str]:
     """Every installed message, service and action type."""
     return _interface_types('msg') + _interface_types('srv') + _interface_types('action')
@@ -140,6 +154,8 @@ COMPLETERS: dict[str, Callable[..., list[str]]] = {
     'executable_name': executables,
     'message_type': message_types,
     'service_type': service_types,
+    'action_name': actions,
+    'action_type': action_types,
     'type': interface_types,
     'bag_path': directories,
 }

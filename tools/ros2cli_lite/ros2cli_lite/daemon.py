@@ -137,6 +137,9 @@ def bind_socket(environ: dict[str, str] | None = None) -> socket.socket | None:
     """Bind and listen on the daemon's port; return None when another process holds it."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack('ii', 1, 0))
+    # On Linux SO_REUSEADDR still refuses a second listener (the port stays the lock), but
+    # lets a new daemon bind while connections of a stopped one are in TIME_WAIT.
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     try:
         sock.bind(('127.0.0.1', port(environ)))
     except OSError as exc:
@@ -529,28 +532,45 @@ class DaemonSession(RosSession):
 
     ``node`` answers the graph queries through the daemon; waiting is sleeping (the daemon's
     node discovers meanwhile). Listings and stability waits use the daemon's own age and
-    quiet time, so a warm daemon answers at once.
+    quiet time, so a warm daemon answers at once. When the daemon does not answer on
+    entering (it stopped since its status was asked), the session is a direct one
+    (``direct`` is then True).
     """
 
     def __init__(self, discovery: DiscoveryConfig | None = None) -> None:
         super().__init__(discovery)
         self._rpc = _server_proxy(timeout=10.0)
+        self.direct = False
 
     def __enter__(self) -> DaemonSession:
         self.node = DaemonProxy(self._rpc)
+        try:
+            self.node.get_name()
+        except (OSError, xmlrpc.client.Error) as exc:
+            # the daemon went away since it was asked for its status (its timeout, a stop)
+            logger.debug('the daemon did not answer (%s); discovering directly', exc)
+            self.direct = True
+            return super().__enter__()
         self.started = time.monotonic()
         return self
 
     def __exit__(self, *exc: object) -> None:
+        if self.direct:
+            super().__exit__(*exc)
         self.node = None
 
     def spin_once(self, timeout: float = 0.05) -> None:
         """Sleep ``timeout`` seconds (a pending Ctrl-C or SIGTERM is raised)."""
+        if self.direct:
+            super().spin_once(timeout)
+            return
         interrupts.raise_pending()
         time.sleep(timeout)
 
     def nodes(self, include_hidden: bool = False) -> list[tuple[str, str, str]]:
         """As :meth:`RosSession.nodes`; the daemon's own (hidden) node is one of them."""
+        if self.direct:
+            return super().nodes(include_hidden)
         out = []
         for name, namespace in self.node.get_node_names_and_namespaces():
             if include_hidden or not name.startswith('_'):
@@ -567,6 +587,9 @@ class DaemonSession(RosSession):
         ``max_time``) and its graph has been quiet for ``quiet_time``; at most
         ``max_time`` for this command.
         """
+        if self.direct:
+            super().settle()
+            return
         cfg = self.discovery
         start = time.monotonic()
         while True:
@@ -580,6 +603,9 @@ class DaemonSession(RosSession):
 
     def wait_stable(self, probe: Any) -> None:
         """Wait until the daemon's graph has been quiet for ``quiet_time``."""
+        if self.direct:
+            super().wait_stable(probe)
+            return
         cfg = self.discovery
         start = time.monotonic()
         while (self._daemon_status()['quiet'] < cfg.quiet_time
@@ -588,6 +614,8 @@ class DaemonSession(RosSession):
 
     def snapshot(self) -> tuple:
         """The daemon's graph as comparable tuples (topics, services, nodes)."""
+        if self.direct:
+            return super().snapshot()
         node = self.node
         return (tuple((n, tuple(t)) for n, t in node.get_topic_names_and_types()),
                 tuple((n, tuple(t)) for n, t in node.get_service_names_and_types()),
@@ -595,14 +623,20 @@ class DaemonSession(RosSession):
 
     def action_names_and_types(self) -> list[tuple[str, list[str]]]:
         """Actions and their types, from the daemon."""
+        if self.direct:
+            return super().action_names_and_types()
         return [(n, list(t)) for n, t in self.node.get_action_names_and_types()]
 
     def action_servers_by_node(self, name: str, namespace: str) -> list:
         """Action servers of one node, from the daemon."""
+        if self.direct:
+            return super().action_servers_by_node(name, namespace)
         return self.node.get_action_server_names_and_types_by_node(name, namespace)
 
     def action_clients_by_node(self, name: str, namespace: str) -> list:
         """Action clients of one node, from the daemon."""
+        if self.direct:
+            return super().action_clients_by_node(name, namespace)
         return self.node.get_action_client_names_and_types_by_node(name, namespace)
 
 

@@ -1,4 +1,4 @@
-"""System test of ``ros2 doctor`` (and ``wtf``), real processes on domain 75.
+"""System test of ``ros2 doctor`` (and ``wtf``), real processes (domain ROS_DOMAIN_ID + 1).
 
 A node of our own publishes a topic nobody subscribes to and subscribes to one nobody
 publishes: ros2doctor's topic check warns about both (a warning fails a check only with
@@ -20,7 +20,7 @@ import sys
 
 import pytest
 
-DOMAIN = 75
+DOMAIN = (int(os.environ.get('ROS_DOMAIN_ID') or 74) + 1) % 233
 ROS2 = shutil.which('ros2', path=str(Path(sys.executable).parent))
 pytestmark = [pytest.mark.system,
               pytest.mark.skipif(ROS2 is None, reason='ros2cli_lite is not installed')]

@@ -5,7 +5,8 @@ A SetBool server of our own enables introspection of contents with
 ``<service>/_service_event`` and must print, for one call made with ``ros2 service call``,
 ros2cli's two events of the server side (``REQUEST_RECEIVED`` with the request,
 ``RESPONSE_SENT`` with the response, the same sequence number), each followed by ``---``.
-A server without introspection gives ros2cli's warning. Domain 74, localhost discovery.
+A server without introspection gives ros2cli's warning. Domain: ROS_DOMAIN_ID (74 when
+unset), localhost discovery.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import time
 import pytest
 import yaml
 
-DOMAIN = 74
+DOMAIN = int(os.environ.get('ROS_DOMAIN_ID') or 74)
 ROS2 = shutil.which('ros2', path=str(Path(sys.executable).parent))
 pytestmark = [pytest.mark.system,
               pytest.mark.skipif(ROS2 is None, reason='ros2cli_lite is not installed')]
