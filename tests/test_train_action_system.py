@@ -63,9 +63,12 @@ def client_node():
         return predicate()
 
     node.spin_until = spin_until
+    node.action_clients = []
     try:
         yield node
     finally:
+        for client in node.action_clients:   # rclpy's destroy_node leaves waitables
+            client.destroy()
         executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown(context=context)
@@ -119,6 +122,7 @@ def test_train_action_trains_with_feedback_and_a_cancel_keeps_the_model(neuron, 
     assert answer.n_train == N_EXAMPLES, log.read_text()[-3000:]
 
     action = ActionClient(node, Train, '/eye_arm/train')
+    node.action_clients.append(action)
     assert node.spin_until(action.server_is_ready, timeout=60.0)
     assert node.spin_until(lambda: node.count_publishers('/eye_arm/train/_action/feedback') > 0)
 
@@ -134,7 +138,13 @@ def test_train_action_trains_with_feedback_and_a_cancel_keeps_the_model(neuron, 
         assert node.spin_until(result.done, timeout=300.0), log.read_text()[-3000:]
         return result.result()
 
-    # 1. a training with a cross-validation first: feedback, then the result
+    # 1. a training with a cross-validation first: feedback, then the result; the
+    # feedback topic is watched too (the ActionClient drops feedback taken after the result)
+    on_topic = []
+    node.create_subscription(Train.Impl.FeedbackMessage, '/eye_arm/train/_action/feedback',
+                             lambda m: on_topic.append(m.feedback), 10)
+    assert node.spin_until(lambda: node.count_subscribers(
+        '/eye_arm/train/_action/feedback') >= 2)
     feedback = []
     answer = run(_goal('classic', {'epochs': 3000, 'seed': 1}, cv_folds=3), feedback)
     assert answer.status == GoalStatus.STATUS_SUCCEEDED, answer.result.message
@@ -142,11 +152,12 @@ def test_train_action_trains_with_feedback_and_a_cancel_keeps_the_model(neuron, 
     assert trained.success and trained.epochs == 3000 and list(trained.joints) == [
         'shoulder', 'elbow']
     assert len(trained.cv_rmse_si) == 2 and len(trained.rmse_si) == 2
-    # the final epoch's feedback is always sent (before the result; it may arrive after it)
+    # the final epoch's feedback is always sent (before the result, which may overtake it)
     assert node.spin_until(lambda: any(f.epoch == 3000 and f.phase == 'fitting'
-                                       for f in feedback))
+                                       for f in on_topic))
     assert feedback[0].phase == 'cross-validating fold 1/3'
-    fitting = [f for f in feedback if f.phase == 'fitting']
+    final = [f for f in on_topic if f.epoch == 3000 and f.phase == 'fitting'][-1]
+    fitting = [f for f in feedback if f.phase == 'fitting' and f.epoch < 3000] + [final]
     assert fitting and fitting[-1].epoch == 3000
     np.testing.assert_allclose(fitting[-1].rmse_si, trained.rmse_si, rtol=1e-9)
     evaluate = node.create_client(Evaluate, '/eye_arm/evaluate')

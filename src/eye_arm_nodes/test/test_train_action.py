@@ -36,14 +36,25 @@ def _teach(graph, X, Y):
                           AddExample.Request(example=example, set='train')).success
 
 
+@pytest.fixture
+def graph(graph):
+    """The package's ``graph``, whose action clients are destroyed after the test."""
+    graph.action_clients = []
+    yield graph
+    for client in graph.action_clients:   # rclpy's destroy_node leaves waitables
+        client.destroy()
+
+
 def _client(graph):
     from apprentice_msgs.action import Train
     from rclpy.action import ActionClient
     client = ActionClient(graph.probe, Train, '/eye_arm/train')
-    assert graph.spin_until(client.server_is_ready), '/eye_arm/train action not available'
+    graph.action_clients.append(client)
+    assert graph.spin_until(client.server_is_ready, timeout=60.0), \
+        '/eye_arm/train action not available'
     # the feedback topic is discovered too, so that the first feedback is not missed
     assert graph.spin_until(lambda: graph.probe.count_publishers(
-        '/eye_arm/train/_action/feedback') > 0)
+        '/eye_arm/train/_action/feedback') > 0, timeout=60.0)
     return client
 
 
@@ -89,7 +100,13 @@ def test_action_feedback_climbs_and_the_result_is_the_services(graph, cv_folds):
     _teach(graph, X, Y)
     client = _client(graph)
     options = {'epochs': 4000, 'seed': 3}
-    feedback = []
+    feedback, on_topic = [], []
+    # the feedback topic itself: the ActionClient drops feedback taken after the result
+    from apprentice_msgs.action import Train
+    graph.probe.create_subscription(Train.Impl.FeedbackMessage,
+                                    '/eye_arm/train/_action/feedback', on_topic.append, 10)
+    assert graph.spin_until(lambda: graph.probe.count_subscribers(
+        '/eye_arm/train/_action/feedback') >= 2)
     handle = _send(graph, client, _goal('classic', options, cv_folds), feedback)
     assert handle is not None
     answer = _result(graph, handle)
@@ -97,9 +114,11 @@ def test_action_feedback_climbs_and_the_result_is_the_services(graph, cv_folds):
     result = answer.result
     assert result.success and result.message.startswith('trained classic: 4000 epochs')
     assert neuron.get_parameter('active_model').value == 'classic'
-    # the final epoch's feedback is always sent (before the result; it may arrive after it)
-    assert graph.spin_until(lambda: any(f.epoch == 4000 for f in feedback))
-    fitting = [f for f in feedback if f.phase == 'fitting']
+    # the final epoch's feedback is always sent (before the result, which may overtake it)
+    assert graph.spin_until(lambda: any(m.feedback.epoch == 4000 for m in on_topic))
+    assert all(bytes(m.goal_id.uuid) == bytes(handle.goal_id.uuid) for m in on_topic)
+    final = [m.feedback for m in on_topic if m.feedback.epoch == 4000][-1]
+    fitting = [f for f in feedback if f.phase == 'fitting' and f.epoch < 4000] + [final]
     epochs = [f.epoch for f in fitting]
     assert epochs == sorted(set(epochs)) and epochs[-1] == 4000
     assert {f.epochs for f in fitting} == {4000}

@@ -323,6 +323,11 @@ class EyeArmNeuron(Node):
         if memory_dir:
             self._wake(MemoryStore(memory_dir))
 
+    def destroy_node(self) -> None:
+        """Destroy the train action server too (rclpy's destroy_node leaves waitables)."""
+        self.train_action.destroy()
+        super().destroy_node()
+
     def _wake(self, store: MemoryStore) -> None:
         """Load the newest generation of ``store`` that loads completely (start-up)."""
         candidates, problems = store.candidates()
