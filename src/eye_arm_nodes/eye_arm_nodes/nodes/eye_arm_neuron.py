@@ -593,7 +593,10 @@ class EyeArmNeuron(Node):
         try:
             if goal_handle.is_cancel_requested:     # cancelled before it started
                 raise TrainingCancelled(feedback.where())
-            trained = await self._train(goal, feedback)
+            try:
+                trained = await self._train(goal, feedback)
+            finally:
+                self._publish_feedback()        # all of it before the goal ends
         except TrainingCancelled as exc:
             goal_handle.canceled()
             result.message = (f'training of {goal.model_kind} cancelled ({exc}) after '
@@ -607,7 +610,6 @@ class EyeArmNeuron(Node):
             self.get_logger().warning(f'train goal aborted: {exc}')
             return result
         finally:
-            self._publish_feedback()            # all of it before the goal's result
             self._running_goal = None
             self._free_slot()
         self._summarise(result, trained, goal.cv_folds)
