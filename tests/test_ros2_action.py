@@ -270,7 +270,9 @@ def test_ctrl_c_cancels_the_goal(env, server):
         seen.append(line)
         if line.startswith('Feedback:'):
             break
-    goal_id = next(line.split()[-1] for line in seen if line.startswith('Goal accepted'))
+    accepted = [line.split()[-1] for line in seen if line.startswith('Goal accepted')]
+    assert accepted and seen[-1].startswith('Feedback:'), ''.join(seen)
+    goal_id = accepted[0]
     proc.send_signal(signal.SIGINT)
     rest, _ = proc.communicate(timeout=60)
     assert proc.returncode == 2                       # as ros2cli: the signal number

@@ -260,10 +260,11 @@ def test_a_daemon_spawned_on_first_use_stops_when_its_graph_is_empty(no_daemon, 
     from ros2cli_lite import daemon
     for key, value in env_for(OTHER_DOMAIN).items():
         monkeypatch.setenv(key, value)
-    assert daemon.spawn(wait=20.0, empty_timeout=2.0) is True
+    assert daemon.spawn(wait=20.0, empty_timeout=5.0) is True
+    assert daemon.is_running()           # it answered: spawn waited for it
+    wait_until(lambda: not daemon.is_running(), 'the empty-graph daemon to stop', 60.0)
     assert ros2('daemon', 'status', env=env_for(OTHER_DOMAIN)).stdout == \
-        'The daemon is running\n'
-    wait_until(lambda: not daemon.is_running(), 'the empty-graph daemon to stop', 30.0)
+        'The daemon is not running\n'
 
 
 @pytest.mark.parametrize('stand_in_daemon', [(DOMAIN, {})], indirect=True)

@@ -488,7 +488,7 @@ def spawn(wait: float | None = None, debug: bool = False,
         sock.close()
     if wait is not None:
         end = time.monotonic() + wait
-        while status() is None or status().get('foreign'):
+        while (info := status()) is None or info.get('foreign'):
             if process.poll() is not None:
                 raise RuntimeError(f'Daemon process died with returncode {process.returncode}')
             if time.monotonic() > end:
