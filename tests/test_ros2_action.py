@@ -261,25 +261,29 @@ def test_rejected_goal(env, server):
     assert result.stdout.splitlines()[-1] == 'Goal was rejected.'
 
 
-def test_ctrl_c_cancels_the_goal(env, server):
-    proc = subprocess.Popen([ROS2, 'action', 'send_goal', '-f', '/lite/fibonacci',
-                             'lite_test_actions/action/Fibonacci', '{order: 40}'], env=env,
-                            text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    seen = []
-    for line in proc.stdout:
-        seen.append(line)
-        if line.startswith('Feedback:'):
-            break
-    accepted = [line.split()[-1] for line in seen if line.startswith('Goal accepted')]
-    assert accepted and seen[-1].startswith('Feedback:'), ''.join(seen)
-    goal_id = accepted[0]
-    proc.send_signal(signal.SIGINT)
-    rest, _ = proc.communicate(timeout=60)
+def test_ctrl_c_cancels_the_goal(env, server, tmp_path):
+    out = tmp_path / 'send_goal.txt'
+    with open(out, 'w') as sink:
+        proc = subprocess.Popen([ROS2, 'action', 'send_goal', '-f', '/lite/fibonacci',
+                                 'lite_test_actions/action/Fibonacci', '{order: 40}'],
+                                env=env, text=True, stdout=sink, stderr=subprocess.STDOUT)
+    try:
+        wait_until(lambda: 'Feedback:' in out.read_text() or proc.poll() is not None,
+                   'the first feedback', 60.0)
+        seen = out.read_text()
+        accepted = re.search(r'^Goal accepted with ID: ([0-9a-f]{32})$', seen, re.MULTILINE)
+        assert proc.poll() is None and accepted, seen
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
     assert proc.returncode == 2                       # as ros2cli: the signal number
-    tail = rest.splitlines()
-    assert tail[-2:] == ['Canceling goal...', 'Goal canceled.']
-    assert 'Result:' not in rest
-    wait_until(lambda: f'canceled {goal_id}' in server.read_text(),
+    text = out.read_text()
+    assert text.splitlines()[-2:] == ['Canceling goal...', 'Goal canceled.']
+    assert 'Result:' not in text
+    wait_until(lambda: f'canceled {accepted.group(1)}' in server.read_text(),
                'the server to cancel the goal')
 
 

@@ -104,7 +104,11 @@ def test_echo_prints_the_server_side_events_of_a_call(server, tmp_path):
         wait_until(lambda: out.read_text().count('---\n') >= 2, 'two events')
     finally:
         echo.send_signal(signal.SIGINT)
-        echo.wait(timeout=30)
+        try:
+            echo.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            echo.kill()
+            echo.wait(timeout=10)
     assert echo.returncode == 2
     documents = out.read_text().split('---\n')
     events = [yaml.safe_load(d) for d in documents[:2]]
