@@ -180,15 +180,16 @@ def test_short_scenario_end_to_end(tmp_path):
 
 def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     """3D, beyond the thesis' one camera: the master is seen by master_oblique and master_side,
-    the apprentice by the same two views of its own arm; the robot first teaches itself on 30
-    poses of its own arm, the neuron learns from both views stacked (2 x 12 x 16 cells) and
-    the apprentice follows in closed loop (its own views' reading against the master's).
+    the apprentice by the same two views of its own arm; the robot first teaches itself on 90
+    poses of its own arm, then the master copies 70 (60 for training, 10 held out), the neuron
+    learns from both views stacked (2 x 12 x 16 cells) and the apprentice follows in closed
+    loop (its own views' reading against the master's).
 
-    The scenario teaches the thesis' 3D protocol (sec. 6.7: 175 training examples, here with
-    15 held-out poses beside them), the RBF network and the classic neuron are trained and the
-    one of lower cross-validated error follows the master's wave. An earlier version of this
-    test taught 42 examples: from those the 3D models do not learn (held-out errors of tens of
-    degrees and millimetres), and it passed only when a lucky draw followed.
+    The RBF network and the classic neuron are trained and the one of lower cross-validated
+    error follows the master's wave. From the master's examples alone the 3D models need the
+    thesis' 175 (sec. 6.7; a version of this test with 42 passed only when a lucky draw
+    followed); the self-taught examples are as good as the master's here (experiment 9:
+    350 of them alone give 2.5 / 4.5 deg and 6.9 mm held out), and cost no person's time.
 
     The follow is judged from the end of the master's lead-in (it first brings its arm from the
     last teaching pose to the wave's start; a jump there made most of the error and, with the
@@ -207,7 +208,8 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     out = tmp_path / 'run3d'
     result = subprocess.run(
         [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--scenario', '3d',
-         '--models', 'rbf,classic', '--self-taught', '30', '--follow-mode', 'closed_loop',
+         '--models', 'rbf,classic', '--poses', '70', '--test-poses', '10',
+         '--self-taught', '90', '--follow-mode', 'closed_loop',
          '--out', str(out), '--quiet-nodes'],
         env=env, capture_output=True, text=True, timeout=1200, check=False)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
@@ -217,11 +219,11 @@ def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
     brain = EyeArmBrain(('shoulder', 'elbow', 'z'))
     brain.load(load_record(out).memory_gen)
     X, _ = brain.memory.arrays('train')
-    # the person's 175 and 30 of the robot's own arm, seen by its own two cameras
-    assert X.shape == (175 + 30, 2 * 12 * 16)
-    assert json.loads((out / 'run.json').read_text())['self_taught'] == 30
+    # 60 of the master's and 90 of the robot's own arm, seen by its own two cameras
+    assert X.shape == (60 + 90, 2 * 12 * 16)
+    assert json.loads((out / 'run.json').read_text())['self_taught'] == 90
     X_test, _ = brain.memory.arrays('test')
-    assert X_test.shape == (15, 2 * 12 * 16)
+    assert X_test.shape == (10, 2 * 12 * 16)
     follow = json.loads((out / 'figures.json').read_text())['tracking']['follow']
     from rtx_sim.commands import joint_span
     spans = np.array([joint_span(j) for j in ('shoulder', 'elbow', 'z')])   # deg, deg, mm
