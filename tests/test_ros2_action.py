@@ -1,21 +1,19 @@
 """System test of ``ros2 action list / info / type / send_goal`` (tools/ros2cli_lite).
 
-The ROS 2 wheels have no action type (example_interfaces and action_tutorials_interfaces
-are not on PyPI), so the test builds one: a throw-away ament_cmake interface package
-``lite_test_actions`` with ``Fibonacci.action`` (example_interfaces' definition), built
-once with colcon into pytest's cache directory (about a minute; rebuilt only when its
-sources change; without the cache provider, into a temporary directory at every run). A
-Fibonacci action server of our own (written out below) runs as a real process beside a
-node holding an action client; ``ros2`` processes are checked against ros2cli Jazzy's
-texts ("Waiting for an action server to become available...", "Sending goal:", "Goal
-accepted with ID:", "Feedback:", "Result:", "Goal finished with status: SUCCEEDED",
-"Canceling goal...", "Goal canceled.", "Goal was rejected.") and against the Fibonacci
-numbers worked out by hand. Every daemon a test starts is stopped.
+The ROS 2 wheels carry no action type, so the test uses the workspace's own,
+``apprentice_msgs/action/Train`` (built by the set-up): a Train action server of the test's
+own (written out below; it counts the epochs a goal asks for, rejects a goal without a model
+kind) runs as a real process beside a node holding an action client; ``ros2`` processes are
+checked against ros2cli Jazzy's texts ("Waiting for an action server to become
+available...", "Sending goal:", "Goal accepted with ID:", "Feedback:", "Result:", "Goal
+finished with status: SUCCEEDED", "Canceling goal...", "Goal canceled.", "Goal was
+rejected.") and its layout (the message's YAML after the heading, its first line indented),
+worked out by hand for the goal, each epoch's feedback and the result. Every daemon a test
+starts is stopped.
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
 from pathlib import Path
 import re
@@ -35,66 +33,38 @@ if ROS2 is not None and 'ros2cli_lite' not in Path(ROS2).read_text(errors='repla
 pytestmark = [pytest.mark.system,
               pytest.mark.skipif(ROS2 is None, reason='ros2cli_lite is not installed')]
 
-ACTION = """int32 order
----
-int32[] sequence
----
-int32[] partial_sequence
-"""
-CMAKE = """cmake_minimum_required(VERSION 3.8)
-project(lite_test_actions)
-find_package(ament_cmake REQUIRED)
-find_package(rosidl_default_generators REQUIRED)
-rosidl_generate_interfaces(${PROJECT_NAME} "action/Fibonacci.action")
-ament_export_dependencies(rosidl_default_runtime)
-ament_package()
-"""
-PACKAGE_XML = """<?xml version="1.0"?>
-<package format="3">
-  <name>lite_test_actions</name>
-  <version>0.0.0</version>
-  <description>An action type for the ros2cli_lite tests</description>
-  <maintainer email="tests@example.com">tests</maintainer>
-  <license>Apache-2.0</license>
-  <buildtool_depend>ament_cmake</buildtool_depend>
-  <buildtool_depend>rosidl_default_generators</buildtool_depend>
-  <exec_depend>rosidl_default_runtime</exec_depend>
-  <member_of_group>rosidl_interface_packages</member_of_group>
-  <export><build_type>ament_cmake</build_type></export>
-</package>
-"""
 SERVER = '''
-import sys
 import time
 import rclpy
 from rclpy.action import ActionClient, ActionServer, CancelResponse, GoalResponse
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
-from lite_test_actions.action import Fibonacci
+from apprentice_msgs.action import Train
 
 
 def execute(goal_handle):
-    feedback = Fibonacci.Feedback(partial_sequence=[0, 1])
-    for i in range(1, goal_handle.request.order):
+    goal = goal_handle.request
+    epochs = int(dict(zip(goal.option_names, goal.option_values)).get('epochs', 3))
+    feedback = Train.Feedback(phase='fitting', epochs=epochs)
+    for k in range(1, epochs + 1):
         if goal_handle.is_cancel_requested:
             goal_handle.canceled()
             print('canceled', bytes(goal_handle.goal_id.uuid).hex(), flush=True)
-            return Fibonacci.Result()
-        seq = feedback.partial_sequence
-        feedback.partial_sequence = [*seq, seq[i] + seq[i - 1]]
+            return Train.Result(message='cancelled')
+        feedback.epoch = k
         goal_handle.publish_feedback(feedback)
         time.sleep(0.1)
     goal_handle.succeed()
-    return Fibonacci.Result(sequence=feedback.partial_sequence)
+    return Train.Result(success=True, message=f'trained {goal.model_kind}', epochs=epochs)
 
 
 rclpy.init()
-server_node = rclpy.create_node('fib_server', namespace='/lite')
-ActionServer(server_node, Fibonacci, 'fibonacci', execute_callback=execute,
-             goal_callback=lambda goal: (GoalResponse.ACCEPT if goal.order >= 0
+server_node = rclpy.create_node('train_server', namespace='/lite')
+ActionServer(server_node, Train, 'train', execute_callback=execute,
+             goal_callback=lambda goal: (GoalResponse.ACCEPT if goal.model_kind
                                          else GoalResponse.REJECT),
              cancel_callback=lambda goal_handle: CancelResponse.ACCEPT)
-client_node = rclpy.create_node('fib_watcher')
-client = ActionClient(client_node, Fibonacci, '/lite/fibonacci')
+client_node = rclpy.create_node('train_watcher')
+client = ActionClient(client_node, Train, '/lite/train')
 executor = MultiThreadedExecutor()
 executor.add_node(server_node)
 executor.add_node(client_node)
@@ -106,51 +76,12 @@ except (KeyboardInterrupt, ExternalShutdownException):
 '''
 
 
-@pytest.fixture(scope='session')
-def action_prefix(request, tmp_path_factory) -> Path:
-    """The install prefix of ``lite_test_actions``, built with colcon on first use."""
-    colcon = shutil.which('colcon')
-    if colcon is None:
-        pytest.skip('colcon is not on PATH (enter the workspace environment first)')
-    digest = hashlib.sha256((ACTION + CMAKE + PACKAGE_XML).encode()).hexdigest()[:12]
-    cache = getattr(request.config, 'cache', None)      # None with -p no:cacheprovider
-    root = (Path(cache.mkdir(f'ros2cli_lite_actions_{digest}')) if cache is not None
-            else tmp_path_factory.mktemp('ros2cli_lite_actions'))
-    prefix = root / 'install' / 'lite_test_actions'
-    if not (root / 'built').exists():
-        pkg = root / 'src' / 'lite_test_actions'
-        (pkg / 'action').mkdir(parents=True, exist_ok=True)
-        (pkg / 'action' / 'Fibonacci.action').write_text(ACTION)
-        (pkg / 'CMakeLists.txt').write_text(CMAKE)
-        (pkg / 'package.xml').write_text(PACKAGE_XML)
-        build = subprocess.run(
-            [colcon, 'build', '--base-paths', 'src', '--cmake-args', '-DBUILD_TESTING=OFF',
-             '-DPython3_FIND_VIRTUALENV=FIRST'], cwd=root, capture_output=True, text=True,
-            timeout=900, check=False)
-        assert build.returncode == 0, build.stdout + build.stderr
-        (root / 'built').write_text('')
-    return prefix
-
-
-def env_for(prefix: Path) -> dict[str, str]:
+@pytest.fixture(scope='module')
+def env() -> dict[str, str]:
     env = dict(os.environ)
-    site = next((prefix / 'lib').glob('python3*/site-packages'))
-
-    def prepend(key: str, value: Path) -> None:
-        env[key] = os.pathsep.join([str(value), *[p for p in env.get(key, '').split(
-            os.pathsep) if p]])
-    prepend('AMENT_PREFIX_PATH', prefix)
-    prepend('PYTHONPATH', site)
-    prepend('LD_LIBRARY_PATH', prefix / 'lib')
     env.update(ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONUNBUFFERED='1')
     env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
-    return env
-
-
-@pytest.fixture(scope='module')
-def env(action_prefix) -> dict[str, str]:
-    env = env_for(action_prefix)
     yield env
     subprocess.run([ROS2, 'daemon', 'stop'], env=env, capture_output=True, timeout=60,
                    check=False)
@@ -188,33 +119,45 @@ def wait_until(probe, what: str, timeout: float = 40.0):
     pytest.fail(f'timed out after {timeout} s waiting for {what}')
 
 
-def fibonacci_lines(values: list[int]) -> list[str]:
-    return [f'- {v}' for v in values]
+TYPE = 'apprentice_msgs/action/Train'
+ACTION_FILE = (Path(__file__).resolve().parents[1] / 'src' / 'apprentice_msgs' / 'action'
+               / 'Train.action')
+
+
+def feedback_lines(epoch: int, epochs: int) -> list[str]:
+    """ros2cli's text of one Train feedback (the test server's: phase fitting, no RMSE)."""
+    return ['Feedback:', '    phase: fitting', f'epoch: {epoch}', f'epochs: {epochs}',
+            'joints: []', 'rmse_si: []', 'elapsed:', '  sec: 0', '  nanosec: 0', '']
+
+
+def result_lines(kind: str, epochs: int) -> list[str]:
+    """ros2cli's text of the test server's Train result."""
+    return ['Result:', '    success: true', f'message: trained {kind}', f'epochs: {epochs}',
+            'duration:', '  sec: 0', '  nanosec: 0', 'joints: []', 'rmse: []', 'rmse_si: []',
+            'cv_rmse: []', 'cv_rmse_si: []', '']
 
 
 @pytest.mark.parametrize('daemon', ['--no-daemon', 'daemon'])
 def test_list_type_and_info(env, server, daemon):
     extra = ['--no-daemon'] if daemon == '--no-daemon' else []
     listed = wait_until(lambda: (r := ros2(env, 'action', 'list', *extra)).stdout ==
-                        '/lite/fibonacci\n' and r, 'the action in the list')
+                        '/lite/train\n' and r, 'the action in the list')
     assert listed.returncode == 0
-    assert ros2(env, 'action', 'list', '-t', *extra).stdout == \
-        '/lite/fibonacci [lite_test_actions/action/Fibonacci]\n'
+    assert ros2(env, 'action', 'list', '-t', *extra).stdout == f'/lite/train [{TYPE}]\n'
     assert ros2(env, 'action', 'list', '-c', *extra).stdout == '1\n'
-    typed = ros2(env, 'action', 'type', '/lite/fibonacci', *extra)
-    assert (typed.returncode, typed.stdout) == (0, 'lite_test_actions/action/Fibonacci\n')
+    typed = ros2(env, 'action', 'type', '/lite/train', *extra)
+    assert (typed.returncode, typed.stdout) == (0, f'{TYPE}\n')
     missing = ros2(env, 'action', 'type', '/lite/nothing', *extra)
     assert (missing.returncode, missing.stdout) == (1, '')
-    info = ros2(env, 'action', 'info', '/lite/fibonacci', *extra)
-    assert info.stdout == ('Action: /lite/fibonacci\nAction clients: 1\n    /fib_watcher\n'
-                           'Action servers: 1\n    /lite/fib_server\n')
-    info_t = ros2(env, 'action', 'info', '/lite/fibonacci', '-t', *extra)
-    assert info_t.stdout.splitlines()[2] == \
-        '    /fib_watcher [lite_test_actions/action/Fibonacci]'
-    assert ros2(env, 'action', 'info', '/lite/fibonacci', '-c', *extra).stdout == \
-        'Action: /lite/fibonacci\nAction clients: 1\nAction servers: 1\n'
-    node = ros2(env, 'node', 'info', '/lite/fib_server', *extra).stdout
-    assert '  Action Servers:\n    /lite/fibonacci: lite_test_actions/action/Fibonacci\n' in node
+    info = ros2(env, 'action', 'info', '/lite/train', *extra)
+    assert info.stdout == ('Action: /lite/train\nAction clients: 1\n    /train_watcher\n'
+                           'Action servers: 1\n    /lite/train_server\n')
+    info_t = ros2(env, 'action', 'info', '/lite/train', '-t', *extra)
+    assert info_t.stdout.splitlines()[2] == f'    /train_watcher [{TYPE}]'
+    assert ros2(env, 'action', 'info', '/lite/train', '-c', *extra).stdout == \
+        'Action: /lite/train\nAction clients: 1\nAction servers: 1\n'
+    node = ros2(env, 'node', 'info', '/lite/train_server', *extra).stdout
+    assert f'  Action Servers:\n    /lite/train: {TYPE}\n' in node
 
 
 def test_info_of_an_unknown_and_of_an_invalid_action(env, server):
@@ -227,36 +170,37 @@ def test_info_of_an_unknown_and_of_an_invalid_action(env, server):
 
 
 def test_send_goal_with_feedback(env, server):
-    result = ros2(env, 'action', 'send_goal', '/lite/fibonacci',
-                  'lite_test_actions/action/Fibonacci', '{order: 4}', '--feedback')
+    result = ros2(env, 'action', 'send_goal', '/lite/train', TYPE,
+                  '{model_kind: classic, option_names: [epochs], option_values: [3]}',
+                  '--feedback')
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[:4] == ['Waiting for an action server to become available...',
-                         'Sending goal:', '     order: 4', '']
-    assert re.fullmatch(r'Goal accepted with ID: [0-9a-f]{32}', lines[4])
-    # feedback after each new number: 0 1 1, 0 1 1 2, 0 1 1 2 3; then the result
+    assert lines[:9] == ['Waiting for an action server to become available...',
+                         'Sending goal:', '     model_kind: classic', 'option_names:',
+                         '- epochs', 'option_values:', '- 3.0', 'cv_folds: 0', '']
+    assert re.fullmatch(r'Goal accepted with ID: [0-9a-f]{32}', lines[9])
+    # a feedback per epoch (1, 2, 3 of 3), then the result
     expected = ['']
-    for seq in ([0, 1, 1], [0, 1, 1, 2], [0, 1, 1, 2, 3]):
-        expected += ['Feedback:', '    partial_sequence:', *fibonacci_lines(seq), '']
-    expected += ['Result:', '    sequence:', *fibonacci_lines([0, 1, 1, 2, 3]), '',
-                 'Goal finished with status: SUCCEEDED']
-    assert lines[5:] == expected
+    for epoch in (1, 2, 3):
+        expected += feedback_lines(epoch, 3)
+    expected += [*result_lines('classic', 3), 'Goal finished with status: SUCCEEDED']
+    assert lines[10:] == expected
 
 
 def test_send_goal_without_feedback_and_from_stdin(env, server):
-    result = subprocess.run([ROS2, 'action', 'send_goal', '/lite/fibonacci',
-                             'lite_test_actions/Fibonacci', '--stdin'], input='order: 6\n',
+    result = subprocess.run([ROS2, 'action', 'send_goal', '/lite/train',
+                             'apprentice_msgs/Train', '--stdin'],
+                            input='model_kind: rbf\noption_names: [epochs]\n'
+                                  'option_values: [2.0]\n',
                             env=env, capture_output=True, text=True, timeout=90, check=False)
     assert result.returncode == 0, result.stderr
     assert 'Feedback:' not in result.stdout
-    assert result.stdout.endswith('Result:\n    sequence:\n' +
-                                  '\n'.join(fibonacci_lines([0, 1, 1, 2, 3, 5, 8])) +
-                                  '\n\nGoal finished with status: SUCCEEDED\n')
+    assert result.stdout.endswith('\n'.join(result_lines('rbf', 2)) +
+                                  '\nGoal finished with status: SUCCEEDED\n')
 
 
 def test_rejected_goal(env, server):
-    result = ros2(env, 'action', 'send_goal', '/lite/fibonacci',
-                  'lite_test_actions/action/Fibonacci', '{order: -1}')
+    result = ros2(env, 'action', 'send_goal', '/lite/train', TYPE, '{model_kind: ""}')
     assert result.returncode == 0
     assert result.stdout.splitlines()[-1] == 'Goal was rejected.'
 
@@ -264,8 +208,9 @@ def test_rejected_goal(env, server):
 def test_ctrl_c_cancels_the_goal(env, server, tmp_path):
     out = tmp_path / 'send_goal.txt'
     with open(out, 'w') as sink:
-        proc = subprocess.Popen([ROS2, 'action', 'send_goal', '-f', '/lite/fibonacci',
-                                 'lite_test_actions/action/Fibonacci', '{order: 40}'],
+        proc = subprocess.Popen([ROS2, 'action', 'send_goal', '-f', '/lite/train', TYPE,
+                                 '{model_kind: classic, option_names: [epochs], '
+                                 'option_values: [400]}'],
                                 env=env, text=True, stdout=sink, stderr=subprocess.STDOUT)
     try:
         wait_until(lambda: 'Feedback:' in out.read_text() or proc.poll() is not None,
@@ -288,17 +233,22 @@ def test_ctrl_c_cancels_the_goal(env, server, tmp_path):
 
 
 def test_bad_inputs(env, server):
-    bad_type = ros2(env, 'action', 'send_goal', '/lite/fibonacci', 'lite_test_actions/action/Nope')
+    bad_type = ros2(env, 'action', 'send_goal', '/lite/train', 'apprentice_msgs/action/Nope')
     assert bad_type.returncode == 1
     assert bad_type.stderr.startswith('The passed action type is invalid: ')
     assert 'Traceback' not in bad_type.stderr
-    bad_field = ros2(env, 'action', 'send_goal', '/lite/fibonacci',
-                     'lite_test_actions/action/Fibonacci', '{ordre: 3}')
+    bad_field = ros2(env, 'action', 'send_goal', '/lite/train', TYPE, '{model_knd: rbf}')
     assert bad_field.returncode == 1
     assert bad_field.stderr.startswith('Failed to populate message fields: ')
-    assert 'order' in bad_field.stderr                # the valid field is named
+    assert 'model_kind' in bad_field.stderr            # the valid field is named
 
 
 def test_interface_show_of_the_action(env):
-    shown = ros2(env, 'interface', 'show', 'lite_test_actions/action/Fibonacci')
-    assert (shown.returncode, shown.stdout) == (0, ACTION)
+    shown = ros2(env, 'interface', 'show', TYPE)
+    # the file, each nested builtin_interfaces/Duration expanded below its field (a tab)
+    expected = []
+    for line in ACTION_FILE.read_text().splitlines():
+        expected.append(line)
+        if line.startswith('builtin_interfaces/Duration '):
+            expected += ['\tint32 sec', '\tuint32 nanosec']
+    assert (shown.returncode, shown.stdout) == (0, '\n'.join(expected) + '\n')
