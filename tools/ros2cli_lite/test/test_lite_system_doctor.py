@@ -17,10 +17,12 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 
 import pytest
 
-DOMAIN = (int(os.environ.get('ROS_DOMAIN_ID') or 74) + 1) % 233
+# three above the session's domain (the daemon test's second domain is one above it)
+DOMAIN = (int(os.environ.get('ROS_DOMAIN_ID') or 74) + 3) % 233
 ROS2 = shutil.which('ros2', path=str(Path(sys.executable).parent))
 pytestmark = [pytest.mark.system,
               pytest.mark.skipif(ROS2 is None, reason='ros2cli_lite is not installed')]
@@ -79,7 +81,23 @@ def _start(code: str) -> subprocess.Popen:
 
 def _stop(proc: subprocess.Popen) -> None:
     proc.terminate()
-    proc.wait(timeout=15)
+    try:
+        proc.wait(timeout=15)
+    except subprocess.TimeoutExpired:   # a loaded machine: never leave the fixture behind
+        proc.kill()
+        proc.wait(timeout=15)
+
+
+def _discovered(topic: str, publishers: int, subscriptions: int) -> None:
+    """Wait until the graph (the daemon's, as the doctor's) shows a topic's endpoints."""
+    want = (f'Publisher count: {publishers}', f'Subscription count: {subscriptions}')
+    end = time.monotonic() + 60.0
+    while time.monotonic() < end:
+        info = ros2('topic', 'info', topic).stdout
+        if all(line in info for line in want):
+            return
+        time.sleep(0.3)
+    pytest.fail(f'{topic} was not discovered with {want} in 60 s')
 
 
 @pytest.fixture(scope='module')
@@ -102,6 +120,8 @@ def _summary(stdout: str) -> tuple[int, int, list[str]]:
 
 
 def test_topic_warnings_do_not_fail_a_check_unless_asked(lonely):
+    _discovered('/doc/only_pub', 1, 0)
+    _discovered('/doc/only_sub', 0, 1)
     result = ros2('doctor')
     assert result.returncode == 0
     assert _summary(result.stdout) == (0, 5, [])
@@ -119,6 +139,7 @@ def test_topic_warnings_do_not_fail_a_check_unless_asked(lonely):
 def test_an_incompatible_qos_pair_fails_the_middleware_check(lonely):
     mismatch = _start(MISMATCH)
     try:
+        _discovered('/doc/qos', 1, 1)
         result = ros2('doctor')
         report = ros2('doctor', '--report-failed')
     finally:
