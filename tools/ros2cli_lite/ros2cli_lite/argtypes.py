@@ -49,6 +49,26 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
+#: Elements of an array, bytes or string printed before ``...`` (ros2cli's default).
+DEFAULT_TRUNCATE_LENGTH = 128
+
+
+def add_print_arguments(p: argparse.ArgumentParser) -> None:
+    """The message-printing options of ``topic echo`` and ``service echo`` (as ros2cli's)."""
+    p.add_argument('--full-length', '-f', action='store_true',
+                   help="Output all elements for arrays, bytes, and string with a length > "
+                        "'--truncate-length', by default they are truncated after "
+                        "'--truncate-length' elements with '...'")
+    p.add_argument('--truncate-length', '-l', type=nonnegative_int,
+                   default=DEFAULT_TRUNCATE_LENGTH,
+                   help='The length to truncate arrays, bytes, and string to '
+                        f'(default: {DEFAULT_TRUNCATE_LENGTH})')
+    p.add_argument('--no-arr', action='store_true', help="Don't print array fields of messages")
+    p.add_argument('--no-str', action='store_true', help="Don't print string fields of messages")
+    p.add_argument('--flow-style', action='store_true',
+                   help='Print collections in the block style (not available with csv format)')
+
+
 def add_discovery_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--spin-time`` and ``--no-daemon``, as ros2cli's graph verbs have them."""
     from ros2cli_lite.session import DEFAULT_SPIN_TIME

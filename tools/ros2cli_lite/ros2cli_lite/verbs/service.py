@@ -9,15 +9,14 @@ from typing import Any
 
 from ros2cli_lite.argtypes import (
     add_discovery_arguments,
+    add_print_arguments,
     discovery_from_args,
-    nonnegative_int,
     positive_float,
 )
 from ros2cli_lite.daemon import graph_session
 from ros2cli_lite.errors import CliError
 from ros2cli_lite.session import RosSession, absolute
 
-DEFAULT_TRUNCATE_LENGTH = 128
 # service_msgs/msg/ServiceEventInfo's constants, by value
 EVENT_TYPE_NAMES = {0: 'REQUEST_SENT', 1: 'REQUEST_RECEIVED', 2: 'RESPONSE_SENT',
                     3: 'RESPONSE_RECEIVED'}
@@ -60,18 +59,7 @@ def register(commands: argparse._SubParsersAction) -> None:
                    help="Type of the ROS service (e.g. 'example_interfaces/srv/AddTwoInts')")
     p.add_argument('--csv', action='store_true', default=False,
                    help='Output all recursive fields separated by commas (e.g. for plotting).')
-    p.add_argument('--full-length', '-f', action='store_true',
-                   help='Output all elements for arrays, bytes, and string with a length > '
-                        "'--truncate-length', by default they are truncated after "
-                        "'--truncate-length' elements with '...''")
-    p.add_argument('--truncate-length', '-l', type=nonnegative_int,
-                   default=DEFAULT_TRUNCATE_LENGTH,
-                   help='The length to truncate arrays, bytes, and string to '
-                        f'(default: {DEFAULT_TRUNCATE_LENGTH})')
-    p.add_argument('--no-arr', action='store_true', help="Don't print array fields of messages")
-    p.add_argument('--no-str', action='store_true', help="Don't print string fields of messages")
-    p.add_argument('--flow-style', action='store_true',
-                   help='Print collections in the block style (not available with csv format)')
+    add_print_arguments(p)
     p.add_argument('--timeout', metavar='SECONDS', type=positive_float, default=None,
                    help='Stop after this many seconds (ros2cli_lite extension; default: run '
                         'until Ctrl-C, as ros2cli)')

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 from ros2cli_lite.argtypes import (
     add_discovery_arguments,
+    add_print_arguments,
     discovery_from_args,
     nonnegative_float,
     nonnegative_int,
@@ -32,7 +33,6 @@ QOS_DURABILITIES = ('system_default', 'transient_local', 'volatile', 'unknown',
                     'best_available')
 QOS_LIVELINESSES = ('system_default', 'automatic', 'manual_by_topic', 'unknown',
                     'best_available')
-DEFAULT_TRUNCATE_LENGTH = 128
 DEFAULT_WINDOW_SIZE = 10000
 DEFAULT_BW_WINDOW_SIZE = 100
 
@@ -89,18 +89,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument('--field', type=str, default=None,
                    help="Echo a selected field of a message. Use '.' to select sub-fields "
                         "(e.g. 'ros2 topic echo /odom --field pose.pose.position')")
-    p.add_argument('--full-length', '-f', action='store_true',
-                   help="Output all elements for arrays, bytes, and string with a length > "
-                        "'--truncate-length', by default they are truncated after "
-                        "'--truncate-length' elements with '...'")
-    p.add_argument('--truncate-length', '-l', type=nonnegative_int,
-                   default=DEFAULT_TRUNCATE_LENGTH,
-                   help='The length to truncate arrays, bytes, and string to '
-                        f'(default: {DEFAULT_TRUNCATE_LENGTH})')
-    p.add_argument('--no-arr', action='store_true', help="Don't print array fields of messages")
-    p.add_argument('--no-str', action='store_true', help="Don't print string fields of messages")
-    p.add_argument('--flow-style', action='store_true',
-                   help='Print collections in the block style (not available with csv format)')
+    add_print_arguments(p)
     p.add_argument('--no-lost-messages', action='store_true',
                    help="Don't report when a message is lost")
     p.add_argument('--raw', action='store_true', help='Echo the raw binary representation')
