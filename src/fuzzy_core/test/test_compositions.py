@@ -382,3 +382,33 @@ def test_st_product_path_overflow_falls_back_to_logs():
     with np.errstate(all='raise', under='ignore'):
         Y = st(X, W, s)
     np.testing.assert_allclose(Y, ref, rtol=0, atol=1e-14)
+
+
+S_RANDOM = [1e-300, 1e-12, 1e-4, 0.5 - 1e-9, 0.5, 1 - 1e-6, 1 - 1e-12, 1 - 1e-15, 1 + 1e-15,
+            1 + 1e-12, 1 + 1e-6, 2.0, 10.0, 1e6, 1e100, 1e300]
+
+
+@pytest.mark.parametrize('s', S_RANDOM)
+def test_st_same_parameters_random_inputs_against_naive_loop(s):
+    """The fast path of s_T = s_S (:func:`fuzzy_core.compositions._st_same`) on seeded random
+    shapes and entries, a quarter of them exactly 0 or 1, against the recursive loop.
+
+    Tolerance: 1e-12 absolute on every output (the outputs are in [0, 1]); s is taken near
+    0, around the product path's threshold 0.5, within 1e-15 of 1 on both sides, and large.
+    """
+    rng = np.random.default_rng(int(abs(math.log(s)) * 1e6) % 2**32)
+    for trial in range(12):
+        p, m, n = int(rng.integers(1, 9)), int(rng.integers(1, 30)), int(rng.integers(1, 5))
+        X, W = rng.random((p, m)), rng.random((m, n))
+        for A in (X, W):
+            edge = rng.random(A.shape)
+            A[edge < 0.125] = 0.0
+            A[edge > 0.875] = 1.0
+        if trial % 3 == 0:   # dim inputs and weights: sums that do not saturate at 1
+            X *= 0.2
+            W *= 0.2
+        with np.errstate(all='raise', under='ignore'):
+            Y = st(X, W, s)
+        np.testing.assert_allclose(Y, naive_st(X, W, s, s), rtol=0, atol=1e-12,
+                                   err_msg=f's={s!r} trial {trial} shapes {p}x{m} o {m}x{n}')
+        np.testing.assert_array_equal(st(X, W, s, s), Y)
