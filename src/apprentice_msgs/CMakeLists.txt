@@ -23,6 +23,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/LoadMemory.srv"
   "srv/MoveHome.srv"
   "action/Train.action"
+  "action/Behave.action"
   DEPENDENCIES std_msgs builtin_interfaces action_msgs
 )
 

@@ -1,6 +1,8 @@
 """tinman: the apprentice's behaviour state machine (thesis Appendix I).
 
-Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehaviour):
+Behaviours, switched by the ``set_behaviour`` service (apprentice_msgs/SetBehaviour), or
+run as goals of the ``behave`` action (apprentice_msgs/action/Behave: learn, watch, follow,
+repeat and test, with feedback and cancel; :mod:`eye_arm_nodes.nodes.behave_action`):
 
 * ``learn`` - poses itself through the teaching poses and watches its own arm;
 * ``watch`` - poses; the master (a person in 2D) imitates; stores the master's eye images
@@ -41,6 +43,7 @@ from __future__ import annotations
 
 from functools import partial
 
+from apprentice_msgs.action import Behave
 from apprentice_msgs.msg import ArmCommand, EyeImage, ImitationDone, TinmanState, TrainingExample
 from apprentice_msgs.srv import (
     AddExample,
@@ -61,6 +64,7 @@ from sensor_msgs.msg import JointState
 from eye_arm_nodes.cores import tinman as tm
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
+from eye_arm_nodes.nodes.behave_action import BehaveActionServer
 from eye_arm_nodes.nodes.conversions import (
     array_to_command,
     command_to_array,
@@ -79,7 +83,7 @@ SERVICE_TYPES = {tm.Service.ADD: AddExample, tm.Service.TRAIN: TrainModel,
                  tm.Service.MASTER_MODE: SetBehaviour}
 
 
-class Tinman(Node):
+class Tinman(BehaveActionServer, Node):
     """The TINMAN node: ROS around :class:`~eye_arm_nodes.cores.tinman.TinmanMachine`."""
 
     def __init__(self, **kwargs) -> None:
@@ -130,6 +134,7 @@ class Tinman(Node):
         self.create_service(SetBehaviour, 'set_behaviour', self.on_set_behaviour)
         self.create_service(SaveMemory, 'save_memory', self.on_save_memory)
         self.create_service(LoadMemory, 'load_memory', self.on_load_memory)
+        self._start_behave_action(Behave)   # learn, watch, follow, repeat, test as goals
         self.create_timer(1.0 / rate, self.on_tick)
         self.create_timer(0.2, self.publish_state)
         self.get_logger().info(f'TINMAN awake ({self.scenario.name}, model '
@@ -166,6 +171,9 @@ class Tinman(Node):
             elif isinstance(action, tm.FollowModeChosen) and \
                     action.mode != self.get_parameter('follow_mode').value:
                 self.set_parameters([Parameter('follow_mode', value=action.mode)])
+            elif isinstance(action, tm.SettingChosen) and \
+                    action.value != self.get_parameter(action.name).value:
+                self.set_parameters([Parameter(action.name, value=action.value)])
 
     def _call(self, call: tm.Call) -> None:
         """Send a request; its answer goes back to the machine as a reply."""
@@ -280,7 +288,8 @@ class Tinman(Node):
     def on_set_behaviour(self, request, response):
         """Switch behaviour (the work itself happens in the timer)."""
         behaviour, mode, recorded = request.behaviour, request.mode, None
-        if behaviour == 'repeat' and mode:   # repeat a recorded follow: mode names the file
+        if behaviour == SetBehaviour.Request.BEHAVIOUR_REPEAT and mode:
+            # repeat a recorded follow: mode names the file
             from eye_arm_nodes.recording.replay import repeat_buffer_from_recording
             try:
                 recorded = (mode, repeat_buffer_from_recording(mode, self.scenario.n_commands))
@@ -297,11 +306,11 @@ class Tinman(Node):
 
     def on_save_memory(self, request, response):
         """Same as the sleep behaviour, without moving (path must be empty: memory_dir)."""
-        return self._memory_service(request, response, 'sleep')
+        return self._memory_service(request, response, SetBehaviour.Request.BEHAVIOUR_SLEEP)
 
     def on_load_memory(self, request, response):
         """Same as the wake behaviour."""
-        return self._memory_service(request, response, 'wake')
+        return self._memory_service(request, response, SetBehaviour.Request.BEHAVIOUR_WAKE)
 
     def _memory_service(self, request, response, behaviour: str):
         if request.path and request.path != self.memory_dir:

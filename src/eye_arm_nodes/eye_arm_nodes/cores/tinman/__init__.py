@@ -19,6 +19,8 @@ node only translates them to and from ROS. One module per concern:
     the machine's state and the helpers its behaviours act through;
 ``teach``, ``follow``, ``evaluate``, ``sleep_wake``
     the phases of learn and watch, follow and repeat, test (offline, live), sleep and wake;
+``goals``
+    a behaviour run as a goal (the Behave action): its feedback, cancel and result;
 ``machine``
     :class:`TinmanMachine`: the events in, the behaviour switched, the tick dispatched.
 """
@@ -47,10 +49,21 @@ from eye_arm_nodes.cores.tinman.events import (
     Request,
     Save,
     Service,
+    SettingChosen,
     Snapshot,
     Train,
 )
 from eye_arm_nodes.cores.tinman.follow import closed_loop_command
+from eye_arm_nodes.cores.tinman.goals import (
+    ABORTED,
+    CANCELED,
+    GOAL_BEHAVIOURS,
+    MIN_GOAL_POSES,
+    PHASES,
+    SUCCEEDED,
+    GoalFeedback,
+    GoalResult,
+)
 from eye_arm_nodes.cores.tinman.machine import TinmanMachine
 from eye_arm_nodes.cores.tinman.memories import (
     REPEAT_FILE,
@@ -88,7 +101,13 @@ from eye_arm_nodes.cores.tinman.tasks import (
 )
 
 __all__ = [
+    'ABORTED',
+    'CANCELED',
     'CHANGEABLE',
+    'GOAL_BEHAVIOURS',
+    'MIN_GOAL_POSES',
+    'PHASES',
+    'SUCCEEDED',
     'FOLLOW_MODES',
     'TEACH_MODES',
     'REPEAT_FILE',
@@ -106,6 +125,8 @@ __all__ = [
     'Evaluate',
     'Eye',
     'FollowModeChosen',
+    'GoalFeedback',
+    'GoalResult',
     'Home',
     'LivePhase',
     'LiveTestTask',
@@ -122,6 +143,7 @@ __all__ = [
     'Request',
     'Save',
     'Service',
+    'SettingChosen',
     'SleepPhase',
     'SleepTask',
     'Snapshot',

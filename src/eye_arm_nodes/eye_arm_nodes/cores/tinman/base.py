@@ -72,6 +72,8 @@ class MachineBase:
         #: errors of the last live test (:func:`~eye_arm_nodes.cores.tinman.plans.reading_errors`)
         self.last_live: dict | None = None
         self.last_eval: Reply | None = None
+        #: the neuron's answer to the last training a learn or watch asked for
+        self.last_train: Reply | None = None
         self.current_cmd: np.ndarray | None = None
         # a wake the neuron did not answer (it was restarting, or not yet discovered): the
         # generation it could not load, and when. Until a wake succeeds, and unless it has
@@ -172,7 +174,8 @@ class MachineBase:
         self._out.append(Call(self._next_call, request))
         return Pending(self._next_call, now)
 
-    def _end(self) -> None:
+    def _end(self, success: bool = True) -> None:
+        """The behaviour ends: idle. ``success`` False: it failed (a goal that ran it aborts)."""
         self.behaviour, self.task = Behaviour.IDLE, None
 
     def _choose_follow_mode(self, mode: str) -> None:
@@ -192,7 +195,7 @@ class MachineBase:
 
     def _stop(self, now: float) -> None:
         """End the behaviour after a failure (the memory behaviours clean up first)."""
-        self._end()
+        self._end(success=False)
 
     def _start(self, now: float, behaviour: Behaviour, move_home: bool = True,
                test_mode: str = 'offline') -> None:

@@ -53,7 +53,7 @@ class TestBehaviour(MachineBase):
                           f'{si_text(result.joints, result.rmse_si)}')
             else:
                 self._log(f'test failed: {message_of(result)}', warn=True)
-            self._end()
+            self._end(success=bool(result is not None and result.success))
 
     def _live_test_plan(self) -> np.ndarray:
         """The poses of a live test; ``ValueError`` when one cannot be run now."""
@@ -91,7 +91,7 @@ class TestBehaviour(MachineBase):
             result = task.pending.reply
             if result is None or not result.success:
                 self._log(f'live test refused by the master: {message_of(result)}', warn=True)
-                self._end()
+                self._end(success=False)
                 return
             task.master_previous = result.previous if result.previous in \
                 RESTORABLE_MASTER_MODES else 'hold'
@@ -172,4 +172,4 @@ class TestBehaviour(MachineBase):
             self._log(f'live test ({self.memory.model_kind}, '
                       f'{counted(errors["n"], "pose")} read{skipped}): RMSE '
                       f'{si_text(joints, errors["rmse"])}; max {si_text(joints, errors["max"])}')
-        self._end()
+        self._end(success=bool(task.readings))

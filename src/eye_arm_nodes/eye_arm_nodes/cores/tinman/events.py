@@ -213,7 +213,15 @@ class FollowModeChosen:
     mode: str
 
 
-Action = Command | MasterCommand | Call | Log | PublishState | FollowModeChosen
+@dataclass(frozen=True)
+class SettingChosen:
+    """A goal set a setting (``n_poses``): the node's parameter of that name should say it."""
+
+    name: str
+    value: bool | int | float | str
+
+
+Action = Command | MasterCommand | Call | Log | PublishState | FollowModeChosen | SettingChosen
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,8 @@ behaviour runs in a test with a fake clock and fake replies.
 
 This module takes the events, switches behaviour and dispatches the tick; each behaviour's
 phases are advanced in its own module: ``teach`` (learn, watch), ``follow`` (follow,
-repeat), ``evaluate`` (test) and ``sleep_wake``, over the state of ``base``.
+repeat), ``evaluate`` (test) and ``sleep_wake``, over the state of ``base``; ``goals`` runs a
+behaviour as a goal of the Behave action (feedback, cancel, result).
 """
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ from eye_arm_nodes.cores.tinman.events import (
     Reply,
 )
 from eye_arm_nodes.cores.tinman.follow import FollowBehaviour
+from eye_arm_nodes.cores.tinman.goals import GoalBehaviour
 from eye_arm_nodes.cores.tinman.memories import RepeatBuffer
 from eye_arm_nodes.cores.tinman.plans import POSE_PLANS, ActivePlanner, teaching_plan
 from eye_arm_nodes.cores.tinman.sleep_wake import SleepWakeBehaviour
@@ -53,7 +55,8 @@ from eye_arm_nodes.cores.tinman.teach import TeachBehaviour
 __all__ = ['TinmanMachine']
 
 
-class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBehaviour):
+class TinmanMachine(GoalBehaviour, TeachBehaviour, FollowBehaviour, TestBehaviour,
+                    SleepWakeBehaviour):
     """TINMAN's behaviours over plain numbers and explicit times.
 
     Parameters
@@ -159,6 +162,16 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
                 if pending.call_id == call_id:
                     pending.answered, pending.reply = True, reply
                     return self._kick(now, TeachPhase.MOVE)
+        paused = self._paused[1] if self._paused is not None else None
+        for _i, _which, pending in getattr(paused, 'adding', ()):
+            if pending.call_id == call_id:
+                # stored after its session was interrupted (a cancel, a follow): counted
+                # in the state now, in the session's examples when it resumes
+                pending.answered, pending.reply = True, reply
+                if reply is not None and reply.success:
+                    self.counts = (reply.n_train, reply.n_test)
+                    self._state_changed = True
+                return self._take()
         pending = getattr(task, 'pending', None)
         if pending is not None and pending.call_id == call_id:
             pending.answered, pending.reply = True, reply
@@ -297,6 +310,7 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             raise ValueError('nothing to repeat: follow something first')
         if behaviour in (Behaviour.LEARN, Behaviour.WATCH):
             self._taught_since = True
+        self._goal_switched(now, behaviour)    # a goal that runs ends (goals)
         if self.behaviour is Behaviour.FOLLOW and behaviour is not Behaviour.FOLLOW:
             self._log(f'follow ended: {counted(len(self.repeat), "command")} to repeat')
         if resumed is not None or behaviour is Behaviour.WAKE:
@@ -367,6 +381,7 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
     # ------------------------------------------------------------------ the tick
     def tick(self, now: float) -> list[Action]:
         """Advance the current behaviour; repeat a held command; publish a changed state."""
+        self._goal_now = now
         try:
             task = self.task
             if isinstance(task, TeachTask):
@@ -387,6 +402,7 @@ class TinmanMachine(TeachBehaviour, FollowBehaviour, TestBehaviour, SleepWakeBeh
             # file cannot be written, a value is refused: report, go idle, stay alive
             self._log(f'{self.behaviour} stopped: {exc}', warn=True)
             self._stop(now)
+        self._goal_tick(now)
         held = self.behaviour in (Behaviour.LEARN, Behaviour.WATCH, Behaviour.REPEAT,
                                   Behaviour.SLEEP)
         if held and self.current_cmd is not None and \

@@ -115,10 +115,14 @@ class TeachBehaviour(MachineBase):
         # the arm too; a late ready for the previous posture must not count)
         stamp, copied, still_since = self._ready
         moved_at = task.moved_at if task.moved_at is not None else task.settled_at
-        if stamp <= moved_at:
+        matches = copied.size == len(pose) and \
+            np.abs(copied - pose).max() <= self.settings.imitation_match_tolerance
+        # an arm that was already commanded to the pose (a session resumed where it was
+        # cancelled or interrupted, the arm not moved since) gives the master no move to
+        # copy: its last ready naming the pose counts, whenever it came
+        if stamp <= moved_at and not (task.moved_at is None and matches):
             return
-        if copied.size == len(pose) and \
-                np.abs(copied - pose).max() <= self.settings.imitation_match_tolerance:
+        if matches:
             # an image of the master at rest in its copy will do: stamped at or after the
             # still_since it names (after the ready when it names none)
             task.look_from = max(still_since, moved_at) if 0.0 < still_since <= stamp \
@@ -174,8 +178,10 @@ class TeachBehaviour(MachineBase):
             if result is not None and result.success:
                 self.memory.epoch += int(result.epochs)
                 self.memory.model_kind = s.model_kind
+                self.last_train = result
                 self._log(f'{result.message}; train RMSE '
                           f'{si_text(result.joints, result.rmse_si)}')
+                self._end()
             else:
                 self._log(f'training failed: {message_of(result)}', warn=True)
-            self._end()
+                self._end(success=False)
