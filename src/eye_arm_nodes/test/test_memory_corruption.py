@@ -4,17 +4,21 @@ Issue 22, item 7. A store of three real generations (examples, two trained model
 brain's state, TINMAN's memory and repeat buffer, and the manifest) is built by
 :mod:`eye_arm_nodes.testing.corrupt`; every file of the newest generation is damaged again
 and again with seeded random faults (bit flips, truncation, wrong dtype, absurd shapes,
-NaN and infinite values, a newer format version, a missing file, invalid JSON, JSON of the
-wrong types, a renamed zip member), and the store is loaded as a waking graph does.
+NaN and infinite values, NaN weights in the models, a newer format version, a missing
+file, invalid JSON, JSON of the wrong types, a renamed zip member), and the store is
+loaded as a waking graph does.
 
 * With the manifests (what this program writes), every corruption is refused with a
   message naming the file and the fault, and the previous generation loads, exactly as
   saved.
 * Without manifests (a store written before them), the loaders' own checks refuse every
-  fault of the examples and model files, but for bit flips and wrong dtypes that leave
-  every value loaded as saved (a flipped zip timestamp, an int64 stored as uint8), and
-  nothing but ``ValueError``/``OSError`` leaves the loaders of the npz files and of
-  TINMAN's memory. Refusals name the file and the fault and the previous generation loads.
+  one as well, naming the file and the fault, and the previous generation loads, but for
+  one kind that no check of a file alone can see: a bit flip in a digit of a JSON file
+  that leaves valid JSON of the same form (an age 3 read as 2, an RMSE of 0.2551 as
+  0.2571; ``undetectable`` in the tally). Nothing but ``ValueError``/``OSError`` leaves
+  the loaders. In the npz files the zip layout is checked field by field (each local
+  header against its central entry, no gaps, the fields a writer sets alone as
+  :mod:`zipfile` writes them), so a flipped timestamp or size copy is refused too.
 
 The fast default corrupts each file 60 times, with manifests and without; the full
 1000 per file runs with ``APPRENTICE_RUN_SLOW=1`` (or ``--run-slow`` where the workspace's
@@ -37,9 +41,6 @@ from fuzzy_core.persistence import read_npz
 FAST_VERIFIED = 60
 FAST_UNVERIFIED = 60
 FULL = 1000
-#: The files whose loaders live in cores/memory.py and fuzzy_core/persistence.py.
-OWN_NPZ = ('examples.npz', 'model_classic.npz', 'model_maxmin_alpha.npz')
-
 
 def run_slow(request) -> bool:
     return os.environ.get('APPRENTICE_RUN_SLOW') == '1' or \
@@ -61,25 +62,31 @@ def check_verified(outcomes: list[corrupt.Outcome], n: int) -> None:
             counts['total'], (name, fault, counts)
     faults = {fault for _, fault in table}
     assert faults == set(corrupt.FAULTS)
+    print(f'{len(outcomes)} of {len(outcomes)} refused naming the file and the fault with '
+          'the previous generation loaded')
 
 
 def check_unverified(outcomes: list[corrupt.Outcome]) -> None:
     table = corrupt.summary(outcomes, verified=False)
     print('\n[corrupt memories, without manifests: the loaders alone]\n' +
           corrupt.format_summary(table))
+    assert {o.file for o in outcomes} == {'brain.json', 'examples.npz', 'model_classic.npz',
+                                          'model_maxmin_alpha.npz', 'repeat.npz',
+                                          'tinman.json'}
     bad = []
     for outcome in outcomes:
-        if outcome.verdict == 'refused' and not (outcome.names_file_and_fault(False) and
-                                                 outcome.previous_loaded):
-            bad.append(outcome)
-        if outcome.verdict == 'escaped' and outcome.file in OWN_NPZ + ('repeat.npz',
-                                                                      'tinman.json'):
-            bad.append(outcome)
-        allowed = ('refused', 'identical') if outcome.fault in ('bit_flip', 'wrong_dtype') \
-            else ('refused',)
-        if outcome.file in OWN_NPZ and outcome.verdict not in allowed:
+        if outcome.verdict == 'refused':
+            ok = outcome.names_file_and_fault(False) and outcome.previous_loaded
+        else:   # only what the file alone cannot tell from the original loads
+            ok = outcome.undetectable and outcome.fault == 'bit_flip' and \
+                outcome.verdict in ('identical', 'changed')
+        if not ok:
             bad.append(outcome)
     assert not bad, (len(bad), bad[:5])
+    undetectable = sum(o.undetectable for o in outcomes)
+    print(f'{len(outcomes) - undetectable} of {len(outcomes)} refused naming the file and '
+          f'the fault with the previous generation loaded; {undetectable} undetectable '
+          'without a manifest (a digit of a JSON file)')
 
 
 def test_every_corruption_is_refused_naming_file_and_fault_and_the_previous_loads(tmp_path):

@@ -9,6 +9,7 @@ they are read with ``allow_pickle=False``.
 
 from __future__ import annotations
 
+import io
 import json
 import logging
 import math
@@ -26,7 +27,7 @@ from fuzzy_core.atomic import atomic_write
 from fuzzy_core.eye_arm import MODEL_KINDS, EyeArmModel
 
 __all__ = ['FORMAT_VERSION', 'MAX_NPZ_BYTES', 'LoadedModel', 'MissingModelFile', 'load_model',
-           'read_npz', 'save_model']
+           'check_zip_layout', 'read_npz', 'save_model']
 
 _LOG = logging.getLogger(__name__)
 
@@ -75,7 +76,8 @@ def read_npz(path: str | os.PathLike[str],
         Saying what is wrong (without the path: callers name the file), for a file that
         is not a zip archive, a member that is not a ``.npy`` array of a plain dtype
         (bool, integer, float, complex or string), a member whose header does not match
-        its size, a duplicate member, a bad CRC or more than ``max_bytes`` of data.
+        its size, a duplicate member, a bad CRC, more than ``max_bytes`` of data, or an
+        archive not laid out as :func:`numpy.savez` writes one (:func:`check_zip_layout`).
 
     Examples
     --------
@@ -86,11 +88,13 @@ def read_npz(path: str | os.PathLike[str],
     [0, 1, 2]
     """
     try:
-        with zipfile.ZipFile(path) as archive:
+        raw = Path(path).read_bytes()
+        with zipfile.ZipFile(io.BytesIO(raw)) as archive:
             infos = archive.infolist()
             names = [info.filename for info in infos]
             if len(set(names)) != len(names):
                 raise ValueError(f'it has duplicate members {sorted(names)}')
+            check_zip_layout(raw)
             total = sum(info.file_size for info in infos)
             if total > max_bytes:
                 raise ValueError(f'its members hold {total} bytes, more than the {max_bytes} '
@@ -100,6 +104,144 @@ def read_npz(path: str | os.PathLike[str],
         if isinstance(exc, ValueError) and str(exc).startswith(('it ', 'member ')):
             raise ValueError(str(exc)) from None
         raise ValueError(f'{type(exc).__name__}: {exc}') from None
+
+
+_LOCAL = struct.Struct('<4s5H3I2H')     # local file header, 30 bytes
+_CENTRAL = struct.Struct('<4s6H3I5H2I')  # central directory entry, 46 bytes
+_END = struct.Struct('<4s4H2IH')         # end of central directory record, 22 bytes
+_ZIP64_EXTRA = 0x0001
+#: ``external_attr`` as :meth:`zipfile.ZipFile.open` writes it (mode 0600), or none.
+_EXTERNAL_ATTRS = (0o600 << 16, 0)
+
+
+def _zip64_sizes(extra: bytes) -> tuple[int, ...] | None:
+    """The 8-byte sizes of an extra field that is exactly one zip64 block, else None."""
+    if len(extra) < 4:
+        return None
+    tag, size = struct.unpack_from('<2H', extra)
+    if tag != _ZIP64_EXTRA or size != len(extra) - 4 or size % 8:
+        return None
+    return struct.unpack_from(f'<{size // 8}Q', extra, 4)
+
+
+def check_zip_layout(raw: bytes) -> None:
+    """Check that ``raw`` is a zip archive laid out as :func:`numpy.savez` writes one.
+
+    The zip format keeps several fields twice (in each member's local header and in the
+    central directory) and some that no reader needs (timestamps, attributes); a damaged
+    copy there leaves every array readable, so :mod:`zipfile` alone loads the archive as
+    if nothing had happened. Here the members must follow each other from byte 0 without
+    gaps, the central directory must follow them and the end record close the file (no
+    comment, no trailing bytes, one disk), each local header must repeat its central
+    entry (version, flags, method, time, date, CRC, sizes, name), the sizes of a zip64
+    extra must be those of the member, and the fields a writer sets alone must hold what
+    :mod:`zipfile` writes (made by MS-DOS or Unix with the version needed, no data
+    descriptor, stored or deflated, no comments, attributes 0 or mode 0600). The CRC of
+    each member's data is checked by the reader (:func:`read_npz`).
+
+    Parameters
+    ----------
+    raw : bytes
+        The whole file.
+
+    Raises
+    ------
+    ValueError
+        Naming the first field that differs (without the path: callers name the file).
+
+    Examples
+    --------
+    >>> buffer = io.BytesIO()
+    >>> np.savez(buffer, x=np.arange(3))
+    >>> check_zip_layout(buffer.getvalue())
+    >>> damaged = bytearray(buffer.getvalue())
+    >>> damaged[10] ^= 1                       # the time of the first local header
+    >>> check_zip_layout(bytes(damaged))
+    Traceback (most recent call last):
+    ...
+    ValueError: its member 'x.npy' has a local header that differs from its central \
+directory entry (time); the archive is not laid out as numpy.savez writes one
+    """
+    def bad(what: str) -> ValueError:
+        return ValueError(f'{what}; the archive is not laid out as numpy.savez writes one')
+
+    if len(raw) < _END.size:
+        raise bad(f'it has {len(raw)} bytes, fewer than a zip end record')
+    (sig, disk, disk_cd, n_disk, n_total, cd_size, cd_offset,
+     comment_len) = _END.unpack_from(raw, len(raw) - _END.size)
+    if sig != b'PK\x05\x06' or comment_len:
+        raise bad('its last 22 bytes are not a zip end record without a comment')
+    if disk or disk_cd or n_disk != n_total:
+        raise bad(f'its end record names disks {disk} and {disk_cd} and {n_disk} of '
+                  f'{n_total} entries')
+    if cd_offset + cd_size != len(raw) - _END.size:
+        raise bad(f'its central directory ({cd_size} bytes at {cd_offset}) does not end '
+                  'where the end record starts')
+    at, expected_offset = cd_offset, 0
+    for _ in range(n_total):
+        if at + _CENTRAL.size > len(raw) - _END.size:
+            raise bad('its central directory is shorter than its entries')
+        (sig, made_by, needed, flags, method, time_, date, crc, csize, usize, nlen, elen,
+         clen, disk, iattr, eattr, offset) = _CENTRAL.unpack_from(raw, at)
+        name = raw[at + _CENTRAL.size:at + _CENTRAL.size + nlen]
+        extra = raw[at + _CENTRAL.size + nlen:at + _CENTRAL.size + nlen + elen]
+        label = repr(name.decode('utf-8', 'replace'))
+        at += _CENTRAL.size + nlen + elen + clen
+        if sig != b'PK\x01\x02':
+            raise bad(f'its central directory entry of member {label} has no signature')
+        if made_by >> 8 not in (0, 3) or made_by & 0xFF != needed or needed not in (20, 45):
+            raise bad(f'its member {label} was made by {made_by:#06x} needing version '
+                      f'{needed}')
+        if flags & ~0x800 or method not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
+            raise bad(f'its member {label} has flags {flags:#06x} and method {method}')
+        if clen or disk or iattr or eattr not in _EXTERNAL_ATTRS:
+            raise bad(f'its member {label} has a comment of {clen} bytes, disk {disk}, '
+                      f'attributes {iattr:#x} and {eattr:#x}')
+        big = _zip64_sizes(extra)
+        if extra and big is None:
+            raise bad(f'its member {label} has a central extra field that is not zip64')
+        if big is not None:    # the 32-bit fields marked 0xFFFFFFFF come from zip64
+            values = list(big)
+            if usize == 0xFFFFFFFF:
+                usize = values.pop(0)
+            if csize == 0xFFFFFFFF:
+                csize = values.pop(0)
+            if offset == 0xFFFFFFFF:
+                offset = values.pop(0)
+        if offset != expected_offset:
+            raise bad(f'its member {label} starts at {offset}, the previous one ended at '
+                      f'{expected_offset}')
+        if offset + _LOCAL.size > cd_offset:
+            raise bad(f'its member {label} starts inside the central directory')
+        (lsig, lneeded, lflags, lmethod, ltime, ldate, lcrc, lcsize, lusize, lnlen,
+         lelen) = _LOCAL.unpack_from(raw, offset)
+        lname = raw[offset + _LOCAL.size:offset + _LOCAL.size + lnlen]
+        lextra = raw[offset + _LOCAL.size + lnlen:offset + _LOCAL.size + lnlen + lelen]
+        if lsig != b'PK\x03\x04':
+            raise bad(f'its member {label} has no local header signature')
+        if (lusize, lcsize) == (0xFFFFFFFF, 0xFFFFFFFF):
+            lbig = _zip64_sizes(lextra)
+            if lbig is None or len(lbig) != 2:
+                raise bad(f'its member {label} has a local zip64 extra field of '
+                          f'{len(lextra)} bytes')
+            lusize, lcsize = lbig
+        elif lextra:
+            raise bad(f'its member {label} has a local extra field that is not zip64')
+        for field, here, there in (('version', lneeded, needed), ('flags', lflags, flags),
+                                   ('method', lmethod, method), ('time', ltime, time_),
+                                   ('date', ldate, date), ('CRC', lcrc, crc),
+                                   ('compressed size', lcsize, csize),
+                                   ('size', lusize, usize), ('name', lname, name)):
+            if here != there:
+                raise bad(f'its member {label} has a local header that differs from its '
+                          f'central directory entry ({field})')
+        expected_offset = offset + _LOCAL.size + lnlen + lelen + csize
+    if at != cd_offset + cd_size:
+        raise bad(f'its central directory holds {at - cd_offset} bytes of entries, its end '
+                  f'record says {cd_size}')
+    if expected_offset != cd_offset:
+        raise bad(f'its last member ends at {expected_offset}, its central directory starts '
+                  f'at {cd_offset}')
 
 
 def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
@@ -243,9 +385,9 @@ def load_model(path: str | os.PathLike[str]) -> LoadedModel:
         raise ValueError(f'{path} holds arrays {unknown} that a model file has not; accepted: '
                          f'format_version, kind, metadata and {_PREFIX}*')
     stored = arrays['format_version']
-    if stored.shape != () or stored.dtype.kind not in 'iu':
+    if stored.shape != () or stored.dtype != np.int64:
         raise ValueError(f'{path} has a malformed format_version {stored.tolist()!r} of '
-                         f'dtype {stored.dtype}; accepted: one integer')
+                         f'dtype {stored.dtype}; accepted: one integer (int64, as saved)')
     version = int(stored)
     if version != FORMAT_VERSION:
         raise ValueError(f'{path} has model format version {version}; this library reads '

@@ -26,6 +26,9 @@ _LOG = logging.getLogger(__name__)
 #: stroke (:data:`rtx_sim.commands.ZED_SPAN_M`), the ``z_span_si`` of :class:`EyeArmBrain`.
 JOINT_SPANS_SI = {j: commands.joint_span(j, 'si') for j in ('shoulder', 'elbow')}
 BRAIN_FILE = 'brain.json'
+#: The fields of :data:`BRAIN_FILE`, as :meth:`EyeArmBrain.save` writes them.
+BRAIN_FIELDS = ('format_version', 'joints', 'active', 'models', 'epochs_total', 'histories',
+                'eye')
 #: Longest wait of a training for the background refit of the same kind and examples (s);
 #: after it the training fits on its own.
 REFIT_WAIT_S = 600.0
@@ -391,6 +394,10 @@ class EyeArmBrain:
         if not path.is_file():
             raise ValueError(f'{directory} holds no {BRAIN_FILE}; not a saved memory')
         state = load_json_object(path)
+        unknown = sorted(set(state) - set(BRAIN_FIELDS))
+        if unknown:
+            raise ValueError(f'{path} has unknown fields {unknown}; accepted: '
+                             f'{", ".join(BRAIN_FIELDS)}; it is refused')
         joints = state.get('joints', ())
         if not isinstance(joints, list) or tuple(joints) != self.joints:
             raise ValueError(f'{path} holds joints {joints!r}, this neuron has '
@@ -406,17 +413,18 @@ class EyeArmBrain:
                              f'{epochs_total!r}; it is refused')
         histories = state.get('histories', {})
         if not isinstance(histories, dict) or not all(
-                isinstance(v, list) and all(
-                    isinstance(x, (int, float)) and not isinstance(x, bool) and
-                    abs(x) < 1e300 for x in v)
-                for v in histories.values()):
+                k in kinds and isinstance(v, list) and all(
+                    isinstance(x, float) and 0.0 <= x < 1e300 for x in v)
+                for k, v in histories.items()):
             raise ValueError(f'{path}: histories must map model kinds to lists of finite '
-                             'numbers (RMSE after each epoch); it is refused')
+                             'floats >= 0 (RMSE after each epoch), saved models only; it is '
+                             'refused')
         histories = {str(k): [float(x) for x in v] for k, v in histories.items()}
         active = state.get('active', '')
-        if not isinstance(active, str):
+        if not isinstance(active, str) or active not in ('', *kinds):
             raise ValueError(f'{path}: active must be a model kind (a string), got '
-                             f'{active!r}; it is refused')
+                             f"{active!r}; accepted: '' (none) or a saved model {kinds}; it "
+                             'is refused')
         eye = state.get('eye', [self.eye.rows, self.eye.cols])   # absent in early memories
         if eye != [self.eye.rows, self.eye.cols]:
             raise ValueError(f'{path}: eye must be [{self.eye.rows}, {self.eye.cols}] (the '

@@ -80,6 +80,27 @@ def load_npz(path: Path, required: tuple[str, ...] = ()) -> dict[str, np.ndarray
     return arrays
 
 
+def check_npz_int(path: Path, name: str, value: np.ndarray) -> None:
+    """Refuse an npz scalar that is not one int64, the dtype :func:`atomic_write_npz` saves.
+
+    A version or a count stored as another dtype (uint8, float64, bool) may still hold the
+    right number, but the file is not one this program wrote.
+
+    Examples
+    --------
+    >>> check_npz_int(Path('m.npz'), 'format_version', np.array(1, dtype=np.uint8))
+    Traceback (most recent call last):
+    ...
+    ValueError: m.npz has a malformed format version 1 of dtype uint8 and shape (); \
+accepted: one int64 (as saved); it is refused
+    """
+    if value.shape != () or value.dtype != np.int64:
+        what = f'{path} has a malformed format version' if name == 'format_version' else \
+            f'{path}: {name} must be one integer, got'
+        raise ValueError(f'{what} {value.tolist()!r} of dtype {value.dtype} and shape '
+                         f'{value.shape}; accepted: one int64 (as saved); it is refused')
+
+
 def load_json_object(path: Path) -> dict:
     """Load a JSON object (the versioned memory files); ``ValueError`` for a refused file.
 
@@ -244,14 +265,11 @@ class ExampleMemory:
         required = ('format_version', 'n_commands') + tuple(
             f'{s}_{k}' for s in cls.SETS for k in ('eyes', 'commands', 'sources'))
         data = load_npz(path, required)
-        version = data['format_version']
-        if version.dtype.kind not in 'iu':
-            raise ValueError(f'{path} has a malformed format version {version.tolist()!r} of '
-                             f'dtype {version.dtype}; accepted: one integer; it is refused')
+        check_npz_int(path, 'format_version', data['format_version'])
         read_version(Path(path), data['format_version'])
         n_commands = data['n_commands']
-        if n_commands.shape != () or n_commands.dtype.kind not in 'iu' or \
-                not 1 <= int(n_commands) <= 16:
+        check_npz_int(path, 'n_commands', n_commands)
+        if not 1 <= int(n_commands) <= 16:
             raise ValueError(f'{path}: n_commands must be one integer in 1..16, got '
                              f'{n_commands.tolist()!r}; it is refused')
         memory = cls(int(n_commands))

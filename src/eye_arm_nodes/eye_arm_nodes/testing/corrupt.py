@@ -11,7 +11,9 @@ back before the next one.
 With ``verified=True`` the generations keep their manifests (what this program writes);
 with ``verified=False`` the manifests are removed first, as in a store written before
 manifests existed, so that only the loaders' own checks stand between a fault and the
-graph.
+graph. Those refuse every fault but one kind: a bit flip in a digit of a JSON file that
+leaves valid JSON of the same form (:func:`same_json_form`, marked
+:attr:`Outcome.undetectable`), which nothing but the manifest can tell from the original.
 """
 from __future__ import annotations
 
@@ -26,7 +28,13 @@ import zipfile
 import numpy as np
 
 from eye_arm_nodes.cores.brain import BRAIN_FILE, EyeArmBrain
-from eye_arm_nodes.cores.memory import EXAMPLES_FILE, FORMAT_VERSION, MANIFEST_FILE, MemoryStore
+from eye_arm_nodes.cores.memory import (
+    EXAMPLES_FILE,
+    FORMAT_VERSION,
+    MANIFEST_FILE,
+    MemoryStore,
+    parse_json,
+)
 from eye_arm_nodes.cores.tinman import REPEAT_FILE, TINMAN_FILE, RepeatBuffer, TinmanMemory
 from fuzzy_core.persistence import read_npz
 
@@ -36,9 +44,11 @@ MODEL_KINDS = ('maxmin_alpha', 'classic')
 MODEL_OPTIONS = {'classic': {'epochs': 30}}
 NPZ_FAULTS = ('bit_flip', 'truncate', 'wrong_dtype', 'absurd_shape', 'non_finite',
               'newer_version', 'missing', 'member_renamed')
+#: A model file's faults: those of every npz, and a NaN in one of its weight arrays.
+MODEL_FAULTS = NPZ_FAULTS + ('nan_weight',)
 JSON_FAULTS = ('bit_flip', 'truncate', 'json_invalid', 'json_wrong_type', 'newer_version',
                'missing')
-FAULTS = tuple(dict.fromkeys(NPZ_FAULTS + JSON_FAULTS))
+FAULTS = tuple(dict.fromkeys(MODEL_FAULTS + JSON_FAULTS))
 #: Verdicts of :class:`Outcome`.
 VERDICTS = ('refused', 'identical', 'changed', 'escaped')
 #: With a manifest, the words a refusal of each file must hold (one of them): the fault.
@@ -53,7 +63,9 @@ MANIFEST_FILE_PHRASES = ('is not valid JSON', 'is not in the canonical form',
 
 def faults_for(name: str) -> tuple[str, ...]:
     """The faults that apply to a file of a generation, by its name."""
-    return NPZ_FAULTS if name.endswith('.npz') else JSON_FAULTS
+    if name.endswith('.npz'):
+        return MODEL_FAULTS if name.startswith('model_') else NPZ_FAULTS
+    return JSON_FAULTS
 
 
 def build_store(root: Path, generations: int = 3, seed: int = 0) -> MemoryStore:
@@ -195,6 +207,19 @@ def _non_finite(arrays: dict, rng: np.random.Generator) -> str:
     return f'{key}[{index}] (flat) set to {bad}'
 
 
+def _nan_weight(arrays: dict, rng: np.random.Generator) -> str:
+    """NaN into one element of a model's weight array (``model/*weight*`` or ``*_W*``)."""
+    floats = [k for k, v in arrays.items() if k.startswith('model/') and
+              v.dtype.kind == 'f' and v.size]
+    weights = [k for k in floats if 'weight' in k or '_W' in k] or floats
+    key = _pick(rng, weights)
+    value = arrays[key].copy()
+    index = int(rng.integers(value.size))
+    value.reshape(-1)[index] = np.nan
+    arrays[key] = value
+    return f'{key}[{index}] (flat) set to nan'
+
+
 def _member_renamed(path: Path, raw: bytes, rng: np.random.Generator) -> str:
     with zipfile.ZipFile(io.BytesIO(raw)) as archive:
         members = {info.filename: archive.read(info) for info in archive.infolist()}
@@ -302,6 +327,8 @@ def corrupt_file(path: Path, fault: str, rng: np.random.Generator) -> str:
             what = _wrong_dtype(arrays, rng)
         elif fault == 'non_finite':
             what = _non_finite(arrays, rng)
+        elif fault == 'nan_weight':
+            what = _nan_weight(arrays, rng)
         else:
             version = FORMAT_VERSION + int(rng.integers(1, 100))
             arrays['format_version'] = np.array(version)
@@ -327,6 +354,41 @@ def corrupt_file(path: Path, fault: str, rng: np.random.Generator) -> str:
 
 
 # ------------------------------------------------------------------------ the runs
+def _same_form(a: object, b: object) -> bool:
+    """Same JSON structure: keys, lengths, types and strings; numbers may differ."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same_form(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(map(_same_form, a, b))
+    if isinstance(a, (int, float)) and not isinstance(a, bool):
+        return True
+    return a == b
+
+
+def same_json_form(original: bytes, damaged: bytes) -> bool:
+    """Whether a damaged JSON file is still valid JSON of the same form as the original.
+
+    Same keys, list lengths, types and strings, only numbers (may) differ: a bit flip in
+    a digit (``0.2551`` to ``0.2571``, an age 3 to 2) gives such a file, whose values are
+    as plausible as those saved. Nothing in the file alone tells it from the original;
+    only its manifest can (:func:`~eye_arm_nodes.cores.memory.verify_generation`).
+
+    Examples
+    --------
+    >>> same_json_form(b'{"age": 3, "kind": "rbf"}', b'{"age": 2, "kind": "rbf"}')
+    True
+    >>> same_json_form(b'{"age": 3, "kind": "rbf"}', b'{"age": 3, "kind": "rbg"}')
+    False
+    """
+    try:
+        parsed = [parse_json(Path('file'), raw) for raw in (original, damaged)]
+    except ValueError:
+        return False
+    return _same_form(*parsed)
+
+
 @dataclass
 class Outcome:
     """What loading the store gave after one corruption.
@@ -344,6 +406,10 @@ class Outcome:
         The refusal (or the escaped exception); '' otherwise.
     previous_loaded : bool
         Whether the generation loaded was the previous one, exactly as saved.
+    undetectable : bool
+        Loaded (not refused) after a bit flip that left valid JSON of the same form as
+        saved, only numbers changed (:func:`same_json_form`): no check of the file alone
+        can tell it from the original, its manifest can.
     """
 
     file: str
@@ -352,6 +418,7 @@ class Outcome:
     verdict: str
     message: str
     previous_loaded: bool
+    undetectable: bool = False
 
     def names_file_and_fault(self, verified: bool) -> bool:
         """Whether the refusal names the file (path within the generation) and the fault."""
@@ -444,6 +511,8 @@ def run(root: Path, n_per_file: int, seed: int = 0, verified: bool = True,
         for i in range(n_per_file):
             fault = faults[i % len(faults)]
             what = corrupt_file(path, fault, rng)
+            same_form = fault == 'bit_flip' and name.endswith('.json') and \
+                same_json_form(original, path.read_bytes())
             try:
                 loaded, digest, messages = store.load_newest(load)
             except Exception as exc:  # noqa: BLE001 - the harness records what escapes
@@ -457,7 +526,8 @@ def run(root: Path, n_per_file: int, seed: int = 0, verified: bool = True,
                     verdict = 'refused' if mine else 'changed'
                 outcomes.append(Outcome(
                     name, fault, what, verdict, ' | '.join(mine),
-                    loaded == previous and digest == expected_previous))
+                    loaded == previous and digest == expected_previous,
+                    same_form and verdict != 'refused'))
             path.write_bytes(original)
     return outcomes
 
@@ -466,7 +536,8 @@ def summary(outcomes: list[Outcome], verified: bool = True) -> dict[tuple[str, s
     """Counts per (file, fault): the verdicts, and ``named`` / ``previous`` for refusals.
 
     ``named``: refusals whose message names the file and the fault; ``previous``: loads
-    that fell back to the previous generation, exactly as saved.
+    that fell back to the previous generation, exactly as saved; ``undetectable``:
+    damaged files of the same form as saved (:attr:`Outcome.undetectable`).
     """
     table: dict[tuple[str, str], Counter] = {}
     for outcome in outcomes:
@@ -475,18 +546,24 @@ def summary(outcomes: list[Outcome], verified: bool = True) -> dict[tuple[str, s
         counts[outcome.verdict] += 1
         counts['named'] += outcome.names_file_and_fault(verified)
         counts['previous'] += outcome.previous_loaded
+        counts['undetectable'] += outcome.undetectable
     return table
+
+
+#: The counts :func:`format_summary` prints after the total.
+COLUMNS = (*VERDICTS, 'named', 'previous', 'undetectable')
 
 
 def format_summary(table: dict[tuple[str, str], Counter]) -> str:
     """The counts of :func:`summary` as a text table, one line per (file, fault)."""
     lines = [f'{"file":24} {"fault":16} {"total":>6} ' +
-             ' '.join(f'{v:>9}' for v in (*VERDICTS, 'named', 'previous'))]
+             ' '.join(f'{v:>12}' for v in COLUMNS)]
     for (name, fault), counts in sorted(table.items()):
         lines.append(f'{name:24} {fault:16} {counts["total"]:6d} ' +
-                     ' '.join(f'{counts[v]:9d}' for v in (*VERDICTS, 'named', 'previous')))
+                     ' '.join(f'{counts[v]:12d}' for v in COLUMNS))
     return '\n'.join(lines)
 
 
 __all__ = ['BRAIN_FILE', 'EXAMPLES_FILE', 'FAULTS', 'MemoLoader', 'Outcome', 'build_store',
-           'corrupt_file', 'faults_for', 'format_summary', 'load_all', 'run', 'summary']
+           'corrupt_file', 'faults_for', 'format_summary', 'load_all', 'run',
+           'same_json_form', 'summary']

@@ -16,11 +16,14 @@ import numpy as np
 from eye_arm_nodes.cores.memory import (
     atomic_write_json,
     atomic_write_npz,
+    check_npz_int,
     load_json_object,
     load_npz,
     read_version,
 )
+from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES
 from eye_arm_nodes.cores.tinman.events import FOLLOW_MODES
+from fuzzy_core.eye_arm import MODEL_KINDS
 
 TINMAN_FILE = 'tinman.json'
 REPEAT_FILE = 'repeat.npz'
@@ -86,6 +89,7 @@ class RepeatBuffer:
     def load(cls, path: Path) -> RepeatBuffer:
         """Read a buffer written by :meth:`save`."""
         data = load_npz(path, ('format_version', 'times', 'commands'))
+        check_npz_int(path, 'format_version', data['format_version'])
         read_version(Path(path), data['format_version'])
         t, c = data['times'], data['commands']
         if t.ndim != 1 or c.ndim != 2:
@@ -138,10 +142,14 @@ class TinmanMemory:
                     not 0 <= value < 2**32:
                 raise ValueError(f'{path}: {name} must be an int in [0, 2**32), got '
                                  f'{value!r}; it is refused')
-        for name in ('model_kind', 'scenario'):
+        for name, accepted in (('model_kind', ('', *MODEL_KINDS)),
+                               ('scenario', SCENARIO_NAMES)):
             if not isinstance(getattr(memory, name), str):
                 raise ValueError(f'{path}: {name} must be a string, got '
                                  f'{getattr(memory, name)!r}; it is refused')
+            if getattr(memory, name) not in accepted:
+                raise ValueError(f'{path}: {name} {getattr(memory, name)!r} is not one of '
+                                 f'{accepted}; it is refused')
         if memory.follow_mode not in FOLLOW_MODES:
             raise ValueError(f'{path}: follow_mode {memory.follow_mode!r} is not one of '
                              f'{FOLLOW_MODES}')
