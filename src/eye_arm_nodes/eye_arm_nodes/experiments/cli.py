@@ -40,6 +40,7 @@ EXPERIMENTS = {
     'live_follow': 'eye_arm_nodes.experiments.live_follow',
     'pose_plans': 'eye_arm_nodes.experiments.pose_plans',
     'self_taught': 'eye_arm_nodes.experiments.self_taught',
+    'self_taught_2d': 'eye_arm_nodes.experiments.self_taught_2d',
 }
 
 
