@@ -173,7 +173,8 @@ def test_a_follow_goal_ends_at_its_duration_with_the_commands_recorded():
     ('idle', {}, "behaviour 'idle' is not run as a goal; accepted: learn, watch, follow, "
                  'repeat, test'),
     ('sleep', {}, "behaviour 'sleep' is not run as a goal"),
-    ('watch', {'poses': 2}, 'a watch goal needs at least 3 poses'),
+    ('watch', {'poses': 2}, 'a watch goal needs 3 to 10000 poses'),
+    ('learn', {'poses': 10001}, 'a learn goal needs 3 to 10000 poses'),
     ('follow', {'duration': -1.0}, 'the duration must be zero or positive'),
     ('repeat', {}, 'nothing to repeat: follow something first'),
     ('learn', {'poses': 5, 'mode': 'sideways'}, "unknown learn mode 'sideways'"),
@@ -253,3 +254,25 @@ def test_a_watch_resumed_where_it_was_cancelled_takes_the_masters_ready_given_me
     other.joints(5.1, commands.to_joint('rtx', pose), np.zeros(2))
     other.tick(5.15)
     assert other.goal_feedback(5.15).phase == 'imitate'
+
+
+def test_a_cancel_during_the_training_after_the_poses_goes_idle_and_says_so():
+    machine = make(n_test=0, model_kind='maxmin_alpha')
+    assert machine.begin_goal(0.0, 'learn', poses=3).success
+    for k in range(3):
+        pose = machine.task.plan[k][0]
+        machine.tick(float(k))
+        machine.joints(k + 0.1, commands.to_joint('rtx', pose), np.zeros(2))
+        call = of(Call, machine.eye(k + 0.2, Eye.OWN, k + 0.15, 'own'))[0]
+        machine.reply(k + 0.3, call.call_id, Reply(True, n_train=k + 1))
+    train = [c for c in of(Call, machine.tick(3.0)) if c.request.SERVICE is Service.TRAIN]
+    assert machine.goal_feedback(3.1).phase == 'train'
+    machine.cancel_goal(3.2)
+    result = machine.take_goal_result()
+    assert result.outcome == CANCELED and (result.poses_done, result.examples_added) == (3, 3)
+    assert result.message.startswith('learn during the training of maxmin_alpha after its 3 '
+                                     'poses (the neuron finishes that training) cancelled')
+    # the training's answer, once it comes, changes nothing: TINMAN stays idle
+    machine.reply(4.0, train[0].call_id, Reply(True, epochs=1))
+    machine.tick(4.1)
+    assert machine.behaviour is Behaviour.IDLE and machine.memory.epoch == 0

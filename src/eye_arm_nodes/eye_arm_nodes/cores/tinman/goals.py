@@ -32,6 +32,7 @@ from eye_arm_nodes.cores.tinman.events import (
     SettingChosen,
 )
 from eye_arm_nodes.cores.tinman.memories import RepeatBuffer
+from eye_arm_nodes.cores.tinman.settings import parameters
 from eye_arm_nodes.cores.tinman.tasks import (
     LivePhase,
     LiveTestTask,
@@ -172,8 +173,10 @@ class GoalBehaviour(MachineBase):
                            + ', '.join(GOAL_BEHAVIOURS)
                            + ' (idle, sleep and wake: the set_behaviour service)')
         teaching = behaviour in (Behaviour.LEARN, Behaviour.WATCH)
-        if teaching and poses and poses < MIN_GOAL_POSES:
-            return refused(f'a {behaviour} goal needs at least {MIN_GOAL_POSES} poses (or 0 '
+        most = int(next(p.value_range[1] for p in parameters(self.scenario.name)
+                        if p.name == 'n_poses'))
+        if teaching and poses and not MIN_GOAL_POSES <= poses <= most:
+            return refused(f'a {behaviour} goal needs {MIN_GOAL_POSES} to {most} poses (or 0 '
                            f'for the n_poses parameter, {self.settings.n_poses}); got {poses}')
         if not duration >= 0.0:
             return refused(f'the duration must be zero or positive, got {duration}')
@@ -265,8 +268,10 @@ class GoalBehaviour(MachineBase):
             return
         outcome = goal.stopping or ABORTED
         what = f'{goal.behaviour}'
-        if isinstance(self.task, TeachTask) and self.task.i < len(self.task.plan) and \
-                self.task.phase is not TeachPhase.TRAIN:
+        if isinstance(self.task, TeachTask) and self.task.phase is TeachPhase.TRAIN:
+            what += (f' during the training of {self.settings.model_kind} after its '
+                     f'{len(self.task.plan)} poses (the neuron finishes that training)')
+        elif isinstance(self.task, TeachTask) and self.task.i < len(self.task.plan):
             what += (f' at pose {self.task.i + 1} of {len(self.task.plan)} (resumes there '
                      f'with {goal.behaviour} of the same plan)')
         if outcome == CANCELED:
