@@ -56,6 +56,9 @@ def check_verified(outcomes: list[corrupt.Outcome], n: int) -> None:
     assert len(outcomes) == n * len(files)
     bad = [o for o in outcomes if not (o.verdict == 'refused' and o.previous_loaded and
                                        o.names_file_and_fault(True))]
+    # a file of another size or content: what reading it alone finds follows
+    bad += [o for o in outcomes if o.file != MANIFEST_FILE and o.fault != 'missing' and
+            ': read alone, it ' not in o.message]
     assert not bad, bad[:5]
     for (name, fault), counts in table.items():
         assert counts['refused'] == counts['named'] == counts['previous'] == \
@@ -137,7 +140,8 @@ def test_a_flip_inside_a_float_that_still_parses_is_caught_by_the_manifest(tmp_p
     assert [p.name for p in candidates] == ['gen-000001']
     assert len(problems) == 1 and problems[0].startswith('generation gen-000002 skipped: ')
     assert 'examples.npz has SHA-256' in problems[0]
-    assert '(its content changed after it was saved)' in problems[0]
+    assert '(its content changed after it was saved): read alone, it is a readable npz file ' \
+        'whose values changed; it is refused' in problems[0]
 
 
 def test_generations_without_manifests_stay_loadable_unless_an_older_one_has_one(tmp_path):
@@ -165,7 +169,8 @@ def test_load_newest_says_which_generation_it_skipped_and_why(tmp_path):
     assert path == gens[1] and digest == corrupt.load_all(gens[1])
     assert messages == [f'generation gen-000003 skipped: {gens[2] / "repeat.npz"} has 0 '
                         f'bytes, MANIFEST.json records {size} (truncated or extended after it '
-                        'was saved); it is refused']
+                        'was saved): read alone, it is not a readable npz file (BadZipFile: '
+                        'File is not a zip file); it is refused']
 
     def refuse_all(gen: Path):
         raise ValueError(f'{gen.name} refused by the loader')

@@ -384,7 +384,9 @@ def verify_generation(directory: Path) -> None:
 
     The message names the file (its path) and the fault: the manifest missing or
     malformed, a listed file missing, of another size (truncated or extended) or of
-    another SHA-256 (its content changed after it was saved).
+    another SHA-256 (its content changed after it was saved), followed for the last two
+    by what reading the file alone finds (:func:`diagnose_file`: unreadable and why, a
+    malformed or newer format version, non-finite values and where, or values changed).
     """
     directory = Path(directory)
     manifest = read_manifest(directory)
@@ -396,12 +398,55 @@ def verify_generation(directory: Path) -> None:
         size, sha = _file_digest(path)
         if size != entry['bytes']:
             raise ValueError(f'{path} has {size} bytes, {MANIFEST_FILE} records '
-                             f'{entry["bytes"]} (truncated or extended after it was saved); '
-                             'it is refused')
+                             f'{entry["bytes"]} (truncated or extended after it was saved): '
+                             f'{diagnose_file(path)}; it is refused')
         if sha != entry['sha256']:
             raise ValueError(f'{path} has SHA-256 {sha[:16]}..., {MANIFEST_FILE} records '
                              f'{entry["sha256"][:16]}... (its content changed after it was '
-                             'saved); it is refused')
+                             f'saved): {diagnose_file(path)}; it is refused')
+
+
+def diagnose_file(path: Path) -> str:
+    """What reading a damaged memory file alone finds in it, for a refusal's message.
+
+    Only the checks every npz or JSON memory file shares (no loader, nothing kept): the
+    file unreadable, its format version malformed or newer, non-finite numbers in its
+    arrays; else that it reads as a file of its kind whose values changed.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        An ``.npz`` or ``.json`` file.
+
+    Returns
+    -------
+    str
+        Beginning with ``read alone, it``.
+    """
+    path = Path(path)
+    try:
+        if path.suffix == '.npz':
+            try:
+                arrays = read_npz(path)
+            except ValueError as exc:
+                return f'read alone, it is not a readable npz file ({exc})'
+            if 'format_version' in arrays:
+                check_npz_int(path.name, 'format_version', arrays['format_version'])
+                read_version(Path(path.name), arrays['format_version'])
+            bad = sorted(k for k, v in arrays.items()
+                         if v.dtype.kind in 'fc' and not np.all(np.isfinite(v)))
+            if bad:
+                return f'read alone, it holds non-finite values in {", ".join(bad)}'
+            return 'read alone, it is a readable npz file whose values changed'
+        data = parse_json(Path(path.name), path.read_bytes())
+        if isinstance(data, dict) and 'format_version' in data:
+            read_version(Path(path.name), data['format_version'])
+        return 'read alone, it is valid JSON whose values changed'
+    except ValueError as exc:
+        found = str(exc).removeprefix(path.name).strip(': ').split('; it is refused')[0]
+        return f'read alone, it {found}'
+    except OSError as exc:
+        return f'read alone, it cannot be read ({exc})'
 
 
 class MemoryStore:
