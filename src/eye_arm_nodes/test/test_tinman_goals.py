@@ -276,3 +276,52 @@ def test_a_cancel_during_the_training_after_the_poses_goes_idle_and_says_so():
     machine.reply(4.0, train[0].call_id, Reply(True, epochs=1))
     machine.tick(4.1)
     assert machine.behaviour is Behaviour.IDLE and machine.memory.epoch == 0
+
+
+def _live_pose(machine, t, pose, misread):
+    """The master takes ``pose`` and rests; the apprentice reads it ``misread`` off."""
+    machine.tick(t)
+    q = commands.to_joint('human', pose)
+    machine.master_joints(q, np.zeros(2))
+    machine.tick(t + 0.05)
+    machine.tick(t + 0.16)
+    assert machine.goal_feedback(t + 0.16).phase == 'read'
+    machine.master_command(t + 0.17, t + 0.06, commands.to_normalized('human', q) + misread)
+    machine.tick(t + 0.2)
+
+
+def test_a_live_test_goal_reports_its_poses_and_a_cancel_gives_the_master_back():
+    from eye_arm_nodes.cores.tinman import MasterMode
+    machine = make(n_poses=12, n_test=3, settle_time=0.1, phase_timeout=5.0)
+    machine.active_model('classic')
+    assert machine.begin_goal(0.0, 'test', 'live').success
+    assert machine.goal_feedback(0.0).phase == 'master_mode'
+    call = of(Call, machine.tick(0.0))[0]
+    machine.reply(0.1, call.call_id, Reply(True, previous='imitate'))
+    machine.tick(0.2)
+    feedback = machine.goal_feedback(0.2)
+    assert (feedback.phase, feedback.pose, feedback.poses) == ('pose', 1, 3)
+    misread = np.array([0.01, -0.02])
+    plan = machine.task.plan.copy()
+    for k in range(3):
+        _live_pose(machine, 1.0 + k, plan[k], misread)
+    machine.tick(4.0)
+    restore = of(Call, machine.tick(4.1))[0]
+    assert restore.request == MasterMode('imitate')
+    machine.reply(4.2, restore.call_id, Reply(True))
+    machine.tick(4.3)
+    result = machine.take_goal_result()
+    assert result.outcome == SUCCEEDED and (result.poses_done, result.poses) == (3, 3)
+    assert result.model_kind == 'classic' and result.joints == ('shoulder', 'elbow')
+    np.testing.assert_allclose(result.rmse_si, np.abs(misread) * np.pi, rtol=1e-9)
+    # cancelled after one pose: the master gets its mode back at once, TINMAN is idle
+    assert machine.begin_goal(10.0, 'test', 'live').success
+    call = of(Call, machine.tick(10.0))[0]
+    machine.reply(10.1, call.call_id, Reply(True, previous='teleop'))
+    machine.tick(10.2)
+    _live_pose(machine, 11.0, plan[0], misread)
+    actions = machine.cancel_goal(12.0)
+    assert [c.request for c in of(Call, actions)] == [MasterMode('teleop')]
+    result = machine.take_goal_result()
+    assert result.outcome == CANCELED and (result.poses_done, result.poses) == (1, 3)
+    assert machine.behaviour is Behaviour.IDLE
