@@ -90,16 +90,21 @@ FIXED_FRACTION = 0.9
 #: Percentile of :func:`geometry.arm_reach` (the session's length scale).
 REACH_PERCENTILE = 90.0
 #: The normalised frame: the reach every session is scaled to (pixels of the 192 x 256
-#: camera image), the resolution of the thinning (half the camera's), the redrawn stroke's
-#: radius (pixels of that resolution).
+#: camera image), the resolution of the thinning (the camera's divided by THIN_SCALE), the
+#: redrawn stroke's radius and an optional Gaussian blur of it (pixels of that resolution).
 REACH_PX = 120.0
-INNER_PX = 66.0
-INNER_PERCENTILE = 5.0
 THIN_SCALE = 2
 STROKE_RADIUS = 2
 STROKE_BLUR = 0.0
+#: Two-constant option of :class:`Normaliser` (off by default): the session's reach at this
+#: low percentile (its most folded postures) goes to INNER_PX.
+INNER_PERCENTILE = 5.0
+INNER_PX = 66.0
 #: The normalised eye.
 EYE_SHAPE = (12, 16)
+#: These settings were fixed on a development seed (100) outside the seeds scored (0-2):
+#: stroke radii 1, 3, 5, blurs 2-8, a 24 x 32 eye and two constants each gave a larger
+#: self-taught-only error on the person there.
 
 
 # ---------------------------------------------------------------- normalisation
@@ -668,6 +673,11 @@ def run(cfg: ExperimentConfig, out: Path) -> Result:
         scales.append({'robot_reach_px': round(norm_s.reach, 3),
                        'person_reach_px': round(norm_p.reach, 3),
                        'k_person_over_robot': round(norm_p.reach / norm_s.reach, 4),
+                       # the most folded postures' reach over the reach: proportions
+                       'robot_inner_over_reach': round(session_scale(
+                           images_s, o_robot, INNER_PERCENTILE) / norm_s.reach, 4),
+                       'person_inner_over_reach': round(session_scale(
+                           images_p, o_person, INNER_PERCENTILE) / norm_p.reach, 4),
                        'robot_fixed_px': int(norm_s.fixed.sum()),
                        'person_fixed_px': int(norm_p.fixed.sum())})
         raw.append(_self_only(Xs_raw, S, Xh_raw, Hh))
@@ -782,9 +792,13 @@ def _claims(res: Result, fig: dict, seeds: tuple[int, ...]) -> None:
               'The model reads its own arm at the held-out poses to within the figure above, '
               'so what is left is the appearance gap the normalisation does not remove: after '
               'one length constant, thinning and a fixed-width redraw, the arms still differ '
-              "in proportions (the person's long hand against the RTX's short gripper: the "
-              "robot's elbow lies farther out, relative to the reach, than the person's), "
-              'which one constant cannot scale away.')
+              "in proportions (the person's long hand against the RTX's short gripper): the "
+              f'reach of the most folded postures ({INNER_PERCENTILE:g}th percentile, about the '
+              'elbow) over the reach is '
+              + ', '.join(f'{s["robot_inner_over_reach"]:.3f}' for s in fig['scales'])
+              + ' for the robot and '
+              + ', '.join(f'{s["person_inner_over_reach"]:.3f}' for s in fig['scales'])
+              + ' for the person, which one constant cannot scale away.')
     if '22' in curves['with_self']:
         w22 = curves['with_self']['22']['mean']
         p22 = curves['person_only']['22']['mean']
@@ -807,7 +821,9 @@ def _claims(res: Result, fig: dict, seeds: tuple[int, ...]) -> None:
                   f'posture {fmt(lab)}.',
                   v22,
                   '' if v22 == 'yes' else
-                  'The normalised eye is the limit: it is the common ground of both arms, and '
-                  f'it carries less than the raw eye (the person\'s {full} examples alone '
-                  'score the raw-eye and normalised-eye figures above); the person\'s labels '
-                  'are the commands they copied, off their posture by the label figure above.')
+                  f'Even all {full} of the person\'s examples alone on the raw eye '
+                  f'({fmt(pr)}) are above the goal for 22: the protocol limits it, as the '
+                  'person\'s labels are the commands they copied, off their posture by '
+                  f'{fmt(lab)}, and the 12 x 16 eye blurs the arm. The normalised eye, the '
+                  'common ground of both arms, carries less than the raw eye for the elbow '
+                  f'({fmt(pf)} with the person\'s {full} alone on it).')
