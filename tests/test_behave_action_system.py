@@ -2,10 +2,11 @@
 
 The graph is brought up as a user would (``ros2 run eye_arm_nodes bringup``); from other
 processes ``ros2 action send_goal --feedback /tinman/behave`` runs a watch of 4 poses (the
-feedback walks pose 1 to 4 of 4, the result says 4 examples stored and the model trained),
-then a watch of 8 poses that a second client's goal cannot interrupt (rejected) and that a
-Ctrl-C of send_goal cancels mid-plan: TINMAN is idle with the examples stored so far, and a
-goal of the same watch later resumes where it stopped and ends with every pose stored.
+feedback walks pose 1 to 4 of 4, the result says 4 examples stored and the model trained);
+a follow until cancelled, during which a second client's goal is rejected, ended by a
+Ctrl-C of send_goal; a watch of 10 poses that a Ctrl-C cancels mid-plan: TINMAN is idle
+with the examples stored so far, and a goal of the same watch later resumes where it
+stopped and ends with every pose stored.
 """
 from __future__ import annotations
 
@@ -46,6 +47,7 @@ def graph(tmp_path_factory):
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+        ros2(env, 'daemon', 'stop', timeout=30)   # the one the ros2 commands started
 
 
 def wait_for(predicate, what, timeout=120.0):
@@ -80,6 +82,33 @@ def result_of(text: str) -> dict:
     return dict(re.findall(r'^\s*(\w+): (.+)$', text.split('Result:')[1], re.MULTILINE))
 
 
+class Sender:
+    """``ros2 action send_goal --feedback`` in the background, its output in a file."""
+
+    def __init__(self, env, out, goal):
+        self.out = out
+        with open(out, 'w') as sink:
+            self.proc = subprocess.Popen([ROS2, 'action', 'send_goal', '--feedback',
+                                          '/tinman/behave', TYPE, goal], env=env,
+                                         stdout=sink, stderr=subprocess.STDOUT)
+
+    def wait(self, predicate, what):
+        wait_for(lambda: predicate(feedback_of(self.out.read_text()))
+                 or self.proc.poll() is not None, what, 90.0)
+        assert self.proc.poll() is None, self.out.read_text()[-3000:]
+
+    def interrupt(self) -> str:
+        """Ctrl-C; the output once send_goal has ended."""
+        self.proc.send_signal(signal.SIGINT)
+        self.proc.wait(timeout=30)
+        return self.out.read_text()
+
+    def kill(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+
+
 def state(env) -> dict:
     out = ros2(env, 'topic', 'echo', '/tinman/state', '--once', timeout=30).stdout
     return dict(re.findall(r'^(\w+): (.*)$', out, re.MULTILINE))
@@ -91,8 +120,7 @@ def test_watch_goals_give_pose_k_of_n_and_a_ctrl_c_cancels_keeping_the_examples(
              and 'first master image received' in log.read_text()
              or proc.poll() is not None, 'the graph to see both arms', 150.0)
     assert proc.poll() is None, log.read_text()[-3000:]
-    wait_for(lambda: 'Action servers: 1' in ros2(env, 'action', 'info', '/tinman/behave',
-                                                 timeout=60).stdout, 'the behave action')
+    # (send_goal waits for the action server itself)
 
     # 1. a watch of 4 poses: pose 1..4 of 4 in the feedback; 3 train and 1 test examples
     done = ros2(env, 'action', 'send_goal', '--feedback', '/tinman/behave', TYPE,
@@ -109,44 +137,45 @@ def test_watch_goals_give_pose_k_of_n_and_a_ctrl_c_cancels_keeping_the_examples(
     assert (result['examples_added'], result['n_train'], result['n_test']) == ('4', '3', '1')
     assert (result['model_kind'], result['epochs']) == ('maxmin_alpha', '1')
 
-    # 2. a watch of 8 poses, cancelled by Ctrl-C once pose 3 is under way; a second
-    # client's goal meanwhile is rejected
-    out = log.parent / 'send_goal.txt'
-    with open(out, 'w') as sink:
-        sender = subprocess.Popen([ROS2, 'action', 'send_goal', '--feedback', '/tinman/behave',
-                                   TYPE, '{behaviour: watch, poses: 8}'], env=env,
-                                  stdout=sink, stderr=subprocess.STDOUT)
+    # 2. a follow until cancelled: a second client's goal meanwhile is rejected, and a
+    # Ctrl-C of send_goal cancels it
+    follow = Sender(env, log.parent / 'follow.txt', '{behaviour: follow}')
     try:
-        wait_for(lambda: any(f.get('pose', 0) >= 3 for f in feedback_of(out.read_text())),
-                 'pose 3 of the watch of 8', 90.0)
+        follow.wait(lambda fb: any(f.get('phase') == 'follow' for f in fb), 'following')
         second = ros2(env, 'action', 'send_goal', '/tinman/behave', TYPE,
-                      '{behaviour: follow}', timeout=60)
+                      '{behaviour: watch, poses: 5}', timeout=60)
         assert 'Goal was rejected.' in second.stdout, second.stdout[-2000:]
-        sender.send_signal(signal.SIGINT)
-        sender.wait(timeout=30)
+        text = follow.interrupt()
     finally:
-        if sender.poll() is None:
-            sender.kill()
-            sender.wait()
-    text = out.read_text()
+        follow.kill()
+    assert 'Goal canceled.' in text, text[-3000:]
+    wait_for(lambda: state(env).get('behaviour') == 'idle', 'TINMAN idle after the follow')
+
+    # 3. a watch of 10 poses, cancelled by Ctrl-C once pose 3 is under way
+    watch = Sender(env, log.parent / 'watch.txt', '{behaviour: watch, poses: 10}')
+    try:
+        watch.wait(lambda fb: any(f.get('pose', 0) >= 3 for f in fb), 'pose 3 of 10')
+        text = watch.interrupt()
+    finally:
+        watch.kill()
     assert 'Canceling goal...' in text and 'Goal canceled.' in text, text[-3000:]
     before = feedback_of(text.split('Canceling goal...')[0])
-    assert {f['poses'] for f in before} == {8}
+    assert {f['poses'] for f in before} == {10}
     stored = max(f['examples_added'] for f in before)
     assert wait_for(lambda: "behave goal 'watch' canceled" in log.read_text(),
                     'the cancel in the log', 30.0)
     now = wait_for(lambda: (lambda s: s if s.get('behaviour') == 'idle' else None)(
         state(env)), 'TINMAN idle after the cancel', 30.0)
     held = int(now['n_train']) + int(now['n_test'])
-    assert 4 + stored <= held < 4 + 8, now           # the examples so far kept, not all 8
+    assert 4 + stored <= held < 4 + 10, now          # the examples so far kept, not all 10
 
-    # 3. the same watch again: it resumes at the pose it was cancelled at and ends with all
+    # 4. the same watch again: it resumes at the pose it was cancelled at and ends with all
     done = ros2(env, 'action', 'send_goal', '/tinman/behave', TYPE, '{behaviour: watch}',
                 timeout=150)
     assert 'Goal finished with status: SUCCEEDED' in done.stdout, done.stdout[-3000:]
-    assert re.search(r"watch resumed at pose [3-8] of 8", log.read_text())
+    assert re.search(r"watch resumed at pose ([3-9]|10) of 10", log.read_text())
     result = result_of(done.stdout)
-    assert int(result['poses_done']) == int(result['poses']) >= 8
-    # 4 of the first watch and 8 of this one (n_test 1: min(1, 8 - 2) = 1 held out)
-    assert (result['n_train'], result['n_test']) == ('10', '2')
+    assert int(result['poses_done']) == int(result['poses']) >= 10
+    # 4 of the first watch and 10 of this one (n_test 1: min(1, 10 - 2) = 1 held out)
+    assert (result['n_train'], result['n_test']) == ('12', '2')
     assert state(env)['behaviour'] == 'idle' and proc.poll() is None

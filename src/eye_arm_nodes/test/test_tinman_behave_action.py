@@ -2,8 +2,9 @@
 
 TINMAN alone (no neuron, no arms): a watch goal sets ``n_poses`` and reports pose 1 of N
 while it waits for the arm, and a cancel leaves TINMAN idle; a second goal is rejected
-while one runs; a follow of a duration succeeds; a goal the machine refuses is aborted with
-the reason. And the interfaces' constants name the machine's behaviours and modes.
+while one runs; a follow of a duration succeeds; a set_behaviour call aborts a running goal;
+a goal the machine refuses is aborted with the reason. And the interfaces' constants name
+the machine's behaviours and modes.
 """
 from __future__ import annotations
 
@@ -45,6 +46,7 @@ def _result(graph, handle, timeout=30.0):
 def test_goals_of_the_tinman_node_give_feedback_cancel_and_reject(graph):
     from action_msgs.msg import GoalStatus
     from apprentice_msgs.action import Behave
+    from apprentice_msgs.srv import SetBehaviour
     from builtin_interfaces.msg import Duration
 
     from eye_arm_nodes.nodes.tinman import Tinman
@@ -79,6 +81,15 @@ def test_goals_of_the_tinman_node_give_feedback_cancel_and_reject(graph):
     assert answer.result.message == 'followed the master for 0.6 s: 0 commands to repeat'
     assert answer.result.elapsed.sec * 1e9 + answer.result.elapsed.nanosec >= 0.6e9
     assert tinman.get_parameter('follow_mode').value == 'closed_loop'
+    # a set_behaviour call while a goal runs switches TINMAN and aborts the goal
+    handle = _send(graph, client, goal(behaviour=goal.BEHAVIOUR_FOLLOW))
+    assert handle.accepted and graph.spin_until(lambda: tinman.machine.goal_running)
+    switched = graph.call(SetBehaviour, '/tinman/set_behaviour', SetBehaviour.Request(
+        behaviour=SetBehaviour.Request.BEHAVIOUR_IDLE))
+    assert switched.success and switched.previous == 'follow'
+    answer = _result(graph, handle)
+    assert answer.status == GoalStatus.STATUS_ABORTED
+    assert answer.result.message == 'follow interrupted by idle'
     # a goal the machine refuses is aborted with the reason
     handle = _send(graph, client, goal(behaviour='sleep'))
     answer = _result(graph, handle)
