@@ -53,7 +53,7 @@ from eye_arm_nodes.experiments.data import (
 from eye_arm_nodes.experiments.geometry import arm_reach
 from eye_arm_nodes.experiments.pose_plans import held_out_poses
 from eye_arm_nodes.experiments.progress import status
-from eye_arm_nodes.experiments.report import Result
+from eye_arm_nodes.experiments.report import NO_FIGURE, Result
 from eye_arm_nodes.experiments.scoring import errors_si, fmt
 from eye_arm_nodes.report.plots import save
 from rtx_sim import SceneOptions, World, commands, poses
@@ -827,3 +827,14 @@ def _claims(res: Result, fig: dict, seeds: tuple[int, ...]) -> None:
                   f'{fmt(lab)}, and the 12 x 16 eye blurs the arm. The normalised eye, the '
                   'common ground of both arms, carries less than the raw eye for the elbow '
                   f'({fmt(pf)} with the person\'s {full} alone on it).')
+    rows = []
+    for b in fig['budgets']:
+        w = curves['with_self'][str(b)]['mean']
+        p = curves['person_only'].get(str(b), {}).get('mean')
+        rows.append(f'{b}: {w[0]:.2f} / {w[1]:.2f}'
+                    + (f' ({p[0]:.2f} / {p[1]:.2f} without)' if p else ''))
+    res.claim("(Not a thesis claim: the curve.) Held-out RMSE on the person's posture, shoulder "
+              "/ elbow (deg), against the number of the person's examples, with the "
+              f'{n_self} self-taught examples (and without them, from 10 examples on).',
+              '; '.join(rows) + f' (mean of {len(seeds)} seeds; each seed in the JSON).',
+              NO_FIGURE)
