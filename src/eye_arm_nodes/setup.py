@@ -32,6 +32,7 @@ setup(
             'tinman = eye_arm_nodes.nodes.tinman:main',
             'recorder = eye_arm_nodes.nodes.recorder:main',
             'arm_state_publisher = eye_arm_nodes.nodes.arm_state_publisher:main',
+            'sim_clock = eye_arm_nodes.nodes.sim_clock:main',
             'bringup = eye_arm_nodes.supervision.bringup:main',
             'apprentice_scenario = eye_arm_nodes.job.apprentice_scenario:main',
             'experiments = eye_arm_nodes.experiments.cli:main',

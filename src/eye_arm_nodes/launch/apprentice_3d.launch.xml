@@ -13,17 +13,29 @@
   <arg name="record" default="false" description="record the run (joint states, commands, TINMAN's state) with the recorder"/>
   <arg name="record_file" default="apprentice_3d.mcap" description="rosbag2 bag directory the recorder writes when record:=true"/>
   <arg name="visualize" default="false" description="also start arm_state_publisher: the arms' URDF on /robot_description and their markers for RViz or Foxglove (optional: its exit does not end the launch)"/>
+  <arg name="use_sim_time" default="false" description="run the graph on the simulated clock (/clock from sim_clock), as fast as the graph keeps up, instead of the wall clock"/>
+  <arg name="real_time_factor" default="0.0" description="with use_sim_time: the most simulated seconds per wall second (0: as fast as the graph keeps up; 1: real time)"/>
   <let name="scenario" value="3d"/>
   <arg name="params" default="$(find-pkg-share eye_arm_nodes)/config/scenario_3d.yaml" description="parameter file of every node (the main job and bringup pass one with their overrides merged in)"/>
   <arg name="record_topics" default="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]" description="topics the recorder records when record:=true"/>
 
+  <!-- the simulated clock, when the graph runs on it (it paces itself by these topics) -->
+  <node pkg="eye_arm_nodes" exec="sim_clock" name="sim_clock" if="$(var use_sim_time)"
+        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <param from="$(var params)"/>
+    <param name="real_time_factor" value="$(var real_time_factor)" type="float"/>
+    <param name="stamped_topics" value="[/apprentice/joint_states, /master/joint_states]"/>
+    <param name="pace_topics" value="[/apprentice/joint_states, /master/joint_states, /master_oblique/camera_info, /master_side/camera_info, /apprentice_oblique/camera_info, /apprentice_side/camera_info]"/>
+  </node>
   <node pkg="eye_arm_nodes" exec="rtx_driver" name="rtx_driver" namespace="apprentice"
         respawn="$(var respawn)" on_exit="shutdown" output="screen">
     <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
   <node pkg="eye_arm_nodes" exec="master_arm" name="master_arm" namespace="master"
         respawn="$(var respawn)" on_exit="shutdown" output="screen">
     <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
   <!-- the cameras, each in the namespace of its own name -->
   <group>
@@ -31,6 +43,7 @@
     <node pkg="eye_arm_nodes" exec="camera" name="master_oblique" respawn="$(var respawn)"
           on_exit="shutdown" output="screen">
       <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="master_oblique"/>
     </node>
   </group>
@@ -39,6 +52,7 @@
     <node pkg="eye_arm_nodes" exec="camera" name="master_side" respawn="$(var respawn)"
           on_exit="shutdown" output="screen">
       <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="master_side"/>
     </node>
   </group>
@@ -47,6 +61,7 @@
     <node pkg="eye_arm_nodes" exec="camera" name="apprentice_oblique"
           respawn="$(var respawn)" on_exit="shutdown" output="screen">
       <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="apprentice_oblique"/>
     </node>
   </group>
@@ -55,27 +70,32 @@
     <node pkg="eye_arm_nodes" exec="camera" name="apprentice_side"
           respawn="$(var respawn)" on_exit="shutdown" output="screen">
       <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="apprentice_side"/>
     </node>
   </group>
   <node pkg="eye_arm_nodes" exec="eye_arm_neuron" name="eye_arm_neuron" namespace="eye_arm"
         respawn="$(var respawn)" on_exit="shutdown" output="screen">
     <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
   <node pkg="eye_arm_nodes" exec="tinman" name="tinman" namespace="tinman"
         respawn="$(var respawn)" on_exit="shutdown" output="screen">
     <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="memory_dir" value="$(var memory_dir)" type="str"/>
     <param name="follow_mode" value="$(var follow_mode)" type="str"/>
   </node>
   <node pkg="eye_arm_nodes" exec="arm_state_publisher" name="arm_state_publisher"
         if="$(var visualize)" output="screen">
     <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="scene" value="3d" type="str"/>
   </node>
   <include file="$(dirname)/recorder.launch.xml" if="$(var record)">
     <arg name="record_file" value="$(var record_file)"/>
     <arg name="record_topics" value="$(var record_topics)"/>
     <arg name="params" value="$(var params)"/>
+    <arg name="use_sim_time" value="$(var use_sim_time)"/>
   </include>
 </launch>

@@ -384,7 +384,9 @@ def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_
     finally:
         os.umask(old)
     lines = report.read_text().splitlines()
-    table = [line.split('|')[1].strip() for line in lines[lines.index('## Timings') + 4:]
+    header = next(i for i in range(lines.index('## Timings'), len(lines))
+                  if lines[i].startswith('| step |'))
+    table = [line.split('|')[1].strip() for line in lines[header + 2:]
              if line.startswith('| ')]
     assert table == order
     assert list(figures['timings']) == order

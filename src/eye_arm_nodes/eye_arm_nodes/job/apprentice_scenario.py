@@ -191,6 +191,16 @@ def parse_args(argv):
                         'run\'s follow)')
     parser.add_argument('--report-only', default='', metavar='RUN_DIR',
                         help='only write the report again from a finished run directory')
+    parser.add_argument('--clock', choices=('sim', 'wall'), default='sim',
+                        help='sim (default): the graph runs on the simulated clock (/clock), '
+                        'as fast as it keeps up, nobody watching live; wall: in real time')
+    parser.add_argument('--real-time-factor', type=float, default=0.0, metavar='F',
+                        help='with --clock sim: at most F simulated seconds per wall second '
+                        '(default 0: as fast as the graph keeps up; 1: real time)')
+    parser.add_argument('--live-real-time-factor', type=float, default=1.0, metavar='F',
+                        help='with --clock sim: the follow and the repeat at most F times real '
+                        'time (default 1: the loop from camera to arm has the latency in '
+                        'simulated time it has in real time; 0: no limit)')
     parser.add_argument('--quiet-nodes', action='store_true',
                         help='do not copy the nodes\' output to the console (logs only)')
     own, _ros_args = split_ros_args(list(argv))   # ros2 run may append --ros-args ...
@@ -243,12 +253,17 @@ def run(args) -> int:
     if args.scenario == '2d':
         overrides['master_arm'] = {'appearance': args.appearance}
         overrides['human_overhead'] = {'appearance': args.appearance}
+    sim = args.clock == 'sim'
     specs = apprentice_graph(GraphOptions(args.scenario, str(memory_dir),
-                                          str(recording) if recording else '', overrides), out)
+                                          str(recording) if recording else '', overrides,
+                                          use_sim_time=sim,
+                                          real_time_factor=args.real_time_factor), out)
     models = [m for m in args.models.split(',') if m]
     timings: dict[str, float] = {}
+    sim_timings: dict[str, float] = {}
     record = RunRecord(args.scenario, out, memory_dir, recording, demo=args.demo,
-                       timings=timings, pose_plan=args.pose_plan)
+                       timings=timings, pose_plan=args.pose_plan, clock=args.clock,
+                       sim_timings=sim_timings)
     say(f'run directory {out}')
     # --quiet-nodes: the nodes' output goes to their logs only (it was echoed unprefixed)
     graph = ProcessGraph(specs, log_dir=out / 'logs', echo=not args.quiet_nodes)
@@ -257,8 +272,25 @@ def run(args) -> int:
     try:
         graph.start()
         say('graph started: ' + ', '.join(s.name for s in specs))
-        client = GraphClient('apprentice_scenario')
+        client = GraphClient('apprentice_scenario', use_sim_time=sim)
         step = time.monotonic()
+        sim_step = [client.now()]
+
+        def live_factor(factor: float) -> None:
+            # the simulated clock's speed limit (sim_clock's real_time_factor)
+            if sim:
+                ok, reason = client.set_parameters('/sim_clock',
+                                                   {'real_time_factor': float(factor)})
+                if not ok:
+                    raise RuntimeError(f'cannot set the clock\'s real-time factor: {reason}')
+
+        def timed(name: str, wall_start: float) -> None:
+            # the wall time of a step, and on the simulated clock its simulated time
+            timings[name] = time.monotonic() - wall_start
+            now = client.now()
+            if sim:
+                sim_timings[name] = now - sim_step[0]
+            sim_step[0] = now
 
         def guard():
             dead = graph.dead()
@@ -271,6 +303,9 @@ def run(args) -> int:
                                   (TrainModel, '/eye_arm/train')], timeout=120.0)
         client.wait_for(lambda: client.state is not None, 60.0, 'TINMAN state')
         timings['start-up'] = time.monotonic() - step
+        if sim:   # simulated time counts from the clock the graph is on once it is up
+            client.wait_for(lambda: client.now() > 0.0, 30.0, 'the simulated clock', guard)
+        sim_step[0] = client.now()
 
         if args.self_taught:   # 0. the robot teaches itself on its own arm
             step = time.monotonic()
@@ -278,7 +313,7 @@ def run(args) -> int:
                 'n_poses': n_poses, 'n_test': n_test, 'pose_seed': 0,
                 'pose_plan': args.pose_plan}, say, guard)
             record.self_taught = taught.n_examples
-            timings['learn (self-taught)'] = time.monotonic() - step
+            timed('learn (self-taught)', step)
 
         # 1. watch: the human imitates the robot over the teaching poses (the neuron learns
         # each example online; its progress is recorded until the trainings are done)
@@ -309,7 +344,7 @@ def run(args) -> int:
         client.spin_for(0.2)   # the joint states after the last ready
         client.record_postures(False)
         record.readies = client.postures.records
-        timings['watch'] = time.monotonic() - step
+        timed('watch', step)
         say(f'watch done: {state.n_train} train + {state.n_test} test examples '
             f'in {timings["watch"]:.0f} s')
 
@@ -335,7 +370,7 @@ def run(args) -> int:
                 record.trained[kind].update(cv_folds=args.cv_folds,
                                             cv_rmse=[float(v) for v in trained.cv_rmse])
                 cv_choice[kind] = float(sum(trained.cv_rmse))
-            timings[f'train {kind}'] = time.monotonic() - step
+            timed(f'train {kind}', step)
             cv_text = f'; CV RMSE {si_text(test.joints, trained.cv_rmse_si)}' \
                 if len(trained.cv_rmse_si) else ''
             say(f'{kind}: {trained.message}{cv_text}; test RMSE '
@@ -359,7 +394,10 @@ def run(args) -> int:
             '' if args.follow_model else ' (lowest CV error on the training examples)'
             if record.follow_by_cv else ' (lowest test error)'))
 
-        # 3. follow a demonstration live, then repeat it
+        # 3. follow a demonstration live, then repeat it (on the simulated clock, at most
+        # --live-real-time-factor times real time: the camera-to-arm loop's latency in
+        # simulated time is its wall latency times the factor)
+        live_factor(args.live_real_time_factor)
         step = time.monotonic()
         client.set_behaviour('follow', args.follow_mode)
         client.wait_behaviour('follow', 30.0, guard)
@@ -379,7 +417,7 @@ def run(args) -> int:
         # the state TINMAN publishes when it stops following holds the final count (the one
         # before it may be a frame or two short)
         n_repeat = client.wait_behaviour('idle', 30.0, guard).n_repeat
-        timings['follow'] = time.monotonic() - step
+        timed('follow', step)
         say(f'follow done: {counted(n_repeat, "command")} buffered')
 
         step = time.monotonic()
@@ -404,15 +442,16 @@ def run(args) -> int:
             say('repeat done')
         else:
             say(f'repeat refused: {response.message}')
-        timings['repeat'] = time.monotonic() - step
+        timed('repeat', step)
 
+        live_factor(args.real_time_factor)
         # 4. sleep: save the memories
         step = time.monotonic()
         client.set_behaviour('sleep')
         client.wait_for(lambda: client.state.behaviour == 'sleep'
                         and client.state.status.startswith('asleep'), 120.0, 'sleep', guard)
         say(client.state.status)
-        timings['sleep'] = time.monotonic() - step
+        timed('sleep', step)
         if recording is not None:
             client.call(Trigger, '/recorder/stop', Trigger.Request(), 30.0)
     except (GraphTimeout, GraphDied, RuntimeError) as exc:

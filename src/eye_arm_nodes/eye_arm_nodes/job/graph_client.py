@@ -17,6 +17,7 @@ from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -47,12 +48,19 @@ class GraphClient:
     ----------
     name : str
         Node name of the client.
+    use_sim_time : bool
+        Take the time from the graph's ``/clock`` (a graph on the simulated clock): then
+        :meth:`now` and :meth:`spin_for` are in simulated seconds; the timeouts of the waits
+        stay in wall seconds.
     """
 
-    def __init__(self, name: str = 'apprentice_client') -> None:
+    def __init__(self, name: str = 'apprentice_client', use_sim_time: bool = False) -> None:
         self.context = Context()
         rclpy.init(context=self.context)
-        self.node = rclpy.create_node(name, context=self.context)
+        # on the graph's clock: the stamps it compares with the graph's are of one clock
+        self.node = rclpy.create_node(name, context=self.context, parameter_overrides=[
+            Parameter('use_sim_time', Parameter.Type.BOOL, bool(use_sim_time))])
+        self.use_sim_time = bool(use_sim_time)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.state: TinmanState | None = None
@@ -124,8 +132,21 @@ class GraphClient:
         self.close()
 
     # ------------------------------------------------------------------ waiting
+    def now(self) -> float:
+        """The client's clock (the graph's, simulated with ``use_sim_time``) in seconds."""
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
     def spin_for(self, seconds: float) -> None:
-        """Process callbacks for ``seconds``."""
+        """Process callbacks for ``seconds`` of the client's clock.
+
+        On the simulated clock the wait also ends after ``10 * seconds + 10`` wall seconds,
+        so that a clock that stops does not hold the client for ever.
+        """
+        if self.use_sim_time:
+            end, wall_end = self.now() + seconds, time.monotonic() + 10.0 * seconds + 10.0
+            while self.now() < end and time.monotonic() < wall_end:
+                self.executor.spin_once(timeout_sec=0.02)
+            return
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))

@@ -40,7 +40,7 @@ from eye_arm_nodes.cores.demonstration import (
     with_lead_in,
 )
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.cores.sim_clock import RealTimeStepper
+from eye_arm_nodes.cores.sim_clock import ClockStepper, node_seconds
 from eye_arm_nodes.nodes.conversions import (
     command_to_array,
     joint_state,
@@ -101,7 +101,7 @@ class MasterArm(Node):
         self.arm = self.scenario.master_arm
         self.joint_names = self.world.joint_names(self.arm)
         self.apprentice_names = self.world.joint_names('apprentice')
-        self.stepper = RealTimeStepper(self.world)
+        self.stepper = ClockStepper(self.world, now=node_seconds(self))
         # the person (or second RTX) who imitates the apprentice: its rules, errors and state
         self.protocol = ImitationProtocol(
             ImitationConfig(master_kind=self.scenario.master_kind, settle_speed=settle_speed,

@@ -21,7 +21,7 @@ from std_msgs.msg import String
 
 from eye_arm_nodes.cores.safety import CommandGate, MotionShaper, Watchdog
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
-from eye_arm_nodes.cores.sim_clock import RealTimeStepper
+from eye_arm_nodes.cores.sim_clock import ClockStepper, node_seconds
 from eye_arm_nodes.nodes.conversions import command_to_array, joint_state
 from eye_arm_nodes.nodes.params import apply_changes, declare
 from eye_arm_nodes.nodes.spin import run_node
@@ -72,7 +72,8 @@ class RtxDriver(Node):
         self.shaper.reset(self.world.joint_positions(self.arm))
         self._commanded = [self.joint_names.index(f'{self.arm}_{j}')
                            for j in ('shoulder', 'elbow', 'zed')[:scenario.n_commands]]
-        self.stepper = RealTimeStepper(_ShapedWorld(self.world, self.arm, self.shaper))
+        self.stepper = ClockStepper(_ShapedWorld(self.world, self.arm, self.shaper),
+                                    now=node_seconds(self))
         self._last_refusal_log: dict[str, float] = {}
 
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)

@@ -65,6 +65,10 @@ class RunRecord:
     pose_plan: str = 'thesis'
     #: training examples of the robot's own arm stored before the watch (``--self-taught``)
     self_taught: int = 0
+    #: the graph's clock: ``sim`` (``/clock``, as fast as the graph keeps up) or ``wall``
+    clock: str = 'wall'
+    #: on the simulated clock, the simulated seconds of each step of :attr:`timings`
+    sim_timings: dict = field(default_factory=dict)
 
 
 def save_record(record: RunRecord) -> Path:
@@ -80,7 +84,8 @@ def save_record(record: RunRecord) -> Path:
         'trained': record.trained, 'follow_model': record.follow_model, 'demo': record.demo,
         'timings': record.timings, 'follow_by_cv': record.follow_by_cv,
         'learning': record.learning, 'readies': record.readies,
-        'pose_plan': record.pose_plan, 'self_taught': record.self_taught}, sort_keys=False)
+        'pose_plan': record.pose_plan, 'self_taught': record.self_taught,
+        'clock': record.clock, 'sim_timings': record.sim_timings}, sort_keys=False)
     return path
 
 
@@ -99,7 +104,51 @@ def load_record(run_dir: Path) -> RunRecord:
         data.get('trained', {}), data.get('follow_model', ''), data.get('demo', ''),
         data.get('timings', {}), bool(data.get('follow_by_cv', False)),
         list(data.get('learning', [])), list(data.get('readies', [])),
-        str(data.get('pose_plan', 'thesis')), int(data.get('self_taught', 0)))
+        str(data.get('pose_plan', 'thesis')), int(data.get('self_taught', 0)),
+        str(data.get('clock', 'wall')), dict(data.get('sim_timings', {})))
+
+
+def real_time_factors(record: RunRecord) -> dict[str, float]:
+    """Simulated seconds per wall second of each timed step (a run on the simulated clock)."""
+    factors = {k: record.sim_timings[k] / v for k, v in record.timings.items()
+               if k in record.sim_timings and v > 0}
+    sim_total = sum(record.sim_timings.values())
+    wall = sum(v for k, v in record.timings.items() if k in record.sim_timings)
+    if record.sim_timings and wall > 0:
+        factors['total'] = sim_total / wall
+    return factors
+
+
+def timings_table(record: RunRecord) -> list[str]:
+    """The report's timings section (Markdown lines).
+
+    Wall time per step, and on the simulated clock the simulated time and the real-time
+    factor of each step.
+    """
+    if record.clock != 'sim' or not record.sim_timings:
+        return ['## Timings', '', 'The graph ran in real time (the wall clock).', '',
+                '| step | wall time (s) |', '|---|---|',
+                *(f'| {k} | {v:.1f} |' for k, v in record.timings.items()), '']
+    factors = real_time_factors(record)
+    sim_total = sum(record.sim_timings.values())
+    lines = ['## Timings', '',
+             'The graph ran on the simulated clock (`/clock` from `sim_clock`, as fast as '
+             f'the graph kept up): {sim_total:.1f} s of simulated time in '
+             f'{sum(v for k, v in record.timings.items() if k != "total"):.1f} s of wall '
+             f'time of its steps, a real-time factor of {factors.get("total", 0.0):.2f}. '
+             'Physics, the person\'s movement times and the protocol are in simulated time.',
+             '', '| step | wall time (s) | simulated time (s) | real-time factor |',
+             '|---|---|---|---|']
+    for k, v in record.timings.items():
+        if k == 'total':
+            lines.append(f'| total | {v:.1f} | {sim_total:.1f} | '
+                         f'{sim_total / v if v > 0 else 0.0:.2f} |')
+        elif k in record.sim_timings:
+            lines.append(f'| {k} | {v:.1f} | {record.sim_timings[k]:.1f} | '
+                         f'{factors.get(k, 0.0):.2f} |')
+        else:
+            lines.append(f'| {k} | {v:.1f} | | |')
+    return [*lines, '']
 
 
 def live_curves(learning: list[dict]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -401,6 +450,8 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
             if brain.memory.count(which):
                 evals[kind][which] = brain.evaluate(which, kind)
     figures: dict = {'scenario': record.scenario, 'timings': record.timings,
+                     'clock': record.clock, 'sim_timings': record.sim_timings,
+                     'real_time_factors': real_time_factors(record),
                      'n_train': brain.memory.count('train'),
                      'n_test': brain.memory.count('test'), 'models': {},
                      'follow_model': record.follow_model, 'demo': record.demo,
@@ -571,9 +622,7 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
                       + '.', '']
         lines += ['![tracking](tracking.png)', '']
     if record.timings:
-        lines += ['## Timings', '', '| step | wall time (s) |', '|---|---|']
-        lines += [f'| {k} | {v:.1f} |' for k, v in record.timings.items()]
-        lines.append('')
+        lines += timings_table(record)
     atomic_write_bytes(out / 'report.md', '\n'.join(lines).encode())
     atomic_write_json(out / 'figures.json', figures, sort_keys=False)
     return out / 'report.md', figures

@@ -1,7 +1,8 @@
 """bringup: start the whole apprentice graph for a scenario, as separate processes.
 
     ros2 run eye_arm_nodes bringup [--scenario 2d|3d] [--memory-dir DIR] [--record FILE]
-                                   [--respawn] [--visualize] [--set NODE.PARAM=VALUE ...]
+                                   [--respawn] [--visualize] [--sim-time]
+                                   [--set NODE.PARAM=VALUE ...]
 
 Every node runs in its own process with the scenario's parameters (``config/``); the
 bringup prints a line when TINMAN's state changes - its behaviour, model, age or follow mode,
@@ -129,6 +130,13 @@ def main(argv=None) -> None:
     parser.add_argument('--visualize', action='store_true',
                         help='also start arm_state_publisher: the arms\' URDF on '
                         '/robot_description and their markers for RViz or Foxglove')
+    parser.add_argument('--sim-time', action='store_true',
+                        help='run the graph on the simulated clock (/clock from sim_clock, '
+                        'use_sim_time): as fast as the graph keeps up, or see '
+                        '--real-time-factor; default: real time')
+    parser.add_argument('--real-time-factor', type=float, default=0.0, metavar='F',
+                        help='with --sim-time: at most F simulated seconds per wall second '
+                        '(0: no limit)')
     parser.add_argument('--respawn', action='store_true',
                         help='start a node that dies again, from a warm spare')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
@@ -140,7 +148,10 @@ def main(argv=None) -> None:
         run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix='apprentice-'))
         specs = apprentice_graph(GraphOptions(args.scenario, args.memory_dir, args.record,
                                               overrides, respawn=args.respawn,
-                                              visualize=args.visualize), run_dir)
+                                              visualize=args.visualize,
+                                              use_sim_time=args.sim_time,
+                                              real_time_factor=args.real_time_factor),
+                                 run_dir)
     except ValueError as exc:
         print(f'bringup: {exc}', file=sys.stderr)
         sys.exit(2)
@@ -155,7 +166,7 @@ def main(argv=None) -> None:
     try:
         graph.start()
         from eye_arm_nodes.job.graph_client import GraphClient
-        client = GraphClient('bringup_progress')
+        client = GraphClient('bringup_progress', use_sim_time=args.sim_time)
         lines = StateLines()
 
         def show_progress() -> bool:

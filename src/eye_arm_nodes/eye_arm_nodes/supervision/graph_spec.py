@@ -65,6 +65,12 @@ class GraphOptions:
         :class:`~eye_arm_nodes.supervision.process_graph.NodeSpec`.
     visualize : bool
         Also start ``arm_state_publisher`` (the arms' descriptions and markers, optional).
+    use_sim_time : bool
+        Run the graph on the simulated clock: ``sim_clock`` publishes ``/clock`` as fast as
+        the graph keeps up, and every node takes its time from it (``use_sim_time``).
+    real_time_factor : float
+        With ``use_sim_time``: the most simulated seconds per wall second (0: no limit but
+        the graph's).
     """
 
     scenario: str = '2d'
@@ -73,6 +79,8 @@ class GraphOptions:
     overrides: dict = field(default_factory=dict)
     respawn: bool = False
     visualize: bool = False
+    use_sim_time: bool = False
+    real_time_factor: float = 0.0
 
 
 def merged_parameters(options: GraphOptions, fqns: dict[str, str]) -> dict:
@@ -160,7 +168,9 @@ def apprentice_graph(options: GraphOptions, run_dir: Path) -> list[NodeSpec]:
     arguments = {'memory_dir': options.memory_dir,
                  'respawn': 'true' if options.respawn else 'false',
                  'record': 'true' if options.record else 'false',
-                 'visualize': 'true' if options.visualize else 'false'}
+                 'visualize': 'true' if options.visualize else 'false',
+                 'use_sim_time': 'true' if options.use_sim_time else 'false',
+                 'real_time_factor': repr(float(options.real_time_factor))}
     if options.record:
         arguments['record_file'] = options.record
     for (node, name), argument in LAUNCH_ARGUMENTS.items():
