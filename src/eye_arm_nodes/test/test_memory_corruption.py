@@ -11,14 +11,14 @@ loaded as a waking graph does.
 * With the manifests (what this program writes), every corruption is refused with a
   message naming the file and the fault, and the previous generation loads, exactly as
   saved.
-* Without manifests (a store written before them), the loaders' own checks refuse every
-  one as well, naming the file and the fault, and the previous generation loads, but for
-  one kind that no check of a file alone can see: a bit flip in a digit of a JSON file
-  that leaves valid JSON of the same form (an age 3 read as 2, an RMSE of 0.2551 as
-  0.2571; ``undetectable`` in the tally). Nothing but ``ValueError``/``OSError`` leaves
-  the loaders. In the npz files the zip layout is checked field by field (each local
-  header against its central entry, no gaps, the fields a writer sets alone as
-  :mod:`zipfile` writes them), so a flipped timestamp or size copy is refused too.
+* Without manifests (a store whose manifests were all lost), the loaders' own checks
+  refuse every one as well, naming the file and the fault, and the previous generation
+  loads. In the npz files the zip layout is checked field by field (each local header
+  against its central entry, no gaps, the fields a writer sets alone as :mod:`zipfile`
+  writes them), so a flipped timestamp or size copy is refused; the JSON files carry the
+  SHA-256 of their values, so a flipped digit that leaves valid JSON (an age 3 read as 2)
+  is refused too. Files written before that field have only their loaders' checks: the
+  ``undetectable`` column counts such digit flips that loaded (none here).
 
 The fast default corrupts each file 60 times, with manifests and without; the full
 1000 per file runs with ``APPRENTICE_RUN_SLOW=1`` (or ``--run-slow`` where the workspace's
@@ -76,20 +76,12 @@ def check_unverified(outcomes: list[corrupt.Outcome]) -> None:
     assert {o.file for o in outcomes} == {'brain.json', 'examples.npz', 'model_classic.npz',
                                           'model_maxmin_alpha.npz', 'repeat.npz',
                                           'tinman.json'}
-    bad = []
-    for outcome in outcomes:
-        if outcome.verdict == 'refused':
-            ok = outcome.names_file_and_fault(False) and outcome.previous_loaded
-        else:   # only what the file alone cannot tell from the original loads
-            ok = outcome.undetectable and outcome.fault == 'bit_flip' and \
-                outcome.verdict in ('identical', 'changed')
-        if not ok:
-            bad.append(outcome)
+    bad = [o for o in outcomes if not (o.verdict == 'refused' and o.previous_loaded and
+                                       o.names_file_and_fault(False))]
     assert not bad, (len(bad), bad[:5])
-    undetectable = sum(o.undetectable for o in outcomes)
-    print(f'{len(outcomes) - undetectable} of {len(outcomes)} refused naming the file and '
-          f'the fault with the previous generation loaded; {undetectable} undetectable '
-          'without a manifest (a digit of a JSON file)')
+    assert {fault for _, fault in table} == set(corrupt.FAULTS)
+    print(f'{len(outcomes)} of {len(outcomes)} refused naming the file and the fault with '
+          'the previous generation loaded')
 
 
 def test_every_corruption_is_refused_naming_file_and_fault_and_the_previous_loads(tmp_path):
@@ -180,3 +172,23 @@ def test_load_newest_says_which_generation_it_skipped_and_why(tmp_path):
     assert messages[1:] == ['generation gen-000002 skipped: gen-000002 refused by the loader',
                             'generation gen-000001 skipped: gen-000001 refused by the loader']
     assert MemoryStore(tmp_path / 'none').load_newest(refuse_all) == (None, None, [])
+
+
+def test_json_memories_carry_their_checksum_and_older_files_still_load(tmp_path):
+    """A changed digit is refused without a manifest; a file without the field loads."""
+    from eye_arm_nodes.cores.memory import CHECKSUM_FIELD, atomic_write_json
+    from eye_arm_nodes.cores.tinman import TinmanMemory
+
+    path = tmp_path / 'tinman.json'
+    TinmanMemory(age=3, epoch=7, model_kind='classic').save(path)
+    data = json.loads(path.read_text())
+    assert len(data[CHECKSUM_FIELD]) == 64
+    assert TinmanMemory.load(path) == TinmanMemory(age=3, epoch=7, model_kind='classic')
+    path.write_text(path.read_text().replace('"age": 3', '"age": 2'))
+    with pytest.raises(ValueError, match=f'{path}: its values and its {CHECKSUM_FIELD} do '
+                                         'not match'):
+        TinmanMemory.load(path)
+    del data[CHECKSUM_FIELD]                 # written before the field: its checks alone
+    atomic_write_json(path, {**data, 'age': 2})
+    assert TinmanMemory.load(path).age == 2
+    assert corrupt.same_json_form(b'{"age": 3}', b'{"age": 2}')

@@ -15,7 +15,13 @@ import time
 
 import numpy as np
 
-from eye_arm_nodes.cores.memory import ExampleMemory, atomic_write_json, load_json_object
+from eye_arm_nodes.cores.memory import (
+    CHECKSUM_FIELD,
+    ExampleMemory,
+    atomic_write_json,
+    load_json_object,
+    verify_json_checksum,
+)
 from eye_arm_nodes.cores.online import OnlineLearner
 from fuzzy_core.eye_arm import MODEL_KINDS, FitProgress, cross_validate, make_model
 from fuzzy_core.persistence import load_model, save_model
@@ -28,7 +34,7 @@ JOINT_SPANS_SI = {j: commands.joint_span(j, 'si') for j in ('shoulder', 'elbow')
 BRAIN_FILE = 'brain.json'
 #: The fields of :data:`BRAIN_FILE`, as :meth:`EyeArmBrain.save` writes them.
 BRAIN_FIELDS = ('format_version', 'joints', 'active', 'models', 'epochs_total', 'histories',
-                'eye')
+                'eye', CHECKSUM_FIELD)
 #: Longest wait of a training for the background refit of the same kind and examples (s);
 #: after it the training fits on its own.
 REFIT_WAIT_S = 600.0
@@ -385,7 +391,7 @@ class EyeArmBrain:
             'format_version': 1, 'joints': list(self.joints), 'active': self.active,
             'models': sorted(self.models), 'epochs_total': self.epochs_total,
             'histories': {k: v for k, v in self.histories.items() if k in self.models},
-            'eye': [self.eye.rows, self.eye.cols]})
+            'eye': [self.eye.rows, self.eye.cols]}, checksum=True)
 
     def load(self, directory: Path) -> None:
         """Replace examples and models by those saved in ``directory`` (all or nothing)."""
@@ -438,6 +444,7 @@ class EyeArmBrain:
         for kind in kinds:
             loaded = load_model(directory / f'model_{kind}.npz')
             models[kind] = loaded[0] if isinstance(loaded, tuple) else loaded
+        verify_json_checksum(path, state)
         self.memory, self.models = memory, models
         self.active = active if active in models else ''
         self.epochs_total = epochs_total

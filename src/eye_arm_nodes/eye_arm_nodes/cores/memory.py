@@ -41,7 +41,12 @@ EXAMPLES_FILE = 'examples.npz'
 MANIFEST_FILE = 'MANIFEST.json'
 
 
-def atomic_write_json(path: Path, obj: Any, sort_keys: bool = True) -> None:
+#: The field of a JSON memory file that holds the SHA-256 of its other fields.
+CHECKSUM_FIELD = 'sha256'
+
+
+def atomic_write_json(path: Path, obj: Any, sort_keys: bool = True,
+                      checksum: bool = False) -> None:
     """Write ``obj`` as JSON atomically.
 
     Parameters
@@ -52,8 +57,55 @@ def atomic_write_json(path: Path, obj: Any, sort_keys: bool = True) -> None:
     sort_keys : bool, optional
         Sort the keys of every object (True, the default for the memory files), or keep
         the order the dicts were filled in (a report's table order).
+    checksum : bool, optional
+        Add :data:`CHECKSUM_FIELD` to the object ``obj`` (:func:`json_checksum`), which
+        :func:`verify_json_checksum` checks when the file is read, so that a changed
+        digit is refused even without the generation's manifest.
     """
+    if checksum:
+        obj = {**obj, CHECKSUM_FIELD: json_checksum(obj)}
     atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=sort_keys) + '\n').encode())
+
+
+def json_checksum(obj: dict) -> str:
+    """SHA-256 of the canonical JSON text of ``obj`` without :data:`CHECKSUM_FIELD`.
+
+    The text is compact with sorted keys (floats as their shortest repr), so the object
+    parsed back from the file gives the same text and the same digest.
+
+    Examples
+    --------
+    >>> json_checksum({'age': 3}) == json_checksum({'age': 3, CHECKSUM_FIELD: 'x'})
+    True
+    >>> json_checksum({'age': 3}) == json_checksum({'age': 2})
+    False
+    """
+    rest = {k: v for k, v in obj.items() if k != CHECKSUM_FIELD}
+    text = json.dumps(rest, sort_keys=True, separators=(',', ':'))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def verify_json_checksum(path: Path, data: dict) -> None:
+    """Refuse a JSON memory whose values do not give back its :data:`CHECKSUM_FIELD`.
+
+    A file written before checksums (no such field) passes: its loader's own checks are
+    all there is for it. Loaders call this last, after their checks of versions and
+    types, so that those faults are named as such.
+
+    Raises
+    ------
+    ValueError
+        Naming the file and the fault (a malformed checksum, or values changed).
+    """
+    if CHECKSUM_FIELD not in data:
+        return
+    stored = data[CHECKSUM_FIELD]
+    if not _is_sha256(stored):
+        raise ValueError(f'{path}: {CHECKSUM_FIELD} must be 64 lowercase hex digits, got '
+                         f'{stored!r}; it is refused')
+    if stored != json_checksum(data):
+        raise ValueError(f'{path}: its values and its {CHECKSUM_FIELD} do not match (a value '
+                         'changed after it was saved); it is refused')
 
 
 def atomic_write_npz(path: Path, **arrays: np.ndarray) -> None:

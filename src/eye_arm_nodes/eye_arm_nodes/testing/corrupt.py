@@ -11,9 +11,11 @@ back before the next one.
 With ``verified=True`` the generations keep their manifests (what this program writes);
 with ``verified=False`` the manifests are removed first, as in a store written before
 manifests existed, so that only the loaders' own checks stand between a fault and the
-graph. Those refuse every fault but one kind: a bit flip in a digit of a JSON file that
-leaves valid JSON of the same form (:func:`same_json_form`, marked
-:attr:`Outcome.undetectable`), which nothing but the manifest can tell from the original.
+graph. The JSON memory files carry the SHA-256 of their own values
+(:data:`~eye_arm_nodes.cores.memory.CHECKSUM_FIELD`); in a file written before they did, a
+bit flip in a digit that leaves valid JSON of the same form (:func:`same_json_form`) is
+what nothing but a manifest can tell from the original: such a load is marked
+:attr:`Outcome.undetectable`.
 """
 from __future__ import annotations
 

@@ -14,12 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from eye_arm_nodes.cores.memory import (
+    CHECKSUM_FIELD,
     atomic_write_json,
     atomic_write_npz,
     check_npz_int,
     load_json_object,
     load_npz,
     read_version,
+    verify_json_checksum,
 )
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES
 from eye_arm_nodes.cores.tinman.events import FOLLOW_MODES
@@ -125,17 +127,17 @@ class TinmanMemory:
 
     def save(self, path: Path) -> None:
         """Write as JSON atomically."""
-        atomic_write_json(path, asdict(self))
+        atomic_write_json(path, asdict(self), checksum=True)
 
     @classmethod
     def load(cls, path: Path) -> TinmanMemory:
         """Read and check a JSON memory; ``ValueError`` for a refused file."""
         path = Path(path)
         data = load_json_object(path)
-        unknown = set(data) - set(cls.__dataclass_fields__)
+        unknown = set(data) - set(cls.__dataclass_fields__) - {CHECKSUM_FIELD}
         if unknown:
             raise ValueError(f'{path} has unknown fields {sorted(unknown)}; it is refused')
-        memory = cls(**data)
+        memory = cls(**{k: v for k, v in data.items() if k != CHECKSUM_FIELD})
         for name in ('age', 'epoch'):  # they go into uint32 fields of TinmanState
             value = getattr(memory, name)
             if isinstance(value, bool) or not isinstance(value, int) or \
@@ -153,4 +155,5 @@ class TinmanMemory:
         if memory.follow_mode not in FOLLOW_MODES:
             raise ValueError(f'{path}: follow_mode {memory.follow_mode!r} is not one of '
                              f'{FOLLOW_MODES}')
+        verify_json_checksum(path, data)
         return memory
