@@ -2,7 +2,7 @@
 
 Run (in the workspace environment, ``. scripts/env.sh``)::
 
-    python bench/bench_graph.py [--poses 97] [--follow-seconds 20] [--json out.json]
+    python bench/bench_graph.py [--poses 97] [--follow-seconds 20] [--sim-time] [--json out.json]
 
 The whole 2D graph runs as separate processes over DDS, as ``bringup`` starts it. The bench
 
@@ -40,6 +40,8 @@ import numpy as np  # noqa: E402
 THESIS_SAMPLE_RATE = 1.0      # Hz: one image-command sample per finished move
 THESIS_LEARNING = 300.0       # s: "under five minutes" for the 97 poses
 GOAL_RATE, GOAL_P95, GOAL_LEARNING = 15.0, 0.050, 60.0
+#: Issue 22: the watch of 97 poses in at most this many wall seconds on the simulated clock.
+GOAL_SIM_WATCH = 15.0
 #: Looser settle detection (``--tuned``): rest is judged at 0.05 rad/s for 50 ms (as the
 #: scenario files do) and a pose is reached within 0.02 rad (1.1 degrees, a quarter of the
 #: person's imitation error) instead of 0.01 rad.
@@ -126,7 +128,7 @@ def breakdown(sent, done, joints, pos_tol: float = 0.01, vel_tol: float = 0.03) 
 
 
 def run_graph(n_poses: int, follow_seconds: float, echo: bool,
-              extra: dict | None = None) -> dict:
+              extra: dict | None = None, sim_time: bool = False) -> dict:
     from apprentice_msgs.msg import ArmCommand, ImitationDone
     from sensor_msgs.msg import JointState
 
@@ -144,8 +146,8 @@ def run_graph(n_poses: int, follow_seconds: float, echo: bool,
     out: dict = {'run_dir': str(run_dir), 'overrides': overrides}
     with harness.ros_domain(8):
         graph = harness.start_graph(run_dir, harness.NODES_2D, overrides, str(memory),
-                                    echo=echo)
-        client = GraphClient('bench_graph')
+                                    echo=echo, use_sim_time=sim_time)
+        client = GraphClient('bench_graph', use_sim_time=sim_time)
         try:
             for key, fqn in harness.FQN_2D.items():
                 harness.wait_until(lambda f=fqn: harness.node_answers(client, f, 5.0),
@@ -153,7 +155,10 @@ def run_graph(n_poses: int, follow_seconds: float, echo: bool,
             sent = harness.TopicLog(client, ArmCommand, '/apprentice/command')
             done = harness.TopicLog(client, ImitationDone, '/master/imitation_done')
             joints = harness.TopicLog(client, JointState, '/apprentice/joint_states')
-            t0 = time.monotonic()
+            if sim_time:
+                harness.wait_until(lambda: client.now() > 0.0, 30.0, 'the simulated clock',
+                                   client=client, graph=graph)
+            t0, sim0 = time.monotonic(), client.now()
             assert client.set_behaviour('watch').success
             harness.wait_until(lambda: client.state is not None and
                                client.state.behaviour == 'idle' and
@@ -161,13 +166,18 @@ def run_graph(n_poses: int, follow_seconds: float, echo: bool,
                                'TINMAN to watch and train', client=client, graph=graph,
                                poll=0.1)
             out['learning'] = time.monotonic() - t0
+            out['learning_simulated'] = client.now() - sim0
             out['examples'] = client.state.n_train + client.state.n_test
             out['status'] = client.state.status
             out['per_pose'] = out['learning'] / max(out['examples'], 1)
             out.update(breakdown(sent, done, joints))
             for log in (sent, done, joints):
                 client.node.destroy_subscription(log.sub)
-            # follow with both cameras rendering
+            # follow with both cameras rendering (on the simulated clock, in real time, as
+            # the main job does: the loop's latency is then what it is in real time)
+            if sim_time:
+                ok, reason = client.set_parameters('/sim_clock', {'real_time_factor': 1.0})
+                assert ok, reason
             image_stamps: list[float] = []
             client.node.create_subscription(
                 ArmCommand, '/eye_arm/master_command',
@@ -206,6 +216,9 @@ def main(argv=None) -> int:
     parser.add_argument('--echo', action='store_true', help='show the nodes\' output')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
                         help='override a node parameter, e.g. master_arm.settle_time=0.05')
+    parser.add_argument('--sim-time', action='store_true',
+                        help='run the graph on the simulated clock (sim_clock): the watch as '
+                        'fast as the graph keeps up, the follow in real time')
     parser.add_argument('--tuned', action='store_true',
                         help='use the faster settle detection and person (see OPERATIONS.md)')
     args = parser.parse_args(argv)
@@ -216,7 +229,7 @@ def main(argv=None) -> int:
     print(f'[bench] floor of one frame (this process): render {floor["render"] * 1e3:.1f} ms '
           f'+ eye {floor["eye"] * 1e3:.2f} ms + inference {floor["inference"] * 1e3:.2f} ms '
           f'= {floor["step"] * 1e3:.1f} ms ({1 / floor["step"]:.0f} Hz)', flush=True)
-    graph = run_graph(args.poses, args.follow_seconds, args.echo, extra)
+    graph = run_graph(args.poses, args.follow_seconds, args.echo, extra, args.sim_time)
     if extra:
         print(f'[bench] parameters changed: {extra}')
     rate, p50, p95 = graph['follow_rate'], graph['latency_p50'], graph['latency_p95']
@@ -235,7 +248,14 @@ def main(argv=None) -> int:
           f'({THESIS_LEARNING:.0f} s) {learning / THESIS_LEARNING:.2f}; / floor (one frame a '
           f'pose) {learning / floor_learning:.0f}; goal <= {GOAL_LEARNING:.0f} s: '
           f'{"met" if learning <= GOAL_LEARNING else "NOT met"}')
-    print(f'[bench] where a pose\'s time goes: robot moves and comes to rest '
+    if args.sim_time:
+        sim = graph['learning_simulated']
+        print(f'[bench] on the simulated clock: the watch took {sim:.1f} s of simulated time '
+              f'in {learning:.1f} s of wall time (real-time factor {sim / learning:.2f}); goal '
+              f'<= {GOAL_SIM_WATCH:.0f} s wall: '
+              f'{"met" if learning <= GOAL_SIM_WATCH else "NOT met"}')
+    print('[bench] where a pose\'s time goes' + (' (simulated s)' if args.sim_time else '')
+          + ': robot moves and comes to rest '
           f'{graph["move"]:.2f} s, the person imitates until ready {graph["imitate"]:.2f} s, '
           f'look and store {graph["look"]:.2f} s')
     print(f'[bench] {graph["status"]}; nodes dead: {graph["dead"] or "none"}; logs in '

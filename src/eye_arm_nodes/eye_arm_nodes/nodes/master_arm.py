@@ -46,6 +46,7 @@ from eye_arm_nodes.nodes.conversions import (
     joint_state,
     joint_state_positions,
     seconds_to_stamp,
+    stamp_to_seconds,
 )
 from eye_arm_nodes.nodes.params import declare
 from eye_arm_nodes.nodes.spin import run_node
@@ -114,8 +115,11 @@ class MasterArm(Node):
         self.state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self.done_pub = self.create_publisher(ImitationDone, 'imitation_done', 10)
         self.status_pub = self.create_publisher(String, 'status', 10)
+        # every joint state, at its stamp: a move that takes a few of them is seen even when
+        # this process is slow to take them (on the simulated clock, running faster than
+        # real time, a short move lasts a few milliseconds of wall time)
         self.create_subscription(JointState, '/apprentice/joint_states', self.on_apprentice,
-                                 1)   # the newest posture is what the person sees
+                                 100)
         self.create_subscription(ArmCommand, 'command', self.on_command, 10)
         self.create_subscription(JointTrajectory, 'trajectory', self.on_trajectory, 10)
         self.create_service(SetBehaviour, 'set_mode', self.on_set_mode)
@@ -133,7 +137,9 @@ class MasterArm(Node):
         try:
             q = joint_state_positions(msg, self.apprentice_names)
             speed = np.abs(np.asarray(msg.velocity, dtype=float)).max() if msg.velocity else 0.0
-            self.protocol.observe_apprentice(self._now(), q, speed)
+            # the time the posture was the robot's (its stamp), not the time it is taken in
+            t = stamp_to_seconds(msg.header.stamp)
+            self.protocol.observe_apprentice(t if t > 0.0 else self._now(), q, speed)
         except ValueError as exc:
             self.get_logger().warning(f'dropped apprentice joint state: {exc}',
                                       throttle_duration_sec=5.0)
