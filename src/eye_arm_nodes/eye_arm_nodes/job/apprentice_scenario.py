@@ -25,6 +25,13 @@ from eye_arm_nodes.cores.brain import counted, si_text
 from eye_arm_nodes.cores.demonstration import LEAD_IN
 from eye_arm_nodes.cores.scenarios import get_scenario
 from eye_arm_nodes.cores.tinman.follow import REPLAYING
+from eye_arm_nodes.job.faults import (
+    FaultInjector,
+    fault_schedule,
+    parse_interval,
+    subscribe,
+    surviving,
+)
 from eye_arm_nodes.report.run_report import (
     RunRecord,
     Segment,
@@ -201,10 +208,23 @@ def parse_args(argv):
                         help='with --clock sim: the follow and the repeat at most F times real '
                         'time (default 1: the loop from camera to arm has the latency in '
                         'simulated time it has in real time; 0: no limit)')
+    parser.add_argument('--faults', action='store_true',
+                        help='kill (SIGKILL) a random node (driver, master, a camera, neuron, '
+                        'TINMAN) every --fault-interval s of wall time for the whole run; the '
+                        'graph respawns it, the job goes on and checks that every example '
+                        'was stored; the report lists each fault (job/faults.py)')
+    parser.add_argument('--fault-interval', default='10,20', metavar='LOW,HIGH',
+                        help='with --faults: seconds between kills, uniform (default 10,20)')
+    parser.add_argument('--fault-seed', type=int, default=0, metavar='S',
+                        help='with --faults: seed of the faults\' times and nodes')
     parser.add_argument('--quiet-nodes', action='store_true',
                         help='do not copy the nodes\' output to the console (logs only)')
     own, _ros_args = split_ros_args(list(argv))   # ros2 run may append --ros-args ...
     args = parser.parse_args(own)                 # a mistyped option is refused
+    try:
+        args.fault_interval = parse_interval(args.fault_interval)
+    except ValueError as exc:
+        parser.error(f'--fault-interval: {exc}')
     if args.cv_folds < 0 or args.cv_folds == 1:
         parser.error(f'--cv-folds must be 0 (none) or at least 2, got {args.cv_folds}')
     if args.self_taught < 0 or args.self_taught == 1:
@@ -250,25 +270,33 @@ def run(args) -> int:
                                    'online_cv_folds': args.cv_folds or 5}
     if recording is not None:
         overrides['recorder'] = {'topics': recorded_topics(args.scenario)}
+    if args.faults:
+        # a killed neuron replays its journal of examples; TINMAN sends an unanswered one
+        # again, and keeps its place in the watch in its memory directory
+        overrides['eye_arm_neuron']['example_journal'] = str(out / 'journal' / 'examples.jsonl')
+        overrides['tinman']['survive_restarts'] = True
     if args.scenario == '2d':
         overrides['master_arm'] = {'appearance': args.appearance}
         overrides['human_overhead'] = {'appearance': args.appearance}
     sim = args.clock == 'sim'
     specs = apprentice_graph(GraphOptions(args.scenario, str(memory_dir),
                                           str(recording) if recording else '', overrides,
-                                          use_sim_time=sim,
+                                          respawn=args.faults, use_sim_time=sim,
                                           real_time_factor=args.real_time_factor), out)
     models = [m for m in args.models.split(',') if m]
     timings: dict[str, float] = {}
     sim_timings: dict[str, float] = {}
     record = RunRecord(args.scenario, out, memory_dir, recording, demo=args.demo,
                        timings=timings, pose_plan=args.pose_plan, clock=args.clock,
-                       sim_timings=sim_timings)
+                       sim_timings=sim_timings, faults=[] if args.faults else None,
+                       poses_asked=n_poses)
     say(f'run directory {out}')
     # --quiet-nodes: the nodes' output goes to their logs only (it was echoed unprefixed)
     graph = ProcessGraph(specs, log_dir=out / 'logs', echo=not args.quiet_nodes)
     install_signal_handlers(graph)
-    client = None
+    client = injector = None
+    phase = ['start-up']
+    dead_since: dict[str, float] = {}
     try:
         graph.start()
         say('graph started: ' + ', '.join(s.name for s in specs))
@@ -295,8 +323,56 @@ def run(args) -> int:
         def guard():
             dead = graph.dead()
             required = [s.name for s in specs if s.required]
+            if args.faults:   # respawned: dead only between a kill and its respawn
+                now = time.monotonic()
+                for name in list(dead_since):
+                    if name not in dead:
+                        del dead_since[name]
+                for name in dead:
+                    dead_since.setdefault(name, now)
+                dead = [n for n in dead if now - dead_since[n] > 30.0]
             if any(name in required for name in dead):
                 raise GraphDied(dead[0], graph.poll()[dead[0]], graph.output(dead[0])[-20:])
+
+        def settle():
+            # after a kill: until the graph hears every killed node again
+            if injector is not None:
+                try:
+                    client.wait_for(injector.settled, 60.0, 'the graph to resume', guard)
+                except GraphTimeout as exc:
+                    say(f'faults: {exc}; going on')
+                client.spin_for(0.5)
+
+        def survive(call, nodes, what):
+            # without faults: call once; with them, again when a node it needs was killed
+            if injector is None:
+                return call(lambda: None)
+            return surviving(call, injector, nodes, settle, say, (GraphTimeout,), what)
+
+        def killed_since(nodes):
+            # a predicate: has a node of nodes been killed since now
+            before = injector.respawns(nodes) if injector is not None else None
+            return lambda: injector is not None and injector.respawns(nodes) != before
+
+        def until_done(ask, started, done, nodes, timeout, what, on_tick=guard):
+            # with faults: ask, wait for it to start and be done; asked again when TINMAN
+            # left it undone (stopped, or killed and respawned)
+            for attempt in range(1, 41):
+                killed = killed_since(nodes)
+                survive(lambda tick: ask(), ('tinman',), f'{what} request')
+                try:
+                    client.wait_for(lambda k=killed: started() or done() or k(), 30.0,
+                                    f'{what} to start', on_tick)
+                    client.wait_for(lambda k=killed: done() or k() or not started(), timeout,
+                                    what, on_tick)
+                except GraphTimeout as exc:
+                    say(f'{what}: {exc}')
+                if done():
+                    return
+                say(f'{what} interrupted ({client.state.status}); asked again once the '
+                    f'graph has resumed (attempt {attempt + 1})')
+                settle()
+            raise RuntimeError(f'{what} could not be completed')
 
         client.wait_for_services([(SetBehaviour, '/tinman/set_behaviour'),
                                   (SetBehaviour, '/master/set_mode'),
@@ -306,6 +382,16 @@ def run(args) -> int:
         if sim:   # simulated time counts from the clock the graph is on once it is up
             client.wait_for(lambda: client.now() > 0.0, 30.0, 'the simulated clock', guard)
         sim_step[0] = client.now()
+        if args.faults:
+            cameras = [s.name for s in specs if s.executable == 'camera']
+            injector = FaultInjector(graph, fault_schedule(args.fault_seed, args.fault_interval,
+                                                           cameras), t_start, say,
+                                     lambda: phase[0])
+            fault_subs = subscribe(client.node, injector, cameras)
+            injector.start()
+            say(f'faults: a node killed every {args.fault_interval[0]:g}-'
+                f'{args.fault_interval[1]:g} s (seed {args.fault_seed}), '
+                f'{len(fault_subs)} topics watched')
 
         if args.self_taught:   # 0. the robot teaches itself on its own arm
             step = time.monotonic()
@@ -318,11 +404,13 @@ def run(args) -> int:
         # 1. watch: the human imitates the robot over the teaching poses (the neuron learns
         # each example online; its progress is recorded until the trainings are done)
         step = time.monotonic()
+        phase[0] = 'watch'
         client.record_learning = True
         client.record_postures(True)   # the person's posture at each example
-        response = client.set_behaviour('watch')
-        if not response.success:
-            raise RuntimeError(f'watch refused: {response.message}')
+        if not args.faults:
+            response = client.set_behaviour('watch')
+            if not response.success:
+                raise RuntimeError(f'watch refused: {response.message}')
         say(f'watch: {n_poses} poses ({n_test} held out, {args.pose_plan} plan); the master '
             'imitates the apprentice')
         last = [-1.0, time.monotonic()]
@@ -337,9 +425,19 @@ def run(args) -> int:
                 say('watch ' + progress_bar(p) + f'  {client.state.status}')
                 last[:] = [p, time.monotonic()]
 
-        client.wait_for(lambda: client.state.behaviour == 'watch', 30.0, 'watch to start',
-                        show_progress)
-        client.wait_behaviour('idle', timeout=30.0 * n_poses, on_tick=show_progress)
+        if not args.faults:
+            client.wait_for(lambda: client.state.behaviour == 'watch', 30.0,
+                            'watch to start', show_progress)
+            client.wait_behaviour('idle', timeout=30.0 * n_poses, on_tick=show_progress)
+        else:
+            def ask_watch():
+                response = client.set_behaviour('watch', timeout=10.0)
+                if not response.success:
+                    raise RuntimeError(f'watch refused: {response.message}')
+            until_done(ask_watch, lambda: client.state.behaviour == 'watch',
+                       lambda: client.state.behaviour == 'idle'
+                       and client.state.status.startswith('watch done'), ('tinman',),
+                       30.0 * n_poses, 'watch', show_progress)
         state = client.state
         client.spin_for(0.2)   # the joint states after the last ready
         client.record_postures(False)
@@ -352,17 +450,26 @@ def run(args) -> int:
         results, cv_choice = {}, {}
         for kind in models:
             step = time.monotonic()
+            phase[0] = f'train {kind}'
             options = {'epochs': args.epochs} if kind == 'classic' else {}
             say(f'{kind}: training' + (f' after a {args.cv_folds}-fold cross-validation'
                                        if args.cv_folds else ''))
             beat = Heartbeat(f'{kind}: training')
-            trained = client.train(kind, options, timeout=1800.0, cv_folds=args.cv_folds,
-                                   on_tick=lambda b=beat: (guard(), b()))
-            guard()
+
+            def train_and_test(tick, kind=kind, options=options, beat=beat):
+                trained = client.train(kind, options, timeout=1800.0, cv_folds=args.cv_folds,
+                                       on_tick=lambda: (tick(), guard(), beat()))
+                guard()
+                if not trained.success:
+                    return trained, None
+                test = client.evaluate('test', timeout=20.0 if args.faults else 60.0)
+                tick()    # a neuron killed meanwhile took the model with it: again
+                return trained, test
+
+            trained, test = survive(train_and_test, ('eye_arm_neuron',), f'{kind}: training')
             if not trained.success:
                 say(f'{kind}: training failed: {trained.message}')
                 continue
-            test = client.evaluate('test')
             results[kind] = test
             record.trained[kind] = {'epochs': int(trained.epochs),
                                     'duration': float(trained.duration)}
@@ -385,8 +492,19 @@ def run(args) -> int:
         follow_model = args.follow_model or (
             min(cv_choice, key=cv_choice.get) if record.follow_by_cv
             else min(results, key=lambda k: sum(results[k].rmse)))
-        ok, reason = client.set_string_parameter('/eye_arm/eye_arm_neuron', 'active_model',
-                                                 follow_model)
+        def select(tick):
+            ok, reason = client.set_string_parameter('/eye_arm/eye_arm_neuron',
+                                                     'active_model', follow_model,
+                                                     timeout=10.0 if args.faults else 30.0)
+            if not ok and args.faults:   # a respawned neuron lost it: train it again
+                say(f'{follow_model}: {reason}; trained again')
+                options = {'epochs': args.epochs} if follow_model == 'classic' else {}
+                trained = client.train(follow_model, options, timeout=1800.0,
+                                       on_tick=lambda: (tick(), guard()))
+                ok, reason = trained.success, trained.message
+            return ok, reason
+
+        ok, reason = survive(select, ('eye_arm_neuron',), f'selecting {follow_model}')
         if not ok:
             raise RuntimeError(f'cannot select {follow_model}: {reason}')
         record.follow_model = follow_model
@@ -397,33 +515,61 @@ def run(args) -> int:
         # 3. follow a demonstration live, then repeat it (on the simulated clock, at most
         # --live-real-time-factor times real time: the camera-to-arm loop's latency in
         # simulated time is its wall latency times the factor)
-        live_factor(args.live_real_time_factor)
+        phase[0] = 'follow'
+        survive(lambda tick: live_factor(args.live_real_time_factor), (), 'the clock')
         step = time.monotonic()
-        client.set_behaviour('follow', args.follow_mode)
-        client.wait_behaviour('follow', 30.0, guard)
-        demo = client.set_master_mode('demonstrate', args.demo)
+
+        def ask_follow(tick):
+            client.set_behaviour('follow', args.follow_mode, timeout=10.0 if args.faults
+                                 else 30.0)
+            return client.wait_behaviour('follow', 30.0, lambda: (tick(), guard()))
+
+        survive(ask_follow, ('tinman',), 'follow')
+        master_killed = killed_since(('master_arm',))
+        demo = survive(lambda tick: client.set_master_mode('demonstrate', args.demo,
+                                                            timeout=10.0 if args.faults
+                                                            else 30.0),
+                       ('master_arm',), 'the demonstration')
         if not demo.success:
             raise RuntimeError(f'demonstration refused: {demo.message}')
         # the master first brings its arm to the task's start (the lead-in); the follow is
         # judged from there on
         t_follow = client.node.get_clock().now().nanoseconds * 1e-9 + LEAD_IN
         say(f'follow: {demo.message}')
-        client.wait_for(lambda: client.master_status.get('mode') == 'hold', 600.0,
-                        'the demonstration to end', guard)
+        while True:   # with faults: a killed master ends the demonstration; a killed
+            # TINMAN is asked to follow again
+            tinman_killed = killed_since(('tinman',))
+            client.wait_for(lambda k=tinman_killed: client.master_status.get('mode') ==
+                            'hold' or master_killed() or k(), 600.0,
+                            'the demonstration to end', guard)
+            if client.master_status.get('mode') == 'hold' or master_killed():
+                break
+            settle()
+            survive(ask_follow, ('tinman',), 'follow')
+        if master_killed():
+            say('follow: the master was killed during the demonstration, which ends there')
         client.spin_for(1.5)  # let the apprentice catch up
         t_follow_end = client.node.get_clock().now().nanoseconds * 1e-9
         record.segments.append(Segment('follow', t_follow, t_follow_end))
-        client.set_behaviour('idle')
+        def ask_idle(tick):
+            client.set_behaviour('idle', timeout=10.0 if args.faults else 30.0)
+            return client.wait_behaviour('idle', 30.0, lambda: (tick(), guard()))
+
         # the state TINMAN publishes when it stops following holds the final count (the one
         # before it may be a frame or two short)
-        n_repeat = client.wait_behaviour('idle', 30.0, guard).n_repeat
+        n_repeat = survive(ask_idle, ('tinman',), 'idle').n_repeat
         timed('follow', step)
         say(f'follow done: {counted(n_repeat, "command")} buffered')
 
         step = time.monotonic()
-        client.set_master_mode('hold')
+        phase[0] = 'repeat'
+        survive(lambda tick: client.set_master_mode('hold', timeout=10.0 if args.faults
+                                                    else 30.0), ('master_arm',), 'hold')
         # --repeat-from: TINMAN loads the follow recorded in that bag (mode names it)
-        response = client.set_behaviour('repeat', args.repeat_from)
+        tinman_killed = killed_since(('tinman',))
+        response = survive(lambda tick: client.set_behaviour(
+            'repeat', args.repeat_from, timeout=10.0 if args.faults else 30.0), ('tinman',),
+            'repeat')
         if args.repeat_from:
             say(f'repeat from {args.repeat_from}: {response.message}')
         if response.success:
@@ -431,11 +577,13 @@ def run(args) -> int:
             # with the state that says so (stamped by TINMAN in the recording's clock)
             t_repeat = client.node.get_clock().now().nanoseconds * 1e-9
             client.wait_for(lambda: client.state.status.startswith(
-                (REPLAYING, 'repeat done', 'repeat stopped')), 60.0,
+                (REPLAYING, 'repeat done', 'repeat stopped')) or tinman_killed(), 60.0,
                 'the repeat to reach its first command', guard)
             if client.state.status.startswith(REPLAYING):
                 t_repeat = stamp_seconds(client.state.header.stamp)
             client.wait_behaviour('idle', 600.0, guard)
+            if tinman_killed():
+                say('repeat: TINMAN was killed during the repeat, which ends there')
             if not args.repeat_from:   # the report scores a repeat of this run's follow
                 record.segments.append(Segment(
                     'repeat', t_repeat, client.node.get_clock().now().nanoseconds * 1e-9))
@@ -444,20 +592,35 @@ def run(args) -> int:
             say(f'repeat refused: {response.message}')
         timed('repeat', step)
 
-        live_factor(args.real_time_factor)
+        survive(lambda tick: live_factor(args.real_time_factor), (), 'the clock')
         # 4. sleep: save the memories
         step = time.monotonic()
-        client.set_behaviour('sleep')
-        client.wait_for(lambda: client.state.behaviour == 'sleep'
-                        and client.state.status.startswith('asleep'), 120.0, 'sleep', guard)
+        phase[0] = 'sleep'
+        if not args.faults:
+            client.set_behaviour('sleep')
+            client.wait_for(lambda: client.state.behaviour == 'sleep'
+                            and client.state.status.startswith('asleep'), 120.0, 'sleep',
+                            guard)
+        else:
+            until_done(lambda: client.set_behaviour('sleep', timeout=10.0),
+                       lambda: client.state.behaviour == 'sleep',
+                       lambda: client.state.behaviour == 'sleep'
+                       and client.state.status.startswith('asleep'),
+                       ('tinman', 'eye_arm_neuron'), 120.0, 'sleep')
         say(client.state.status)
         timed('sleep', step)
+        if injector is not None:
+            injector.stop()
+            settle()
+            record.faults = injector.report()
         if recording is not None:
             client.call(Trigger, '/recorder/stop', Trigger.Request(), 30.0)
     except (GraphTimeout, GraphDied, RuntimeError) as exc:
         say(f'FAILED: {exc}')
         return 1
     finally:
+        if injector is not None:
+            injector.stop()
         if client is not None:
             client.close()
         graph.stop()
@@ -466,7 +629,26 @@ def run(args) -> int:
     record.memory_gen = MemoryStore(memory_dir).current()
     timings['total'] = time.monotonic() - t_start
     save_record(record)
-    return summarise(record)
+    status = summarise(record)
+    if record.faults is not None:
+        return status or check_examples(record)
+    return status
+
+
+def check_examples(record: RunRecord) -> int:
+    """``--faults``: print the faults and whether every example asked was stored (0 if so)."""
+    from eye_arm_nodes.cores.memory import ExampleMemory
+    memory = ExampleMemory.load(Path(record.memory_gen) / 'examples.npz')
+    n_train, n_test = memory.count('train'), memory.count('test')
+    for k, f in enumerate(record.faults, 1):
+        times = ', '.join(f'{name} {f[name]:.1f} s' if f[name] is not None else f'{name} -'
+                          for name in ('respawned', 'resumed', 'moved'))
+        say(f'fault {k}: {f["node"]} killed at {f["t"]:.1f} s during {f["phase"]}: {times}')
+    stored = n_train + n_test
+    say(f'faults: {len(record.faults)} nodes killed; examples stored: {n_train} train + '
+        f'{n_test} test = {stored} of {record.poses_asked} poses asked'
+        + ('' if stored == record.poses_asked else ' - EXAMPLES LOST'))
+    return 0 if stored == record.poses_asked else 1
 
 
 def summarise(record: RunRecord) -> int:

@@ -81,6 +81,7 @@ from eye_arm_nodes.cores.brain import (
     describe_known,
     parse_options,
 )
+from eye_arm_nodes.cores.example_journal import ExampleJournal, example_key
 from eye_arm_nodes.cores.memory import MemoryStore
 from eye_arm_nodes.cores.online import ONLINE_CLASSIC_EPOCHS, REFIT_KINDS
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
@@ -144,6 +145,11 @@ class EyeArmNeuron(TrainActionServer, Node):
                              'TINMAN\'s memory directory: a (re)started neuron loads its '
                              'newest complete generation; empty = start empty.',
                              read_only=True)
+        journal = declare(self, 'example_journal', '',
+                          'File journalling every example stored (JSON lines), replayed at '
+                          'start-up so that a killed neuron loses none; an example already '
+                          'stored (same set and command) is not stored twice; empty = none.',
+                          read_only=True)
         online = declare(self, 'online_learning', True,
                          'Learn each training example at once (one-pass fuzzy models) and '
                          'refit the online_refit_kinds in the background; false: models learn '
@@ -225,6 +231,31 @@ class EyeArmNeuron(TrainActionServer, Node):
                                f'{" + " + own_second_topic if own_second_topic else ""}')
         if memory_dir:
             self._wake(MemoryStore(memory_dir))
+        self.journal = ExampleJournal(journal) if journal else None
+        self._journalled: set[tuple] = set()
+        if self.journal is not None:
+            self._replay_journal()
+
+    def _replay_journal(self) -> None:
+        """Store the examples of the journal that are not stored yet (start-up)."""
+        for which in ('train', 'test'):
+            for command in self.brain.memory.commands[which]:
+                self._journalled.add(example_key(which, command))
+        examples, problems = self.journal.replay()
+        for problem in problems:
+            self.get_logger().warning(f'example journal: {problem}')
+        n = 0
+        for which, eye, command, source in examples:
+            if example_key(which, command) not in self._journalled:
+                self.brain.add_example(which, eye, command, source)
+                self._journalled.add(example_key(which, command))
+                n += 1
+        if n:
+            self.get_logger().info(
+                f'replayed {n} examples of the journal {self.journal.path.name}: '
+                f'{self.brain.memory.count("train")} + {self.brain.memory.count("test")} '
+                'examples')
+            self.publish_progress()
 
     def _wake(self, store: MemoryStore) -> None:
         """Load the newest generation of ``store`` that loads completely (start-up)."""
@@ -339,8 +370,18 @@ class EyeArmNeuron(TrainActionServer, Node):
             command = command_to_array(request.example.command,
                                        use_z=self.scenario.n_commands == 3)
             which = request.set or 'train'
-            self.brain.add_example(which, eye, command,
-                                   f'{request.example.arm}/{request.example.camera}')
+            source = f'{request.example.arm}/{request.example.camera}'
+            key = example_key(which, command)
+            if self.journal is not None and key in self._journalled:
+                # sent again (its first answer was lost): stored once
+                response.success, response.message = True, 'example already stored'
+                response.n_train = self.brain.memory.count('train')
+                response.n_test = self.brain.memory.count('test')
+                return response
+            self.brain.add_example(which, eye, command, source)
+            if self.journal is not None:
+                self.journal.add(which, eye, command, source)
+                self._journalled.add(key)
             response.success, response.message = True, 'example stored'
             if which == 'train':
                 self.publish_progress()
@@ -354,6 +395,10 @@ class EyeArmNeuron(TrainActionServer, Node):
         """Forget examples."""
         try:
             self.brain.clear_examples(request.set or 'all')
+            if self.journal is not None:
+                self.journal.clear(request.set or 'all')
+                self._journalled = {k for k in self._journalled
+                                    if request.set not in ('', 'all', k[0])}
             response.success, response.message = True, f'cleared {request.set or "all"}'
             self.publish_progress()
         except ValueError as exc:

@@ -69,6 +69,10 @@ class RunRecord:
     clock: str = 'wall'
     #: on the simulated clock, the simulated seconds of each step of :attr:`timings`
     sim_timings: dict = field(default_factory=dict)
+    #: ``--faults``: each kill (:meth:`eye_arm_nodes.job.faults.Fault.report`) and the poses
+    #: asked (the examples that must all be stored); None without faults
+    faults: list | None = None
+    poses_asked: int = 0
 
 
 def save_record(record: RunRecord) -> Path:
@@ -85,7 +89,8 @@ def save_record(record: RunRecord) -> Path:
         'timings': record.timings, 'follow_by_cv': record.follow_by_cv,
         'learning': record.learning, 'readies': record.readies,
         'pose_plan': record.pose_plan, 'self_taught': record.self_taught,
-        'clock': record.clock, 'sim_timings': record.sim_timings}, sort_keys=False)
+        'clock': record.clock, 'sim_timings': record.sim_timings,
+        'faults': record.faults, 'poses_asked': record.poses_asked}, sort_keys=False)
     return path
 
 
@@ -105,7 +110,34 @@ def load_record(run_dir: Path) -> RunRecord:
         data.get('timings', {}), bool(data.get('follow_by_cv', False)),
         list(data.get('learning', [])), list(data.get('readies', [])),
         str(data.get('pose_plan', 'thesis')), int(data.get('self_taught', 0)),
-        str(data.get('clock', 'wall')), dict(data.get('sim_timings', {})))
+        str(data.get('clock', 'wall')), dict(data.get('sim_timings', {})),
+        data.get('faults'), int(data.get('poses_asked', 0)))
+
+
+def faults_section(record: RunRecord, n_train: int, n_test: int) -> list[str]:
+    """The report's faults section (``--faults``): each kill and the examples stored."""
+    if record.faults is None:
+        return []
+
+    def sec(v) -> str:
+        return '-' if v is None else f'{v:.1f}'
+
+    stored = n_train + n_test
+    lines = ['## Faults', '',
+             f'{len(record.faults)} nodes killed (SIGKILL) during the run, the graph '
+             'respawning each (`--faults`). Times in wall seconds after the kill: '
+             '*respawned*, a new process started; *resumed*, the job heard the node\'s own '
+             'topic from it again; *TINMAN moved*, TINMAN\'s state changed after that (- '
+             'when it did not within 60 s). Examples stored at the end: '
+             f'{n_train} train + {n_test} test = {stored} of the {record.poses_asked} poses '
+             f'asked ({"none lost" if stored == record.poses_asked else "LOST SOME"}).', '',
+             '| # | time (s) | node | during | respawned (s) | resumed (s) | '
+             'TINMAN moved (s) |', '|---|---|---|---|---|---|---|']
+    for k, f in enumerate(record.faults, 1):
+        lines.append(f'| {k} | {f["t"]:.1f} | {f["node"]} | {f.get("phase", "")} | '
+                     f'{sec(f.get("respawned"))} | {sec(f.get("resumed"))} | '
+                     f'{sec(f.get("moved"))} |')
+    return [*lines, '']
 
 
 def real_time_factors(record: RunRecord) -> dict[str, float]:
@@ -623,6 +655,9 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         lines += ['![tracking](tracking.png)', '']
     if record.timings:
         lines += timings_table(record)
+    lines += faults_section(record, figures['n_train'], figures['n_test'])
+    if record.faults is not None:
+        figures['faults'] = {'faults': record.faults, 'poses_asked': record.poses_asked}
     atomic_write_bytes(out / 'report.md', '\n'.join(lines).encode())
     atomic_write_json(out / 'figures.json', figures, sort_keys=False)
     return out / 'report.md', figures

@@ -39,6 +39,7 @@ from eye_arm_nodes.cores.tinman.follow import FollowBehaviour
 from eye_arm_nodes.cores.tinman.goals import GoalBehaviour
 from eye_arm_nodes.cores.tinman.memories import RepeatBuffer
 from eye_arm_nodes.cores.tinman.plans import POSE_PLANS, ActivePlanner, teaching_plan
+from eye_arm_nodes.cores.tinman.progress_file import PROGRESS_FILE, load_progress
 from eye_arm_nodes.cores.tinman.sleep_wake import SleepWakeBehaviour
 from eye_arm_nodes.cores.tinman.tasks import (
     LiveTestTask,
@@ -303,7 +304,7 @@ class TinmanMachine(GoalBehaviour, TeachBehaviour, FollowBehaviour, TestBehaviou
         if behaviour in (Behaviour.LEARN, Behaviour.WATCH):
             teach = self._teach_task(now)   # refuses an unknown plan before anything changes
             if teach_mode != 'anew':
-                resumed = self._resumable(behaviour)
+                resumed = self._resumable(behaviour) or self._restored(behaviour, teach)
         if behaviour is Behaviour.TEST and test_mode == 'live':
             live = self._live_test_plan()   # refuses before anything changes
         if behaviour is Behaviour.REPEAT and not len(self.repeat):
@@ -361,6 +362,28 @@ class TinmanMachine(GoalBehaviour, TeachBehaviour, FollowBehaviour, TestBehaviou
             self._log('waking up')
         else:
             self._log('idle')
+
+    def _restored(self, behaviour: Behaviour, teach: TeachTask) -> TeachTask | None:
+        """``teach`` at the place a killed TINMAN wrote for this plan (progress_file), or None.
+
+        The poses whose example was not acknowledged are taught again at the end.
+        """
+        if self.store is None or teach.active is not None:
+            return None
+        entry = load_progress(self.store.root, self._plan_key(behaviour))
+        if entry is None:
+            return None
+        teach.plan.extend((np.asarray(pose, dtype=float), which)
+                          for pose, which in entry['appended'] + entry['unacknowledged'])
+        teach.i, teach.added = min(int(entry['i']), len(teach.plan)), int(entry['added'])
+        if teach.i < len(teach.plan):
+            # the arm may rest at the pose already: the master copies only a move
+            teach.detour = self._detour_pose(teach)
+        self._log(f'{behaviour}: the place of an interrupted session read from '
+                  f'{PROGRESS_FILE}: pose {teach.i + 1} of {len(teach.plan)}, '
+                  f'{len(entry["unacknowledged"])} unacknowledged example(s) taught again at '
+                  'the end')
+        return teach
 
     def _teach_task(self, now: float) -> TeachTask:
         """The task of ``learn``/``watch`` for the ``pose_plan`` setting.

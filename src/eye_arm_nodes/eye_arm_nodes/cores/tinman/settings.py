@@ -37,6 +37,9 @@ class TinmanSettings:
     phase_timeout: float = 15.0
     #: times a teaching pose that made no progress in ``phase_timeout`` is waited for again
     pose_retries: int = 3
+    #: neighbours may be killed and restarted: an example unacknowledged in ``phase_timeout``
+    #: is sent again, a master's ready that does not come is asked again by a detour
+    survive_restarts: bool = False
     live_test_poses: int = 0
     repeat_max: int = 12000
     service_wait: float = 30.0
@@ -65,7 +68,7 @@ CHANGEABLE = ('model_kind', 'train_epochs', 'n_poses', 'n_test', 'pose_seed', 'p
               'auto_train',
               'follow_gain', 'settle_tolerance', 'settle_speed', 'settle_time',
               'imitation_match_tolerance', 'phase_timeout', 'pose_retries', 'repeat_max',
-              'service_wait', 'live_test_poses')
+              'service_wait', 'live_test_poses', 'survive_restarts')
 
 
 def parameters(scenario: str) -> tuple[Parameter, ...]:
@@ -118,6 +121,13 @@ def parameters(scenario: str) -> tuple[Parameter, ...]:
                   'Teaching: times a pose step without progress for phase_timeout is given '
                   'again (its command re-sent) before the pose is skipped, so that a slow '
                   'machine delays an example rather than losing it.', (0, 100)),
+        Parameter('survive_restarts', False,
+                  'Teaching where nodes may be killed and restarted: an example the neuron '
+                  'has not acknowledged in phase_timeout is sent again (give the neuron an '
+                  'example_journal, which stores an example sent twice once), and a pose '
+                  'whose ready from the master does not come in phase_timeout is taken '
+                  'again by way of the previous pose (a restarted master copies only a '
+                  'posture the arm moves to).'),
         Parameter('live_test_poses', 0,
                   'Live test: poses the master takes; 0 = the held-out poses of the teaching '
                   'plan, N = N poses of a test plan (seed pose_seed + 1).', (0, 10000)),

@@ -61,6 +61,12 @@ class TeachTask:
     active: ActivePlanner | None = None   # the active plan's chooser of the training poses
     #: poses of the plan as it was made; a skipped one of them is taught again at the end
     originals: int = -1
+    #: the Add request of each call in ``adding`` (by call id), to send it again
+    requests: dict = field(default_factory=dict)
+    #: the place last written to the memory directory (progress_file)
+    saved: tuple | None = None
+    #: a pose to move to first, without a look (so that the master sees a move to copy)
+    detour: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.originals < 0:

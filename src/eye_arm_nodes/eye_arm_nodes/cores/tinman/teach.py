@@ -17,6 +17,7 @@ from eye_arm_nodes.cores.brain import si_text
 from eye_arm_nodes.cores.tinman.base import MachineBase, message_of
 from eye_arm_nodes.cores.tinman.events import Add, Behaviour, Eye, Log, Train
 from eye_arm_nodes.cores.tinman.plans import arm_settled
+from eye_arm_nodes.cores.tinman.progress_file import clear_progress, save_progress
 from eye_arm_nodes.cores.tinman.tasks import TeachPhase, TeachTask
 from rtx_sim import commands
 
@@ -29,7 +30,8 @@ class TeachBehaviour(MachineBase):
         if task.phase is TeachPhase.TRAIN:
             self._tick_train(now, task)
             return
-        self._collect_added(task)
+        self._collect_added(task, now)
+        self._save_place(task)
         plan, i = task.plan, task.i
         if i >= len(plan):
             ack_wait = s.phase_timeout * (1 + s.pose_retries)
@@ -38,6 +40,8 @@ class TeachBehaviour(MachineBase):
             if task.adding:
                 self._log(f'{len(task.adding)} example(s) not acknowledged in '
                           f'{ack_wait:.0f} s', warn=True)
+            if self.store is not None:
+                clear_progress(self.store.root)
             self.progress = 1.0
             self._log(f'{self.behaviour} done: {task.added} examples stored')
             if s.auto_train:
@@ -63,7 +67,12 @@ class TeachBehaviour(MachineBase):
                           f'{s.phase_timeout:.0f} s, waiting again ({task.waits} of '
                           f'{s.pose_retries})', warn=True)
                 if task.phase is TeachPhase.MOVE:
-                    self._send(now, pose)
+                    self._send(now, pose if task.detour is None else task.detour)
+                elif task.phase is TeachPhase.IMITATE and s.survive_restarts:
+                    # a restarted master copies only a posture the arm moves to
+                    task.detour = self._detour_pose(task)
+                    if task.detour is not None:
+                        task.phase = TeachPhase.MOVE
                 return
             times = f', {1 + s.pose_retries} times;' if s.pose_retries else ','
             # once more at the end: moving elsewhere and back starts the master's copy of it
@@ -84,8 +93,19 @@ class TeachBehaviour(MachineBase):
         else:
             self._teach_look(now, task, pose, which)
 
+    def _detour_pose(self, task: TeachTask) -> np.ndarray | None:
+        """The pose before the present one (after it for the first), to move by; or None."""
+        for k in (task.i - 1, task.i + 1):
+            if 0 <= k < len(task.plan) and task.plan[k][0] is not None and \
+                    not np.array_equal(task.plan[k][0], task.plan[task.i][0]):
+                return np.array(task.plan[k][0])
+        return None
+
     def _teach_move(self, now: float, task: TeachTask, pose: np.ndarray) -> None:
         s = self.settings
+        detour = task.detour is not None
+        if detour:
+            pose = task.detour
         if self.current_cmd is None or not np.array_equal(self.current_cmd, pose):
             self._send(now, pose)
             task.still_since = None
@@ -99,7 +119,9 @@ class TeachBehaviour(MachineBase):
         qd = self._qd if len(self._qd) == len(self._q) else np.zeros(0)
         if arm_settled(self._q, target, qd, s.settle_tolerance, s.settle_speed):
             task.still_since = task.still_since or now
-            if now - task.still_since >= s.settle_time:
+            if now - task.still_since >= s.settle_time and detour:
+                task.detour, task.still_since = None, None   # now to the pose itself
+            elif now - task.still_since >= s.settle_time:
                 task.settled_at = now
                 # learning on its own arm: an image of it at rest at the pose will do
                 task.look_from = task.still_since
@@ -140,17 +162,36 @@ class TeachBehaviour(MachineBase):
         if seen is None or seen[0] < task.look_from:
             return
         # the look is taken: move on to the next pose while the neuron stores it
-        pending = self._call(now, Add(pose=np.array(pose), set=which, eye=seen[1],
-                                      which=which_eye))
+        request = Add(pose=np.array(pose), set=which, eye=seen[1], which=which_eye)
+        pending = self._call(now, request)
         task.adding.append((task.i, which, pending))
+        task.requests[pending.call_id] = request
         if task.active is not None and which == 'train':
             task.active.taught(pose)
         self._next_pose(now, task)
 
-    def _collect_added(self, task: TeachTask) -> None:
-        """Count the examples the neuron has acknowledged, in the order they were sent."""
+    def _collect_added(self, task: TeachTask, now: float | None = None) -> None:
+        """Count the examples the neuron has acknowledged, in the order they were sent.
+
+        With ``survive_restarts``, an example unanswered for ``phase_timeout`` (the neuron was
+        killed or restarted) is sent again, once the neuron's service is there; a neuron that
+        stored the first one answers as already stored (its example journal).
+        """
+        if now is not None and self.settings.survive_restarts:
+            for k, (i, which, pending) in enumerate(task.adding):
+                request = task.requests.get(pending.call_id)
+                if pending.answered or request is None or \
+                        now - pending.since <= self.settings.phase_timeout or \
+                        not self.available(request.SERVICE):
+                    continue
+                self._log(f'pose {i + 1}: example not acknowledged in '
+                          f'{self.settings.phase_timeout:.0f} s; sent again', warn=True)
+                again = self._call(now, request)
+                task.requests[again.call_id] = task.requests.pop(pending.call_id)
+                task.adding[k] = (i, which, again)
         while task.adding and task.adding[0][2].answered:
             i, _which, pending = task.adding.pop(0)
+            task.requests.pop(pending.call_id, None)
             result = pending.reply
             if result is not None and result.success:
                 task.added += 1
@@ -159,6 +200,18 @@ class TeachBehaviour(MachineBase):
                                f'{result.n_train}+{result.n_test} examples')
             else:
                 self._log(f'pose {i + 1}: example refused: {message_of(result)}', warn=True)
+
+    def _save_place(self, task: TeachTask) -> None:
+        """Write where the session is to the memory directory when it changed (progress_file)."""
+        if self.store is None or task.active is not None:
+            return
+        unacknowledged = [(task.plan[i][0], which) for i, which, _p in task.adding]
+        place = (task.i, task.added, len(task.plan), tuple(i for i, _w, _p in task.adding))
+        if place == task.saved:
+            return
+        save_progress(self.store.root, self._running_key, task.i, task.added,
+                      task.plan[task.originals:], unacknowledged)
+        task.saved = place
 
     def _next_pose(self, now: float, task: TeachTask) -> None:
         task.i += 1
