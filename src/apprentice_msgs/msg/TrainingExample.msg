@@ -10,6 +10,9 @@ EyeImage eye
 ArmCommand command
 
 # Which arm the image shows: apprentice, human or master.
+string ARM_APPRENTICE="apprentice"
+string ARM_HUMAN="human"
+string ARM_MASTER="master"
 string arm
 
 # Which camera took it, e.g. human_overhead, apprentice_overhead, master_oblique.

@@ -52,7 +52,9 @@ from eye_arm_nodes.nodes.params import declare
 from eye_arm_nodes.nodes.spin import run_node
 from rtx_sim import ImitationConfig, ImitationProtocol, SceneOptions, World
 
-MODES = ('imitate', 'demonstrate', 'teleop', 'hold')
+#: The master's modes (SetBehaviour's MASTER_ constants).
+MODES = (SetBehaviour.Request.MASTER_IMITATE, SetBehaviour.Request.MASTER_DEMONSTRATE,
+         SetBehaviour.Request.MASTER_TELEOP, SetBehaviour.Request.MASTER_HOLD)
 
 
 class MasterArm(Node):
