@@ -448,6 +448,7 @@ def run(args) -> int:
 
         # 2. train and evaluate every model kind
         results, cv_choice = {}, {}
+        train_timeout = 120.0 if args.faults else 1800.0
         for kind in models:
             step = time.monotonic()
             phase[0] = f'train {kind}'
@@ -457,7 +458,10 @@ def run(args) -> int:
             beat = Heartbeat(f'{kind}: training')
 
             def train_and_test(tick, kind=kind, options=options, beat=beat):
-                trained = client.train(kind, options, timeout=1800.0, cv_folds=args.cv_folds,
+                # with faults: a request sent as the neuron was restarting may be lost, so
+                # it is sent again after train_timeout
+                trained = client.train(kind, options, timeout=train_timeout,
+                                       cv_folds=args.cv_folds,
                                        on_tick=lambda: (tick(), guard(), beat()))
                 guard()
                 if not trained.success:
@@ -499,7 +503,7 @@ def run(args) -> int:
             if not ok and args.faults:   # a respawned neuron lost it: train it again
                 say(f'{follow_model}: {reason}; trained again')
                 options = {'epochs': args.epochs} if follow_model == 'classic' else {}
-                trained = client.train(follow_model, options, timeout=1800.0,
+                trained = client.train(follow_model, options, timeout=train_timeout,
                                        on_tick=lambda: (tick(), guard()))
                 ok, reason = trained.success, trained.message
             return ok, reason
@@ -602,7 +606,13 @@ def run(args) -> int:
                             and client.state.status.startswith('asleep'), 120.0, 'sleep',
                             guard)
         else:
-            until_done(lambda: client.set_behaviour('sleep', timeout=10.0),
+            def ask_sleep():
+                # a neuron killed after the trainings lost its models: the memory saved
+                # holds at least the follow model
+                survive(select, ('eye_arm_neuron',), f'selecting {follow_model}')
+                client.set_behaviour('sleep', timeout=10.0)
+
+            until_done(ask_sleep,
                        lambda: client.state.behaviour == 'sleep',
                        lambda: client.state.behaviour == 'sleep'
                        and client.state.status.startswith('asleep'),
