@@ -32,6 +32,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from eye_arm_nodes.cores.sim_clock import ClockPacer
+from eye_arm_nodes.nodes.conversions import seconds_to_stamp
 from eye_arm_nodes.nodes.params import apply_changes, declare
 from eye_arm_nodes.nodes.spin import run_node
 
@@ -47,12 +48,6 @@ def message_class(type_name: str):
                          + ', '.join(PACEABLE_TYPES))
     package, _, name = type_name.split('/')
     return getattr(importlib.import_module(f'{package}.msg'), name)
-
-
-def seconds_to_time(seconds: float) -> TimeMsg:
-    """A builtin_interfaces/Time of ``seconds`` (>= 0)."""
-    nanoseconds = max(0, round(seconds * 1e9))
-    return TimeMsg(sec=nanoseconds // 10**9, nanosec=nanoseconds % 10**9)
 
 
 class SimClock(Node):
@@ -166,7 +161,7 @@ class SimClock(Node):
                 self.get_logger().warning(f'{topic} has published nothing new for '
                                           f'{self.pacer.stall_timeout:g} s: no longer waited '
                                           'for until it catches up')
-            msg.clock = seconds_to_time(now)
+            msg.clock = seconds_to_stamp(TimeMsg, now)
             try:
                 self.clock_pub.publish(msg)
             except Exception:   # the context is shutting down
