@@ -12,7 +12,8 @@ concern lives in its own module:
 * :mod:`~fuzzy_core.eye_arm.fuzzy` -- the fuzzy models of sec. 6.3 with the COAT band
   (eq. 6.3): ``MaxMinModel`` (one kind per alpha solution and MBMS) and ``MaxTFrankModel``.
 * :mod:`~fuzzy_core.eye_arm.rbf` -- ``RBFModel``, the radial-basis-function network beyond
-  the thesis.
+  the thesis (optionally on blurred eyes, ``blur_eyes``, with each joint's blur, width and
+  ridge chosen by cross-validation).
 
 Importing this package imports every model module, so that each kind is registered.
 
@@ -43,7 +44,7 @@ from .base import (
 )
 from .classic import ClassicModel
 from .fuzzy import MaxMinModel, MaxTFrankModel
-from .rbf import RBFModel
+from .rbf import RBFModel, blur_eyes, gaussian_blur_matrix
 
 __all__ = [
     'FUZZY_KINDS',
@@ -59,6 +60,8 @@ __all__ = [
     'NotFittedError',
     'RBFModel',
     'RBFOptions',
+    'blur_eyes',
     'cross_validate',
+    'gaussian_blur_matrix',
     'make_model',
 ]

@@ -277,17 +277,97 @@ class RBFOptions:
     ridge : float
         Tikhonov regularisation of the output weights (>= 0; 0 interpolates the training
         examples exactly when the Gram matrix is regular).
+    blur : float
+        Standard deviation, in eye pixels, of a Gaussian blur applied to each eye image
+        before any distance is taken (>= 0; 0, the default, uses the eye as it is).  See
+        Notes of :class:`~fuzzy_core.eye_arm.RBFModel`.
+    eye_shape : tuple of int
+        ``(rows, cols)`` of one eye image, to blur it: an input of ``m = k * rows * cols``
+        pixels is ``k`` such images one after the other (``k = 2``: two cameras' eyes).
+    select_by_cv : bool
+        Choose each joint's ``(blur, width, ridge)`` (``(blur, width)`` with ``normalised``)
+        from ``cv_blurs`` x ``cv_widths`` x ``cv_ridges`` by the lowest ``cv_folds``-fold
+        cross-validated error of that joint on the training examples alone (the folds of
+        :func:`cross_validate`); ``blur``, ``width`` and ``ridge`` are then used only while
+        there are too few examples for the folds (fewer than ``cv_folds + 2``).
+    normalised : bool
+        Read out by the normalised Gaussians (a weighted mean of the taught commands,
+        ``sum_j phi_j(x) y_j / sum_j phi_j(x)``: a fuzzy rule base of one rule per example,
+        learned in one pass) instead of solving for output weights; ``ridge`` is unused.
+    cv_folds : int
+        Folds of the selection (>= 2).
+    cv_blurs, cv_widths, cv_ridges : tuple of float
+        The grids of the selection.  ``cv_widths`` None (default) is
+        :data:`RBF_CV_WIDTHS` or, with ``normalised``, :data:`RBF_CV_WIDTHS_NORMALISED`.
     """
 
     width: float = 1.0
     ridge: float = 1e-3
+    blur: float = 0.0
+    eye_shape: tuple[int, int] = (12, 16)
+    select_by_cv: bool = False
+    normalised: bool = False
+    cv_folds: int = 5
+    cv_blurs: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0)
+    cv_widths: tuple[float, ...] | None = None
+    cv_ridges: tuple[float, ...] = (1e-3, 1e-2, 1e-1)
 
     def __post_init__(self) -> None:
-        """Validate the fields."""
+        """Validate the fields (lists, as options read back from JSON, become tuples)."""
         if not np.isfinite(self.width) or self.width <= 0:
             raise ValueError(f'width must be a finite number > 0, got {self.width}')
         if not np.isfinite(self.ridge) or self.ridge < 0:
             raise ValueError(f'ridge must be a finite number >= 0, got {self.ridge}')
+        if not np.isfinite(self.blur) or self.blur < 0:
+            raise ValueError(f'blur must be a finite number >= 0, got {self.blur}')
+        shape = tuple(self.eye_shape)
+        if len(shape) != 2 or not all(isinstance(v, (int, np.integer))
+                                      and not isinstance(v, bool) and v >= 1 for v in shape):
+            raise ValueError(f'eye_shape must be (rows, cols) of ints >= 1, got '
+                             f'{self.eye_shape!r}')
+        self.eye_shape = (int(shape[0]), int(shape[1]))
+        for name in ('select_by_cv', 'normalised'):   # 0 / 1 from a service's numbers
+            value = getattr(self, name)
+            if value not in (0, 1):
+                raise ValueError(f'{name} must be a bool (or 0 / 1), got {value!r}')
+            setattr(self, name, bool(value))
+        if isinstance(self.cv_folds, bool) or not isinstance(self.cv_folds, (int, np.integer)) \
+                or self.cv_folds < 2:
+            raise ValueError(f'cv_folds must be an int >= 2, got {self.cv_folds!r}')
+        self.cv_folds = int(self.cv_folds)
+        for name, low in (('cv_blurs', 0.0), ('cv_widths', None), ('cv_ridges', 0.0)):
+            value = getattr(self, name)
+            if value is None and name == 'cv_widths':
+                continue
+            grid = tuple(float(v) for v in np.atleast_1d(np.asarray(value, dtype=float)))
+            if not grid or not all(np.isfinite(v) and (v > 0 if low is None else v >= low)
+                                   for v in grid):
+                bound = '> 0' if low is None else '>= 0'
+                raise ValueError(f'{name} must be a non-empty sequence of finite numbers '
+                                 f'{bound}, got {value!r}')
+            setattr(self, name, grid)
+
+    def width_grid(self) -> tuple[float, ...]:
+        """The widths the selection tries (``cv_widths`` or the readout's default).
+
+        Returns
+        -------
+        tuple of float
+
+        Examples
+        --------
+        >>> RBFOptions(normalised=True).width_grid()[:2]
+        (0.05, 0.1)
+        """
+        if self.cv_widths is not None:
+            return tuple(self.cv_widths)
+        return RBF_CV_WIDTHS_NORMALISED if self.normalised else RBF_CV_WIDTHS
+
+
+#: Widths tried by the selection of the ``rbf`` model (multiples of the median distance).
+RBF_CV_WIDTHS: tuple[float, ...] = (0.5, 1.0, 2.0, 4.0)
+#: Widths tried with the normalised readout, whose good widths are several times smaller.
+RBF_CV_WIDTHS_NORMALISED: tuple[float, ...] = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5)
 
 
 # -- validation helpers ----------------------------------------------------------------
@@ -615,8 +695,8 @@ def make_model(kind: str, **options: Any) -> EyeArmModel:
         ``classic``: epochs, lr, momentum, compressed_output, seed, weight_decay
         (:class:`ClassicOptions`).  Fuzzy kinds: coat_margin, band, threshold, s,
         refine_epochs, refine_lr, mbms_readout, mbms_changed_every_example
-        (:class:`FuzzyOptions`).  ``rbf``: width, ridge
-        (:class:`RBFOptions`).
+        (:class:`FuzzyOptions`).  ``rbf``: width, ridge, blur, eye_shape, select_by_cv,
+        normalised, cv_folds, cv_blurs, cv_widths, cv_ridges (:class:`RBFOptions`).
 
     Returns
     -------
