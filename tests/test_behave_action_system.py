@@ -19,8 +19,10 @@ import time
 
 import pytest
 
+from eye_arm_nodes.testing.graph_harness import session_domain
+
 ROS2 = shutil.which('ros2')
-pytestmark = [pytest.mark.system,
+pytestmark = [pytest.mark.system, pytest.mark.long(rank=5),
               pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
 TYPE = 'apprentice_msgs/action/Behave'
 
@@ -30,7 +32,7 @@ def graph(tmp_path_factory):
     """The 2D graph (model maxmin_alpha, one pose held out) in a domain of its own."""
     run_dir = tmp_path_factory.mktemp('behave')
     env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(int(os.environ['ROS_DOMAIN_ID']) + 4),
+    env.update(ROS_DOMAIN_ID=str(session_domain(4)),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
     log = run_dir / 'bringup.log'
     proc = subprocess.Popen(

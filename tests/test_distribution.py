@@ -32,7 +32,7 @@ import pytest
 
 from eye_arm_nodes.testing import graph_harness as harness
 
-pytestmark = pytest.mark.system
+pytestmark = [pytest.mark.system, pytest.mark.long(rank=5)]
 
 PART = Path(__file__).resolve().parent / 'fixtures' / 'faults' / 'graph_part.py'
 ROBOT = ['rtx_driver', 'master_arm', 'human_overhead', 'apprentice_overhead']

@@ -14,9 +14,13 @@ import os
 import shutil
 import subprocess
 
+import pytest
+
 from eye_arm_nodes.job.faults import fault_schedule
 
 ROS2 = shutil.which('ros2')
+pytestmark = [pytest.mark.system, pytest.mark.long(rank=3),
+              pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
 CAMERAS = ['human_overhead', 'apprentice_overhead']
 INTERVAL = (5.0, 10.0)
 POSES, TEST_POSES = 30, 4

@@ -4,6 +4,9 @@
    shells with ``ros2 topic echo``, ``ros2 service call`` and ``ros2 param``.
 2. The main job runs a short scenario end to end (watch, train, follow a demonstration,
    repeat, sleep) and its report shows the apprentice following the master.
+
+The 3D main job is in ``test_graph_3d_system.py`` (a module of its own, so that a second
+pytest worker can run it beside these).
 """
 from __future__ import annotations
 
@@ -15,12 +18,13 @@ import signal
 import subprocess
 import time
 
-import numpy as np
 import pytest
+
+from eye_arm_nodes.testing.graph_harness import session_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 ROS2 = shutil.which('ros2')
-pytestmark = [pytest.mark.system,
+pytestmark = [pytest.mark.system, pytest.mark.long(rank=2),
               pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
 
 
@@ -51,11 +55,15 @@ def wait_output(predicate, what, timeout=120.0, interval=0.5):
     raise AssertionError(f'timed out waiting for {what}')
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture
 def bringup(tmp_path_factory):
-    """The 2D graph brought up as a user would, with a short teaching plan."""
+    """The 2D graph brought up as a user would, with a short teaching plan.
+
+    Function scope: the graph is stopped as soon as its one test ends, so that it does not
+    run (and take a core) beside the main-job tests of this module.
+    """
     run_dir = tmp_path_factory.mktemp('bringup')
-    env = env_for(40 + os.getpid() % 60)
+    env = env_for(session_domain(16))
     proc = subprocess.Popen(
         [ROS2, 'run', 'eye_arm_nodes', 'bringup', '--scenario', '2d',
          '--memory-dir', str(run_dir / 'memory'), '--run-dir', str(run_dir),
@@ -143,7 +151,7 @@ def test_short_scenario_end_to_end(tmp_path):
     leave room for the person's imitation error while failing an apprentice that does not
     follow.
     """
-    env = env_for(100 + os.getpid() % 60)
+    env = env_for(session_domain(17))
     out = tmp_path / 'run'
     result = subprocess.run(
         [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--models', 'rbf,classic',
@@ -176,61 +184,3 @@ def test_short_scenario_end_to_end(tmp_path):
     assert [q.reliability for q in connections['/human_overhead/image_raw'].ext
             .offered_qos_profiles] == [QosReliability.BEST_EFFORT]   # sensor-data QoS
     assert (out / 'memory' / 'CURRENT').is_file()
-
-
-def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):
-    """3D, beyond the thesis' one camera: the master is seen by master_oblique and master_side,
-    the apprentice by the same two views of its own arm; the robot first teaches itself on 90
-    poses of its own arm, then the master copies 70 (60 for training, 10 held out), the neuron
-    learns from both views stacked (2 x 12 x 16 cells) and the apprentice follows in closed
-    loop (its own views' reading against the master's).
-
-    The RBF network and the classic neuron are trained and the one of lower cross-validated
-    error follows the master's wave. From the master's examples alone the 3D models need the
-    thesis' 175 (sec. 6.7; a version of this test with 42 passed only when a lucky draw
-    followed); the self-taught examples are as good as the master's here (experiment 9:
-    350 of them alone give 2.5 / 4.5 deg and 6.9 mm held out), and cost no person's time.
-
-    The follow is judged from the end of the master's lead-in (it first brings its arm from the
-    last teaching pose to the wave's start; a jump there made most of the error and, with the
-    lag the load of the moment gives, most of its spread from run to run). The bound is
-    relative to the size of the demonstrated movement ("still": the RMS of the master's
-    movement about its mean, the error of an apprentice that does not move), over the three
-    joints together in normalised command units (shoulder and elbow over 180 deg, z over
-    the column's stroke): the aligned error must stay below 0.6 of "still", which an
-    apprentice that does not follow fails. Per joint it is not a fair test in 3D: how far the
-    wave moves each joint depends on where the master starts it (one run moved the shoulder
-    by 3.3 deg RMS, less than the 3D models' held-out error of about 7 deg), and the elbow
-    follows in some runs only (the learning issue of 3D with both views); per-joint figures
-    are in the report.
-    """
-    env = env_for(160 + os.getpid() % 60)
-    out = tmp_path / 'run3d'
-    result = subprocess.run(
-        [ROS2, 'run', 'eye_arm_nodes', 'apprentice_scenario', '--scenario', '3d',
-         '--models', 'rbf,classic', '--poses', '70', '--test-poses', '10',
-         '--self-taught', '90', '--follow-mode', 'closed_loop',
-         '--out', str(out), '--quiet-nodes'],
-        env=env, capture_output=True, text=True, timeout=1200, check=False)
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    assert 'master_side' in result.stdout     # the graph started the second camera
-    from eye_arm_nodes.cores.brain import EyeArmBrain
-    from eye_arm_nodes.report.run_report import load_record
-    brain = EyeArmBrain(('shoulder', 'elbow', 'z'))
-    brain.load(load_record(out).memory_gen)
-    X, _ = brain.memory.arrays('train')
-    # 60 of the master's and 90 of the robot's own arm, seen by its own two cameras
-    assert X.shape == (60 + 90, 2 * 12 * 16)
-    assert json.loads((out / 'run.json').read_text())['self_taught'] == 90
-    X_test, _ = brain.memory.arrays('test')
-    assert X_test.shape == (10, 2 * 12 * 16)
-    follow = json.loads((out / 'figures.json').read_text())['tracking']['follow']
-    from rtx_sim.commands import joint_span
-    spans = np.array([joint_span(j) for j in ('shoulder', 'elbow', 'z')])   # deg, deg, mm
-    aligned = np.linalg.norm(np.asarray(follow['rmse_aligned']) / spans)
-    still = np.linalg.norm(np.asarray(follow['rmse_still']) / spans)
-    report = (out / 'report.md').read_text()
-    assert aligned < 0.6 * still, (follow, report[:4000])
-    assert 'no master_command' not in (out / 'logs' / 'eye_arm_neuron.log').read_text()
-    # closed loop in 3D: the model read the apprentice's own two views (no open-loop fallback)
-    assert 'without an own_command' not in (out / 'logs' / 'tinman.log').read_text()

@@ -18,6 +18,8 @@ import time
 
 import pytest
 
+from eye_arm_nodes.testing.graph_harness import session_domain
+
 ROS2 = shutil.which('ros2')
 pytestmark = [pytest.mark.system,
               pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
@@ -58,7 +60,7 @@ def alive(pid: int) -> bool:
 
 
 def test_2d_launch_file_runs_and_stops_cleanly_on_sigint(tmp_path):
-    env = env_for(160 + os.getpid() % 60)
+    env = env_for(session_domain(19))
     run_dir = tmp_path / 'run'
     log_path = tmp_path / 'launch.log'
     with open(log_path, 'w') as log:
@@ -97,7 +99,7 @@ def test_2d_launch_file_runs_and_stops_cleanly_on_sigint(tmp_path):
 def test_ros2_launch_verb_runs_the_workspace_runner_and_reports_bad_files(tmp_path):
     """``ros2 launch`` as a user types it: --show-args lists the file's arguments with their
     defaults (the real ros2 launch's layout), an unknown file is an error naming it."""
-    env = env_for(100 + os.getpid() % 60)
+    env = env_for(session_domain(20))
     shown = ros2('launch', 'eye_arm_nodes', 'apprentice_2d.launch.xml', '--show-args', env=env)
     assert shown.returncode == 0, shown.stderr
     assert shown.stdout.startswith("Arguments (pass arguments as '<name>:=<value>'):")

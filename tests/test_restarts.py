@@ -36,7 +36,7 @@ import pytest
 from eye_arm_nodes.supervision.process_graph import RESPAWN_MIN_UPTIME  # noqa: E402
 from eye_arm_nodes.testing import graph_harness as harness
 
-pytestmark = pytest.mark.system
+pytestmark = [pytest.mark.system, pytest.mark.long(rank=4)]
 
 GOAL = 2.0
 DEADLINE = 5 * GOAL

@@ -373,6 +373,10 @@ def test_play_delivers_the_messages_in_order_with_their_qos(recorded, tmp_path):
         assert fast_listener.wait_for(lambda lines: 'READY' in lines), fast_listener.text()
         result = subprocess.run(
             [ros2, 'bag', 'play', str(bag), '--rate', '2', '--start-offset', str(offset),
+             # rosbag2's delay before playing: the listeners, started before, are
+             # matched by then even on a loaded machine (without it the player may not
+             # yet know them, and they miss the first messages)
+             '--delay', '3',
              '--topics', f'{PREFIX}/chatter', f'{PREFIX}/fast',
              '--remap', f'{PREFIX}/chatter:={PREFIX}/replayed',
              f'{PREFIX}/fast:={PREFIX}/fast_replayed',

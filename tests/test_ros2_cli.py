@@ -45,7 +45,8 @@ pytestmark = pytest.mark.system
 
 FIXTURES = Path(__file__).resolve().parent / 'fixtures' / 'ros2cli'
 PACKAGE = 'ros2cli_fixture'
-DOMAIN_ID = str(120 + os.getpid() % 100)
+# offset 15 of the session's domains (tests/conftest.py); 89 when run alone
+DOMAIN_ID = str(int(os.environ.get('ROS_DOMAIN_ID') or 74) + 15)
 CALL_TIMEOUT = 60.0
 DISCOVERY_TIMEOUT = 40.0
 

@@ -84,7 +84,8 @@ def _participant_stderr(profile: Path) -> str:
     """Stderr of a process that creates one ROS node with ``profile`` as Fast DDS's default."""
     import subprocess
     env = dict(os.environ, FASTRTPS_DEFAULT_PROFILES_FILE=str(profile),
-               FASTDDS_DEFAULT_PROFILES_FILE=str(profile), ROS_DOMAIN_ID='97')
+               FASTDDS_DEFAULT_PROFILES_FILE=str(profile),
+               ROS_DOMAIN_ID=str(int(os.environ.get('ROS_DOMAIN_ID') or 74) + 21))
     code = ('import rclpy; rclpy.init(); n = rclpy.create_node("profile_probe"); '
             'n.destroy_node(); rclpy.shutdown()')
     out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,

@@ -28,7 +28,7 @@ import pytest
 
 from eye_arm_nodes.testing import graph_harness as harness
 
-pytestmark = pytest.mark.system
+pytestmark = [pytest.mark.system, pytest.mark.long(rank=4)]
 
 WINDOW = 5.0
 WARMUP = 5.0

@@ -396,7 +396,8 @@ def _udp_taken(port: int) -> bool:
 def test_a_replacement_process_takes_a_fresh_participant_index(prefix, monkeypatch):
     """The ports of a killed node stay held, so its replacement does not reuse its index."""
     monkeypatch.setattr(process_graph, 'RESPAWN_MIN_UPTIME', 0.5)
-    domain = 171   # a domain no other test uses
+    # a domain no other test of the package uses: five above the session's
+    domain = int(os.environ.get('ROS_DOMAIN_ID') or 150) + 5
     base = 7400 + 250 * domain + 10
     out = Lines()
     spec = _spec('p', 'participant', respawn=True, env={'ROS_DOMAIN_ID': str(domain)})

@@ -16,7 +16,8 @@ def test_discovery_config_validation():
 
 @pytest.fixture
 def session(monkeypatch):
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(220 + os.getpid() % 10))
+    # offset 22 of the session's domains (tests/conftest.py)
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(int(os.environ.get('ROS_DOMAIN_ID') or 74) + 22))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     with RosSession(DiscoveryConfig(spin_time=0.1, quiet_time=0.1, max_time=2.0,
                                     lookup_timeout=10.0)) as s:
@@ -73,7 +74,7 @@ def test_wait_stable_returns_once_the_probe_stops_changing(session):
 
 def test_lookup_gives_up_only_when_the_graph_is_known_and_quiet(monkeypatch):
     import rclpy
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(230 + os.getpid() % 3))
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(int(os.environ.get('ROS_DOMAIN_ID') or 74) + 23))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     config = DiscoveryConfig(spin_time=0.1, quiet_time=0.1, max_time=1.0, lookup_timeout=0.3,
                              lookup_max_time=20.0)
