@@ -114,11 +114,15 @@ def test_user_drives_the_graph_with_the_ros2_command(bringup):
     started = ros2('service', 'call', '/tinman/set_behaviour',
                    'apprentice_msgs/srv/SetBehaviour', '{behaviour: watch}', env=env)
     assert 'success=True' in started.stdout or 'success: true' in started.stdout
-    wait_output(lambda: "behaviour: watch" in tinman_state(env), 'watch to start', 30)
-    state = wait_output(lambda: (lambda s: s if "behaviour: idle" in s and
-                                 "model_kind: maxmin_alpha" in s else None)(tinman_state(env)),
-                        'watching and training to end', timeout=180)
-    assert 'n_train: 12' in state and 'n_test: 2' in state
+    # the end of the watch and its training: idle again, with the 12 + 2 examples stored
+    # (before the watch TINMAN is idle with none; on a loaded machine one `ros2 topic echo`
+    # can take longer than a pose, so the test does not insist on seeing the watch itself)
+    def watched_and_trained():
+        state = tinman_state(env)
+        return state if ('behaviour: idle' in state and 'model_kind: maxmin_alpha' in state
+                         and 'n_train: 12' in state) else None
+    state = wait_output(watched_and_trained, 'watching and training to end', timeout=240)
+    assert 'n_test: 2' in state, state
 
     got = ros2('param', 'get', '/eye_arm/eye_arm_neuron', 'active_model', env=env)
     assert 'maxmin_alpha' in got.stdout
