@@ -626,6 +626,34 @@ class LossyLink:
         return out
 
 
+    def reassembly(self, side: int) -> dict:
+        """The IP reassembly counters of namespace ``side`` (``/proc/net/snmp``, cumulative).
+
+        A UDP datagram larger than the MTU crosses the link as IP fragments and is lost when
+        any fragment is; the receiver holds the fragments of incomplete datagrams for
+        ``net.ipv4.ipfrag_time`` seconds, up to ``net.ipv4.ipfrag_high_thresh`` bytes, and
+        refuses fragments beyond (``ReasmFails``).
+
+        Parameters
+        ----------
+        side : int
+            0 or 1.
+
+        Returns
+        -------
+        dict
+            ``ReasmReqds`` (fragments received), ``ReasmOKs`` (datagrams reassembled),
+            ``ReasmFails``, ``ReasmTimeout``; empty when they cannot be read.
+        """
+        result = _run(*self.exec_prefix(side), 'cat', '/proc/net/snmp')
+        rows = [line.split() for line in result.stdout.splitlines() if line.startswith('Ip:')]
+        if len(rows) < 2:
+            return {}
+        table = dict(zip(rows[0][1:], rows[1][1:], strict=False))
+        return {k: int(table[k]) for k in ('ReasmReqds', 'ReasmOKs', 'ReasmFails',
+                                           'ReasmTimeout') if k in table}
+
+
 def _device_tx_dropped(namespace: str, device: str) -> int:
     result = _run('ip', '-n', namespace, '-s', '-j', 'link', 'show', 'dev', device)
     try:
