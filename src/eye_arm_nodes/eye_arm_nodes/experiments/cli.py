@@ -41,6 +41,7 @@ EXPERIMENTS = {
     'pose_plans': 'eye_arm_nodes.experiments.pose_plans',
     'self_taught': 'eye_arm_nodes.experiments.self_taught',
     'self_taught_2d': 'eye_arm_nodes.experiments.self_taught_2d',
+    'generalise_2d': 'eye_arm_nodes.experiments.generalise_2d',
 }
 
 
