@@ -19,12 +19,13 @@ of a session share a domain:
 3  ros2cli_lite's doctor test
 4  test_behave_action_system
 5  + slot: ``graph_harness.ros_domain(slot)``, slots 0-9 (bad input 0, safety 1,
-   memories 2, restarts 3, soak 4, distribution 5)
+   memories 2, restarts 3, soak 4, distribution 5, lossy network 6)
 15 test_ros2_cli
 16 test_graph_system: bringup; 17: the 2D main job; 18: the 3D main job
 19 test_launch_system: the launch file; 20: the launch verb
 21 test_setup's profile probe
 22 ros2cli_lite's session tests; 23: their lookup test
+24 test_security
 == =====================================================================================
 """
 from __future__ import annotations
