@@ -16,6 +16,7 @@ import pytest
 from eye_arm_nodes.testing.lossy_link import (
     DelayLine,
     Impairment,
+    LossyLink,
     _netem_args,
     forward,
 )
@@ -120,6 +121,18 @@ def test_a_new_impairment_applies_to_new_packets_only():
     line.offer(b'new', now=0.1)
     # the new packet may not overtake the old one
     assert line.pop_due(0.1) == [] and line.pop_due(0.5) == [b'old', b'new']
+
+
+def test_a_link_is_checked_before_anything_is_made():
+    with pytest.raises(ValueError, match='15 characters'):
+        LossyLink(tag='t' * 12)
+    with pytest.raises(ValueError, match='backend'):
+        LossyLink(backend='wifi')
+    link = LossyLink(tag='abc', subnet='10.214.7')
+    assert link.namespaces == ('lossyabca', 'lossyabcb')
+    assert link.addresses == ('10.214.7.1', '10.214.7.2')
+    assert link.exec_prefix(1) == ['ip', 'netns', 'exec', 'lossyabcb']
+    link.close()                     # nothing made: nothing to remove
 
 
 def test_netem_arguments():

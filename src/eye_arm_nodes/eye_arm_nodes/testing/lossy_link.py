@@ -470,6 +470,9 @@ class LossyLink:
         tag = tag or f'{os.getpid() % 100000}'
         self.namespaces = (f'lossy{tag}a', f'lossy{tag}b')
         self.devices = (f'lsy{tag}a', f'lsy{tag}b')
+        if len(self.devices[0]) > 15:
+            raise ValueError(f'tag {tag!r} is too long: device names have at most 15 '
+                             'characters (a tag of at most 11)')
         subnet = subnet or f'10.214.{os.getpid() % 250}'
         self.addresses = (f'{subnet}.1', f'{subnet}.2')
         self.requested = backend
