@@ -41,7 +41,8 @@ The two cases differ in where the eye_arm_neuron runs:
     them, after which it refuses every fragment: within about a second no image arrives at
     all and the apprentice stops. Netem on a veth would do the same. Marked ``xfail``
     (strict): it fails until the images cross such a link whole (a node's change: smaller,
-    compressed or reliably sent images).
+    compressed or reliably sent images). It is also marked ``slow`` (``--run-slow``): it
+    shows a limit of the transport, and the default suite keeps to its time budget.
 
 Needs root (``ip netns``, ``/dev/net/tun``); skipped with the reason otherwise.
 """
@@ -190,7 +191,9 @@ XFAIL_IMAGES = pytest.mark.xfail(
     'ones within a second, after which none does')
 
 
-@pytest.mark.parametrize('placement', ['eyes', pytest.param('images', marks=XFAIL_IMAGES)])
+# the images case shows a known limit, not the workspace's behaviour: with --run-slow only
+@pytest.mark.parametrize('placement', ['eyes', pytest.param('images', marks=[XFAIL_IMAGES,
+                                                                       pytest.mark.slow])])
 def test_following_over_a_lossy_link(link, tmp_path, placement):
     t_start = time.monotonic()
     results = follow_twice(link, tmp_path, placement)
