@@ -111,6 +111,34 @@ def test_refits_run_in_the_worker_latest_data_wins_one_queued_at_most():
     assert learner.progress().current.all()
 
 
+def test_refits_are_asked_as_the_examples_grow_by_the_factor():
+    # hand-worked schedule of refit_growth 1.25: a refit when n >= 2 and n >= 1.25 x the n of
+    # the last one asked: 2, 3, 4, 5, 7 (6.25), 9 (8.75), 11 (11.25 -> 12), ...
+    X, Y = data(20)
+    worker = ManualExecutor()
+    learner = OnlineLearner(2, online_kinds=('maxmin_alpha',), refit_kinds=('rbf',),
+                            cv_folds=2, executor=worker, refit_growth=1.25)
+    asked = []
+    for x, y in zip(X, Y, strict=True):
+        learner.add(x, y)
+        while worker.jobs:      # the worker keeps up: each refit lands before the next example
+            asked.append(len(worker.run_next()[1]))
+    assert asked == [2, 3, 4, 5, 7, 9, 12, 15, 19]
+    # the refit kind is behind (19 of 20), the one-pass kind current; a training of the refit
+    # kind then gets no online model (it fits), that of the one-pass kind does
+    assert learner.n_fitted == {'maxmin_alpha': 20, 'rbf': 19}
+    assert list(learner.progress().current) == [True, False]
+    assert learner.fitted('rbf', X, Y) is None
+    assert learner.fitted('maxmin_alpha', X, Y) is not None
+    assert [p.n for p in learner.curve if p.kind == 'rbf'] == asked
+
+
+@pytest.mark.parametrize('growth', [0.5, 0.99, 101.0, True, '2'])
+def test_a_refit_growth_below_one_or_absurd_is_refused(growth):
+    with pytest.raises(ValueError, match='refit_growth must be a number from 1 to 100'):
+        OnlineLearner(2, refit_growth=growth)
+
+
 def test_a_refit_of_cleared_examples_is_dropped():
     X, Y = data(4)
     worker = ManualExecutor()

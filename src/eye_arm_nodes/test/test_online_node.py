@@ -26,7 +26,8 @@ def test_neuron_learns_online_and_publishes_its_progress_unless_turned_off(graph
     from fuzzy_core.eye_arm import cross_validate
     graph.add(EyeArmNeuron, '/eye_arm', parameter_overrides=[
         Parameter('online_learning', value=online), Parameter('online_cv_folds', value=2),
-        Parameter('online_refit_kinds', value='rbf')])
+        Parameter('online_refit_kinds', value='rbf'),
+        Parameter('online_refit_growth', value=1.0)])
     progress, commands = [], []
     graph.probe.create_subscription(LearningProgress, '/eye_arm/learning_progress',
                                     progress.append, 50)

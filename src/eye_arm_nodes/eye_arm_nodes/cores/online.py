@@ -28,7 +28,13 @@ Before ``k`` examples there is no figure (NaN).
 Scheduling of the refits: latest data wins. At most one refit of a kind runs; an example
 that arrives meanwhile marks the kind pending (one flag, however many examples), and when
 the running refit ends, one new refit starts on the examples of that moment. A result whose
-examples were cleared since is dropped.
+examples were cleared since is dropped. With ``refit_growth`` g > 1 a refit is asked only
+once the examples have grown by the factor g since the last refit asked (at 2, 3, 4, 5, 7,
+9, 11, 14, ... examples for g = 1.25): the refits' cost over a session of n examples is then
+a few times that of one fit on all n, instead of a fit for every example (each classic
+refit is its 5-fold CV too: six fits), and a refit kind's model is at most a fraction
+1 - 1/g of the examples behind; the one-pass kinds are always current, and a training asks
+for a model of every example (:meth:`OnlineLearner.fitted` gives none that is behind).
 """
 from __future__ import annotations
 
@@ -140,12 +146,20 @@ class OnlineLearner:
         Runs the refits (``submit(fn, *args) -> Future``); default one worker thread.
     on_refit : callable, optional
         ``on_refit(kind, model, summary)``, called from the worker when a refit lands.
+    refit_growth : float
+        >= 1: a refit is asked when the examples have grown by this factor since the last
+        one asked (1: at every example); see the module docstring.
     """
 
     def __init__(self, n_outputs: int, online_kinds=ONE_PASS_KINDS, refit_kinds=REFIT_KINDS,
                  cv_folds: int = 5, options: dict | None = None,
                  executor: Executor | None = None,
-                 on_refit: Callable | None = None) -> None:
+                 on_refit: Callable | None = None, refit_growth: float = 1.0) -> None:
+        if isinstance(refit_growth, bool) or not isinstance(refit_growth, (int, float)) or \
+                not 1.0 <= refit_growth <= 100.0:
+            raise ValueError(f'refit_growth must be a number from 1 to 100, got '
+                             f'{refit_growth!r}')
+        self.refit_growth = float(refit_growth)
         online_kinds, refit_kinds = tuple(online_kinds), tuple(refit_kinds)
         for kind in online_kinds:
             if kind not in ONE_PASS_KINDS:
@@ -187,6 +201,8 @@ class OnlineLearner:
         self._oof = {k: [] for k in self.online_kinds}   # out-of-fold predictions
         self._running: dict[str, Future | None] = {k: None for k in self.refit_kinds}
         self._pending: set[str] = set()
+        #: examples when each refit kind's last refit was asked (refit_growth)
+        self._asked = {k: 0 for k in self.refit_kinds}
         self._generation = getattr(self, '_generation', 0) + 1
         self.refit_errors: list[str] = []
         #: one-pass kinds that refused an example (why), left out until :meth:`reset`
@@ -251,7 +267,8 @@ class OnlineLearner:
                     _LOG.warning('online learning of %s stops until the examples are '
                                  'cleared: %s', kind, self.failed[kind])
             for kind in self.refit_kinds:
-                if n >= 2:
+                if n >= 2 and n >= self.refit_growth * self._asked[kind]:
+                    self._asked[kind] = n
                     self._request_refit(kind)
             self.serving = self.serving_kind()
 

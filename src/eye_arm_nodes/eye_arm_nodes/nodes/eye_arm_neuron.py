@@ -161,6 +161,12 @@ class EyeArmNeuron(TrainActionServer, Node):
         cv_folds = declare(self, 'online_cv_folds', 5,
                            'Folds of the running cross-validation published on '
                            'learning_progress.', (2, 100), read_only=True)
+        growth = declare(self, 'online_refit_growth', 1.25,
+                         'A background refit is asked when the training examples have grown '
+                         'by this factor since the last one (1: at every example; 1.25: at 2, '
+                         '3, 4, 5, 7, 9, 11, 14, ... examples, a few fits\' worth of CPU over '
+                         'a session instead of a fit per example).', (1.0, 100.0),
+                         read_only=True)
         classic_epochs = declare(self, 'online_classic_epochs', ONLINE_CLASSIC_EPOCHS,
                                  'Epochs of the background refits of the classic model.',
                                  (1, 10**7), read_only=True)
@@ -172,7 +178,7 @@ class EyeArmNeuron(TrainActionServer, Node):
                              'the background; accepted: ' + ', '.join(REFIT_KINDS))
         self.brain = EyeArmBrain(
             self.scenario.joints, rows, cols, offset,
-            online={'refit_kinds': kinds, 'cv_folds': cv_folds,
+            online={'refit_kinds': kinds, 'cv_folds': cv_folds, 'refit_growth': growth,
                     'options': {'classic': {'epochs': classic_epochs}},
                     'on_refit': lambda *_: self._refitted.trigger()} if online else None)
         self.dropped = 0
