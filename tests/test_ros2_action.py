@@ -226,7 +226,14 @@ def test_ctrl_c_cancels_the_goal(env, server, tmp_path):
             proc.wait(timeout=10)
     assert proc.returncode == 2                       # as ros2cli: the signal number
     text = out.read_text()
-    assert text.splitlines()[-2:] == ['Canceling goal...', 'Goal canceled.']
+    # as ros2cli: 'Canceling goal...', then (its feedback callback still runs while it waits
+    # for the cancel's answer) maybe a feedback that was on its way, then 'Goal canceled.'
+    lines = text.splitlines()
+    assert lines[-1] == 'Goal canceled.', text
+    assert 'Canceling goal...' in lines[:-1], text
+    after = lines[lines.index('Canceling goal...') + 1:-1]
+    assert all(line == 'Feedback:' or line.startswith(' ') or ':' in line or line == ''
+               for line in after), text
     assert 'Result:' not in text
     wait_until(lambda: f'canceled {accepted.group(1)}' in server.read_text(),
                'the server to cancel the goal')
