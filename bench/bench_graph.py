@@ -254,7 +254,9 @@ def main(argv=None) -> int:
               f'in {learning:.1f} s of wall time (real-time factor {sim / learning:.2f}); goal '
               f'<= {GOAL_SIM_WATCH:.0f} s wall: '
               f'{"met" if learning <= GOAL_SIM_WATCH else "NOT met"}')
-    print('[bench] where a pose\'s time goes' + (' (simulated s)' if args.sim_time else '')
+    # the probe times the messages as they arrive: wall seconds, on either clock
+    print('[bench] where a pose\'s time goes (wall s' + (', on the simulated clock)'
+                                                       if args.sim_time else ')')
           + ': robot moves and comes to rest '
           f'{graph["move"]:.2f} s, the person imitates until ready {graph["imitate"]:.2f} s, '
           f'look and store {graph["look"]:.2f} s')
