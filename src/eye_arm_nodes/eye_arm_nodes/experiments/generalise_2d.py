@@ -6,7 +6,7 @@ the same 60 held-out poses per seed, uniform over the range, imitated by the per
 the 4 deg error) are taught to every candidate below.  The training labels are the
 robot's commands, which the person copied; the held-out poses only score, against the
 person's posture (what the eye sees).  Every choice a candidate makes (its kind, width,
-ridge, blur, features, epochs' weight decay, ensemble weights) is made by 5-fold
+ridge, blur, features, weight decay, ensemble weights) is made by 5-fold
 cross-validation on its training examples alone, with the folds of
 :func:`fuzzy_core.eye_arm.cross_validate`.
 
@@ -56,6 +56,7 @@ import time
 from typing import Any
 
 import matplotlib.pyplot as plt
+from matplotlib.ticker import ScalarFormatter
 import numpy as np
 from scipy.optimize import minimize
 
@@ -631,6 +632,8 @@ def _plot(curves: dict, budgets: tuple[int, ...], path: Path) -> None:
         ax.set_xticks(budgets)
         ax.set_xticklabels([str(b) for b in budgets])
         ax.set_yscale('log')
+        ax.yaxis.set_major_formatter(ScalarFormatter())
+        ax.yaxis.set_minor_formatter(ScalarFormatter())
         ax.set_xlabel('training examples (thesis plan)')
         ax.set_ylabel('held-out RMSE vs posture (deg)')
         ax.set_title(joint, fontsize=9)
