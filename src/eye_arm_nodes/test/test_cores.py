@@ -546,3 +546,25 @@ def test_scenario_pose_plan_option_takes_tinmans_plans_only(capsys):
     with pytest.raises(SystemExit):
         parse_args(['--pose-plan', 'zigzag'])
     assert "invalid choice: 'zigzag'" in capsys.readouterr().err
+
+
+def test_the_main_jobs_model_options_are_accepted_and_the_rbf_chooses_by_cv():
+    """Every kind takes the options the main job trains it with (the neuron parses them the
+    same way: numbers), and the RBF network then picks a blur per joint by its own CV."""
+    from eye_arm_nodes.cores.brain import parse_options
+    from eye_arm_nodes.job.apprentice_scenario import model_options
+    from fuzzy_core.eye_arm import MODEL_KINDS, make_model
+    for kind in MODEL_KINDS:
+        options = model_options(kind, 50)
+        parsed = parse_options(list(options), [float(v) for v in options.values()])
+        make_model(kind, **parsed)
+    assert model_options('classic', 50) == {'epochs': 50}
+    rng = np.random.default_rng(1)
+    # a dot moving along a row of a 12 x 16 eye; its column is the target
+    X, Y = np.zeros((24, 192)), rng.uniform(0.05, 0.95, (24, 1))
+    for i, y in enumerate(Y[:, 0]):
+        X[i, 6 * 16 + int(round(y * 15))] = 1.0
+    model = make_model('rbf', **parse_options(['select_by_cv'], [1.0]))
+    model.fit(X, Y)
+    assert model.chosen[0, 0] > 0, model.chosen   # (blur, width, ridge): the raw dot cannot
+    # be interpolated between taught columns, a blurred one can

@@ -63,6 +63,33 @@ RECORDING_NAME = 'follow'
 EYE_TOPICS = ('/eye_arm/master_eye', '/eye_arm/own_eye')
 
 
+def model_options(kind: str, epochs: int) -> dict:
+    """The options the main job trains ``kind`` with.
+
+    Parameters
+    ----------
+    kind : str
+        A model kind of :data:`fuzzy_core.eye_arm.MODEL_KINDS`.
+    epochs : int
+        Epochs of the classic neuron (``--epochs``).
+
+    Returns
+    -------
+    dict
+        ``{'epochs': epochs}`` for the classic neuron; for the RBF network
+        ``{'select_by_cv': 1}``: each joint's blur of the eye, width and ridge chosen by
+        5-fold cross-validation on the training examples (experiment 11 of EXPERIMENTS.md:
+        on the raw eye, a one-pixel-wide arm gives nearly the same distance between any two
+        postures whose forearms do not overlap; blurred, the network interpolates; nested CV
+        picked this variant of the RBF network in all 27 of that experiment's sessions);
+        no options for the others.
+    """
+    if kind == 'classic':
+        return {'epochs': int(epochs)}
+    if kind == 'rbf':
+        return {'select_by_cv': 1}
+    return {}
+
 def recorded_topics(scenario: str) -> list[str]:
     """The topics the main job records: the graph's defaults, every camera's image, the eyes.
 
@@ -206,8 +233,14 @@ def parse_args(argv):
                         '(default 0: as fast as the graph keeps up; 1: real time)')
     parser.add_argument('--live-real-time-factor', type=float, default=1.0, metavar='F',
                         help='with --clock sim: the follow and the repeat at most F times real '
-                        'time (default 1: the loop from camera to arm has the latency in '
-                        'simulated time it has in real time; 0: no limit)')
+                        'time (default 1: the loop from camera to arm, and from TINMAN\'s '
+                        'replayed commands to the arm, has the latency in simulated time it '
+                        'has in real time; 0: no limit)')
+    parser.add_argument('--train-real-time-factor', type=float, default=1.0, metavar='F',
+                        help='with --clock sim: the clock at most F times real time while the '
+                        'neuron trains (default 1: no simulated time needs to pass then, and '
+                        'a clock running free would have the cameras and the neuron\'s eyes '
+                        'take the CPU from the training; 0: no limit)')
     parser.add_argument('--faults', action='store_true',
                         help='kill (SIGKILL) a random node (driver, master, a camera, neuron, '
                         'TINMAN) every --fault-interval s of wall time for the whole run; the '
@@ -446,13 +479,15 @@ def run(args) -> int:
         say(f'watch done: {state.n_train} train + {state.n_test} test examples '
             f'in {timings["watch"]:.0f} s')
 
-        # 2. train and evaluate every model kind
+        # 2. train and evaluate every model kind (the clock slowed meanwhile: see
+        # --train-real-time-factor)
+        survive(lambda tick: live_factor(args.train_real_time_factor), (), 'the clock')
         results, cv_choice = {}, {}
         train_timeout = 120.0 if args.faults else 1800.0
         for kind in models:
             step = time.monotonic()
             phase[0] = f'train {kind}'
-            options = {'epochs': args.epochs} if kind == 'classic' else {}
+            options = model_options(kind, args.epochs)
             say(f'{kind}: training' + (f' after a {args.cv_folds}-fold cross-validation'
                                        if args.cv_folds else ''))
             beat = Heartbeat(f'{kind}: training')
@@ -502,7 +537,7 @@ def run(args) -> int:
                                                      timeout=10.0 if args.faults else 30.0)
             if not ok and args.faults:   # a respawned neuron lost it: train it again
                 say(f'{follow_model}: {reason}; trained again')
-                options = {'epochs': args.epochs} if follow_model == 'classic' else {}
+                options = model_options(follow_model, args.epochs)
                 trained = client.train(follow_model, options, timeout=train_timeout,
                                        on_tick=lambda: (tick(), guard()))
                 ok, reason = trained.success, trained.message
@@ -518,7 +553,8 @@ def run(args) -> int:
 
         # 3. follow a demonstration live, then repeat it (on the simulated clock, at most
         # --live-real-time-factor times real time: the camera-to-arm loop's latency in
-        # simulated time is its wall latency times the factor)
+        # simulated time is its wall latency times the factor; so is that of the repeat's
+        # commands: one run with a free clock repeated 0.30 s late)
         phase[0] = 'follow'
         survive(lambda tick: live_factor(args.live_real_time_factor), (), 'the clock')
         step = time.monotonic()
