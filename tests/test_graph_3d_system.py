@@ -7,25 +7,18 @@ reads its memory and report.
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 
 import numpy as np
 import pytest
 
+from eye_arm_nodes.testing.graph_harness import process_env as env_for
 from eye_arm_nodes.testing.graph_harness import session_domain
 
 ROS2 = shutil.which('ros2')
 pytestmark = [pytest.mark.system, pytest.mark.long(rank=1),
               pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
-
-
-def env_for(domain: int) -> dict:
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               MUJOCO_GL=env.get('MUJOCO_GL', 'egl'), PYTHONUNBUFFERED='1')
-    return env
 
 
 def test_3d_scenario_sees_the_master_with_two_cameras(tmp_path):

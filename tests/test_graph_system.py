@@ -20,19 +20,13 @@ import time
 
 import pytest
 
+from eye_arm_nodes.testing.graph_harness import process_env as env_for
 from eye_arm_nodes.testing.graph_harness import session_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 ROS2 = shutil.which('ros2')
 pytestmark = [pytest.mark.system, pytest.mark.long(rank=2),
               pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
-
-
-def env_for(domain: int) -> dict:
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               MUJOCO_GL=env.get('MUJOCO_GL', 'egl'), PYTHONUNBUFFERED='1')
-    return env
 
 
 def ros2(*args, env, timeout=60.0, check=True):

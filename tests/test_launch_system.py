@@ -18,6 +18,7 @@ import time
 
 import pytest
 
+from eye_arm_nodes.testing.graph_harness import process_env as env_for
 from eye_arm_nodes.testing.graph_harness import session_domain
 
 ROS2 = shutil.which('ros2')
@@ -27,13 +28,6 @@ pytestmark = [pytest.mark.system,
 NODES = ('/apprentice/rtx_driver', '/master/master_arm', '/human_overhead/human_overhead',
          '/apprentice_overhead/apprentice_overhead', '/eye_arm/eye_arm_neuron',
          '/tinman/tinman')
-
-
-def env_for(domain: int) -> dict:
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               MUJOCO_GL=env.get('MUJOCO_GL', 'egl'), PYTHONUNBUFFERED='1')
-    return env
 
 
 def ros2(*args, env, timeout=60.0):
