@@ -560,6 +560,13 @@ def test_cli_rejects_unknown_experiment(capsys):
     assert cli.parse_args(['--seed', '3', '--ros-args', '-r', '__node:=x']).seed == 3
 
 
+def test_cli_runs_the_long_sweeps_only_when_named():
+    default = cli.parse_args([]).only
+    assert 'generalise_2d' not in default and 'classic_vs_fuzzy' in default
+    assert default == [n for n in cli.EXPERIMENTS if n not in cli.LONG_EXPERIMENTS]
+    assert cli.parse_args(['--only', 'generalise_2d']).only == ['generalise_2d']
+
+
 # ---------------------------------------------------------------- the report
 def _numbers(obj, out):
     """Every numeric leaf and every number written in a key, recursively."""

@@ -43,6 +43,9 @@ EXPERIMENTS = {
     'self_taught_2d': 'eye_arm_nodes.experiments.self_taught_2d',
     'generalise_2d': 'eye_arm_nodes.experiments.generalise_2d',
 }
+#: Long sweeps, run only when ``--only`` names them: ``generalise_2d`` teaches 27 sessions
+#: (3 plans x 3 budgets x 3 seeds) to ten candidates with nested CV, many times the rest.
+LONG_EXPERIMENTS = ('generalise_2d',)
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -60,7 +63,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     """
     parser = argparse.ArgumentParser(prog='experiments', description=__doc__.split('\n\n')[0])
     parser.add_argument('--only', default='',
-                        help='comma-separated experiments to run (default: all): '
+                        help='comma-separated experiments to run (default: all but the '
+                             'long ' + ', '.join(LONG_EXPERIMENTS) + '): '
                              + ', '.join(EXPERIMENTS))
     parser.add_argument('--quick', action='store_true',
                         help='few poses and epochs (for tests; verdicts not meaningful)')
@@ -72,7 +76,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     # else unknown is an error, not silently ignored
     own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
     args = parser.parse_args(own)
-    names = [n.strip() for n in args.only.split(',') if n.strip()] or list(EXPERIMENTS)
+    names = [n.strip() for n in args.only.split(',') if n.strip()] or \
+        [n for n in EXPERIMENTS if n not in LONG_EXPERIMENTS]
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
         parser.error(f'unknown experiment(s) {unknown}; accepted: {", ".join(EXPERIMENTS)}')
