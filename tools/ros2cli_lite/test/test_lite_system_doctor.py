@@ -100,6 +100,16 @@ def _discovered(topic: str, publishers: int, subscriptions: int) -> None:
     pytest.fail(f'{topic} was not discovered with {want} in 60 s')
 
 
+def _forgotten(topic: str) -> None:
+    """Wait until the graph (the daemon's, as the doctor's) no longer lists a topic."""
+    end = time.monotonic() + 60.0
+    while time.monotonic() < end:
+        if topic not in ros2('topic', 'list').stdout.split():
+            return
+        time.sleep(0.3)
+    pytest.fail(f'{topic} was still in the graph 60 s after its node stopped')
+
+
 @pytest.fixture(scope='module')
 def lonely():
     proc = _start(LONELY)
@@ -144,6 +154,9 @@ def test_an_incompatible_qos_pair_fails_the_middleware_check(lonely):
         report = ros2('doctor', '--report-failed')
     finally:
         _stop(mismatch)
+        # the next tests see the lonely node alone: in one run the report that followed
+        # still listed this pair (the daemon had not yet heard that its node left)
+        _forgotten('/doc/qos')
     assert _summary(result.stdout) == (1, 5, ['middleware'])
     assert "QoS compatibility error found on topic '/doc/qos': " in result.stderr
     # --report-failed: the summary, then the reports of the middleware category only
