@@ -112,7 +112,7 @@ class Sender:
 
 
 def state(env) -> dict:
-    out = ros2(env, 'topic', 'echo', '/tinman/state', '--once', timeout=30).stdout
+    out = ros2(env, 'topic', 'echo', '/tinman/state', '--once', timeout=120).stdout
     return dict(re.findall(r'^(\w+): (.*)$', out, re.MULTILINE))
 
 

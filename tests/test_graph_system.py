@@ -29,9 +29,21 @@ pytestmark = [pytest.mark.system, pytest.mark.long(rank=2),
               pytest.mark.skipif(ROS2 is None, reason='no ros2 command on PATH')]
 
 
-def ros2(*args, env, timeout=60.0, check=True):
-    result = subprocess.run([ROS2, *args], env=env, capture_output=True, text=True,
-                            timeout=timeout, check=False)
+def ros2(*args, env, timeout=120.0, check=True):
+    """Run ``ros2 *args``; with ``check=False`` a command that does not finish in ``timeout``
+    seconds counts as one that failed (empty output), so that a poll asks again.
+
+    The timeouts are generous: on a machine whose two cores are busy (two busy loops and the
+    3D main job on the other pytest worker) one `ros2 topic echo --once` of a camera took
+    more than 30 s; the test is about what the commands show, not how soon.
+    """
+    try:
+        result = subprocess.run([ROS2, *args], env=env, capture_output=True, text=True,
+                                timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        if check:
+            raise AssertionError(f'ros2 {" ".join(args)} did not finish in {timeout:.0f} s')
+        return subprocess.CompletedProcess([ROS2, *args], -1, '', 'timed out')
     if check and result.returncode != 0:
         raise AssertionError(f'ros2 {" ".join(args)} failed ({result.returncode}):\n'
                              f'{result.stdout[-2000:]}\n{result.stderr[-2000:]}')
@@ -77,7 +89,7 @@ def bringup(tmp_path_factory):
 
 
 def tinman_state(env) -> str:
-    return ros2('topic', 'echo', '/tinman/state', '--once', env=env, timeout=30,
+    return ros2('topic', 'echo', '/tinman/state', '--once', env=env, timeout=60,
                 check=False).stdout
 
 
@@ -91,11 +103,11 @@ def test_user_drives_the_graph_with_the_ros2_command(bringup):
         ros2('node', 'list', env=env, check=False).stdout), 'the six nodes')
     assert proc.poll() is None, names
 
-    echo = ros2('topic', 'echo', '/apprentice/joint_states', '--once', env=env, timeout=30)
+    echo = ros2('topic', 'echo', '/apprentice/joint_states', '--once', env=env)
     assert 'apprentice_shoulder' in echo.stdout and 'position:' in echo.stdout
 
     image = ros2('topic', 'echo', '/human_overhead/image_raw', '--once', '--qos-profile',
-                 'sensor_data', '--field', 'encoding', env=env, timeout=30)
+                 'sensor_data', '--field', 'encoding', env=env)
     assert 'mono8' in image.stdout
 
     # an unknown behaviour is refused with the accepted ones named
@@ -127,10 +139,10 @@ def test_user_drives_the_graph_with_the_ros2_command(bringup):
     ros2('service', 'call', '/master/set_mode', 'apprentice_msgs/srv/SetBehaviour',
          '{behaviour: demonstrate, mode: reach}', env=env)
     wait_output(lambda: (lambda s: 'n_repeat: 0' not in s and 'behaviour: follow' in s)(
-        tinman_state(env)), 'follow to record commands', 60)
+        tinman_state(env)), 'follow to record commands', 180)
     ros2('service', 'call', '/tinman/set_behaviour', 'apprentice_msgs/srv/SetBehaviour',
          '{behaviour: sleep}', env=env)
-    wait_output(lambda: 'asleep: memories saved' in tinman_state(env), 'sleep', 60)
+    wait_output(lambda: 'asleep: memories saved' in tinman_state(env), 'sleep', 180)
     assert (run_dir / 'memory' / 'CURRENT').read_text().strip() == 'gen-000001'
     assert proc.poll() is None
 

@@ -393,7 +393,7 @@ def test_play_delivers_the_messages_in_order_with_their_qos(recorded, tmp_path):
                    for line in listener.lines), listener.text()
         # the best-effort topic is played best effort, as recorded
         fast_listener.wait_for(lambda lines: any(
-            line.startswith('PUBLISHER rosbag2_player') for line in lines), timeout=10)
+            line.startswith('PUBLISHER rosbag2_player') for line in lines), timeout=60)
         assert any(line.startswith('PUBLISHER rosbag2_player BEST_EFFORT VOLATILE')
                    for line in fast_listener.lines), fast_listener.text()
     finally:
