@@ -236,11 +236,11 @@ def parse_args(argv):
                         'time (default 1: the loop from camera to arm, and from TINMAN\'s '
                         'replayed commands to the arm, has the latency in simulated time it '
                         'has in real time; 0: no limit)')
-    parser.add_argument('--train-real-time-factor', type=float, default=1.0, metavar='F',
+    parser.add_argument('--train-real-time-factor', type=float, default=0.05, metavar='F',
                         help='with --clock sim: the clock at most F times real time while the '
-                        'neuron trains (default 1: no simulated time needs to pass then, and '
-                        'a clock running free would have the cameras and the neuron\'s eyes '
-                        'take the CPU from the training; 0: no limit)')
+                        'neuron trains (default 0.05: no simulated time needs to pass then, '
+                        'and the cameras, the arms and the eyes, which work per simulated '
+                        'frame, leave the CPU to the training; 0: no limit)')
     parser.add_argument('--faults', action='store_true',
                         help='kill (SIGKILL) a random node (driver, master, a camera, neuron, '
                         'TINMAN) every --fault-interval s of wall time for the whole run; the '
@@ -451,11 +451,16 @@ def run(args) -> int:
 
         def show_progress():
             guard()
-            p = client.state.progress if client.state else 0.0
+            s = client.state
+            # until TINMAN's state is the watch's, it is the last step's (after the
+            # self-taught learn: progress 1.0, 'learn done'): nothing to show yet
+            if s is None or not (s.behaviour == 'watch' or s.status.startswith('watch')):
+                return
+            p = s.progress
             # a line per tenth; on a terminal also one every 3 s that the watch moves on
             if p - last[0] >= 0.1 or (p >= 1.0 and last[0] < 1.0) or (
                     terminal and p > last[0] and time.monotonic() - last[1] >= 3.0):
-                say('watch ' + progress_bar(p) + f'  {client.state.status}')
+                say('watch ' + progress_bar(p) + f'  {s.status}')
                 last[:] = [p, time.monotonic()]
 
         if not args.faults:
