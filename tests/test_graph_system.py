@@ -42,7 +42,8 @@ def ros2(*args, env, timeout=120.0, check=True):
                                 timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
         if check:
-            raise AssertionError(f'ros2 {" ".join(args)} did not finish in {timeout:.0f} s')
+            raise AssertionError(
+                f'ros2 {" ".join(args)} did not finish in {timeout:.0f} s') from None
         return subprocess.CompletedProcess([ROS2, *args], -1, '', 'timed out')
     if check and result.returncode != 0:
         raise AssertionError(f'ros2 {" ".join(args)} failed ({result.returncode}):\n'
