@@ -5,7 +5,11 @@
      definition: `ros2 run eye_arm_nodes bringup` with scenario 3d and the main job start
      these nodes; parameters come from config/scenario_3d.yaml (or the `params` file given),
      the arguments below override some.
-     Every node but the recorder ends the launch when it exits (on_exit="shutdown"). -->
+     Every node but the recorder and arm_state_publisher is written twice: with respawn:=false
+     it ends the launch when it exits (on_exit="shutdown"), with respawn:=true it is started
+     again. One node cannot say both: the real launch runs a node's on_exit actions on every
+     exit, a respawned one's too, so respawn="true" with on_exit="shutdown" would end the
+     launch at the first death. -->
 <launch>
   <arg name="memory_dir" default="" description="TINMAN's memory directory ('' = none: sleep and wake are refused)"/>
   <arg name="follow_mode" default="open_loop" description="TINMAN's follow mode: open_loop | closed_loop (both read the two views of each arm)"/>
@@ -20,28 +24,53 @@
   <arg name="record_topics" default="[/apprentice/joint_states, /master/joint_states, /apprentice/command, /eye_arm/master_command, /eye_arm/own_command, /tinman/state]" description="topics the recorder records when record:=true"/>
 
   <!-- the simulated clock, when the graph runs on it (it paces itself by these topics) -->
-  <node pkg="eye_arm_nodes" exec="sim_clock" name="sim_clock" if="$(var use_sim_time)"
-        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+  <group if="$(var use_sim_time)">
+    <node pkg="eye_arm_nodes" exec="sim_clock" name="sim_clock" output="screen" on_exit="shutdown"
+          unless="$(var respawn)">
+      <param from="$(var params)"/>
+      <param name="real_time_factor" value="$(var real_time_factor)" type="float"/>
+      <param name="stamped_topics" value="[/apprentice/joint_states, /master/joint_states]"/>
+      <param name="pace_topics" value="[/apprentice/joint_states, /master/joint_states, /master_oblique/camera_info, /master_side/camera_info, /apprentice_oblique/camera_info, /apprentice_side/camera_info]"/>
+    </node>
+    <node pkg="eye_arm_nodes" exec="sim_clock" name="sim_clock" output="screen" respawn="true"
+          if="$(var respawn)">
+      <param from="$(var params)"/>
+      <param name="real_time_factor" value="$(var real_time_factor)" type="float"/>
+      <param name="stamped_topics" value="[/apprentice/joint_states, /master/joint_states]"/>
+      <param name="pace_topics" value="[/apprentice/joint_states, /master/joint_states, /master_oblique/camera_info, /master_side/camera_info, /apprentice_oblique/camera_info, /apprentice_side/camera_info]"/>
+    </node>
+  </group>
+  <node pkg="eye_arm_nodes" exec="rtx_driver" name="rtx_driver" namespace="apprentice"
+        output="screen" on_exit="shutdown" unless="$(var respawn)">
     <param from="$(var params)"/>
-    <param name="real_time_factor" value="$(var real_time_factor)" type="float"/>
-    <param name="stamped_topics" value="[/apprentice/joint_states, /master/joint_states]"/>
-    <param name="pace_topics" value="[/apprentice/joint_states, /master/joint_states, /master_oblique/camera_info, /master_side/camera_info, /apprentice_oblique/camera_info, /apprentice_side/camera_info]"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
   <node pkg="eye_arm_nodes" exec="rtx_driver" name="rtx_driver" namespace="apprentice"
-        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+        output="screen" respawn="true" if="$(var respawn)">
     <param from="$(var params)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
   <node pkg="eye_arm_nodes" exec="master_arm" name="master_arm" namespace="master"
-        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+        output="screen" on_exit="shutdown" unless="$(var respawn)">
+    <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="master_arm" name="master_arm" namespace="master"
+        output="screen" respawn="true" if="$(var respawn)">
     <param from="$(var params)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
   <!-- the cameras, each in the namespace of its own name -->
   <group>
     <push-ros-namespace namespace="master_oblique"/>
-    <node pkg="eye_arm_nodes" exec="camera" name="master_oblique" respawn="$(var respawn)"
-          on_exit="shutdown" output="screen">
+    <node pkg="eye_arm_nodes" exec="camera" name="master_oblique" output="screen"
+          on_exit="shutdown" unless="$(var respawn)">
+      <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="camera" value="master_oblique"/>
+    </node>
+    <node pkg="eye_arm_nodes" exec="camera" name="master_oblique" output="screen" respawn="true"
+          if="$(var respawn)">
       <param from="$(var params)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="master_oblique"/>
@@ -49,8 +78,14 @@
   </group>
   <group>
     <push-ros-namespace namespace="master_side"/>
-    <node pkg="eye_arm_nodes" exec="camera" name="master_side" respawn="$(var respawn)"
-          on_exit="shutdown" output="screen">
+    <node pkg="eye_arm_nodes" exec="camera" name="master_side" output="screen"
+          on_exit="shutdown" unless="$(var respawn)">
+      <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="camera" value="master_side"/>
+    </node>
+    <node pkg="eye_arm_nodes" exec="camera" name="master_side" output="screen" respawn="true"
+          if="$(var respawn)">
       <param from="$(var params)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="master_side"/>
@@ -58,8 +93,14 @@
   </group>
   <group>
     <push-ros-namespace namespace="apprentice_oblique"/>
-    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_oblique"
-          respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_oblique" output="screen"
+          on_exit="shutdown" unless="$(var respawn)">
+      <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="camera" value="apprentice_oblique"/>
+    </node>
+    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_oblique" output="screen"
+          respawn="true" if="$(var respawn)">
       <param from="$(var params)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="apprentice_oblique"/>
@@ -67,20 +108,38 @@
   </group>
   <group>
     <push-ros-namespace namespace="apprentice_side"/>
-    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_side"
-          respawn="$(var respawn)" on_exit="shutdown" output="screen">
+    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_side" output="screen"
+          on_exit="shutdown" unless="$(var respawn)">
+      <param from="$(var params)"/>
+      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="camera" value="apprentice_side"/>
+    </node>
+    <node pkg="eye_arm_nodes" exec="camera" name="apprentice_side" output="screen"
+          respawn="true" if="$(var respawn)">
       <param from="$(var params)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
       <param name="camera" value="apprentice_side"/>
     </node>
   </group>
   <node pkg="eye_arm_nodes" exec="eye_arm_neuron" name="eye_arm_neuron" namespace="eye_arm"
-        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+        output="screen" on_exit="shutdown" unless="$(var respawn)">
     <param from="$(var params)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
-  <node pkg="eye_arm_nodes" exec="tinman" name="tinman" namespace="tinman"
-        respawn="$(var respawn)" on_exit="shutdown" output="screen">
+  <node pkg="eye_arm_nodes" exec="eye_arm_neuron" name="eye_arm_neuron" namespace="eye_arm"
+        output="screen" respawn="true" if="$(var respawn)">
+    <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="tinman" name="tinman" namespace="tinman" output="screen"
+        on_exit="shutdown" unless="$(var respawn)">
+    <param from="$(var params)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+    <param name="memory_dir" value="$(var memory_dir)" type="str"/>
+    <param name="follow_mode" value="$(var follow_mode)" type="str"/>
+  </node>
+  <node pkg="eye_arm_nodes" exec="tinman" name="tinman" namespace="tinman" output="screen"
+        respawn="true" if="$(var respawn)">
     <param from="$(var params)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="memory_dir" value="$(var memory_dir)" type="str"/>

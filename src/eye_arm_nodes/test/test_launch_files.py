@@ -49,19 +49,49 @@ def refused(path, tmp_path, match, **arguments):
 def test_node_attributes(tmp_path):
     path = xml(tmp_path, '  <node pkg="eye_arm_nodes" exec="camera" name="cam" '
                'namespace="eyes" args="--fast \'a b\'" output="log" respawn="true" '
-               'respawn_delay="2.5" on_exit="shutdown"/>\n'
-               '  <node pkg="eye_arm_nodes" exec="recorder" name="rec"/>')
-    cam, rec = load(path, tmp_path)
+               'respawn_delay="2.5"/>\n'
+               '  <node pkg="eye_arm_nodes" exec="recorder" name="rec"/>\n'
+               '  <node pkg="eye_arm_nodes" exec="tinman" name="tm" on_exit="shutdown"/>')
+    cam, rec, tm = load(path, tmp_path)
     assert (cam.name, cam.executable, cam.package, cam.namespace) == \
         ('cam', 'camera', 'eye_arm_nodes', '/eyes')
     assert cam.arguments() == ['--fast', 'a b', '--ros-args', '-r', '__node:=cam',
                                '-r', '__ns:=/eyes']
     assert (cam.output, cam.respawn, cam.warm_spare, cam.respawn_delay, cam.required) == \
-        ('log', True, True, 2.5, True)
+        ('log', True, True, 2.5, False)
     assert cam.where == f'{path}:2'
     # no on_exit: the graph goes on when it exits (launch's default); no namespace: the root
     assert (rec.required, rec.respawn, rec.namespace, rec.params_file) == \
         (False, False, '/', None)
+    assert (tm.required, tm.respawn) == (True, False)
+
+
+def test_on_exit_shutdown_acts_on_a_respawning_node_too(tmp_path):
+    # the real launch runs a node's on_exit actions on every exit (launch.actions.
+    # ExecuteLocal), so with both the launch ends at the first death: nothing is respawned
+    path = xml(tmp_path, '  <node pkg="eye_arm_nodes" exec="camera" name="cam" '
+               'respawn="true" on_exit="shutdown"/>')
+    cam, = load(path, tmp_path)
+    assert (cam.required, cam.respawn, cam.warm_spare) == (True, False, False)
+
+
+@pytest.mark.parametrize('scenario', ['2d', '3d'])
+@pytest.mark.parametrize('respawn', ['false', 'true'])
+def test_the_scenario_files_either_respawn_or_end_the_launch(tmp_path, scenario, respawn):
+    share = Path(__file__).resolve().parents[1] / 'launch'
+    nodes = load(share / f'apprentice_{scenario}.launch.xml', tmp_path, respawn=respawn,
+                 use_sim_time='true', record='true', record_file=str(tmp_path / 'bag'),
+                 visualize='true')
+    optional = {'recorder', 'arm_state_publisher'}
+    supervised = [n for n in nodes if n.name not in optional]
+    assert len(supervised) == (7 if scenario == '2d' else 9)
+    assert len({n.name for n in nodes}) == len(nodes)
+    for node in supervised:
+        assert (node.respawn, node.required) == ((True, False) if respawn == 'true'
+                                                 else (False, True)), node.name
+    for node in nodes:
+        if node.name in optional:
+            assert (node.respawn, node.required) == (False, False), node.name
 
 
 def test_param_values_are_typed_as_launch_ros_types_them(tmp_path):
@@ -259,6 +289,13 @@ def test_parse_substitutions_structure():
     ('  <node pkg="p" exec="e" name="n"><param name="a" value="$(env LF_NO_SUCH_VAR)"/>'
      '</node>', 2, r"environment variable 'LF_NO_SUCH_VAR' does not exist"),
     ('  <let name="a" value="$(var nope)"/>', 2, r"launch configuration 'nope' does not exist"),
+    # launch's grammar takes one space before each argument (the real launch refuses these)
+    ('  <arg name="x" default="1"/>\n  <let name="a" value="$(var  x)"/>', 3,
+     r'\$\(var \.\.\. at column 1: one space between its name and each argument'),
+    ('  <arg name="x" default="1"/>\n  <node pkg="p" exec="e" name="n" if="$(var\n    x)"/>',
+     3, r'one space between its name and each argument'),
+    ('  <arg name="x" default="1"/>\n  <let name="a" value="$(var x )"/>', 3,
+     r'and none before the \)'),
     ('  <let name="a" value="$(find-pkg-share no_such_package_xyz)"/>', 2,
      r"package 'no_such_package_xyz' not found"),
     ('  <include file="nowhere.launch.xml"/>', 2, r'included launch file .* does not exist'),
@@ -308,7 +345,6 @@ launch:
             name: cam
             args: "--x 1"
             respawn: true
-            on_exit: shutdown
             param:
               - {name: rate, value: "$(var rate)"}
               - {name: flag, value: true}
@@ -325,11 +361,11 @@ def test_yaml_launch_file(tmp_path):
     path = write(tmp_path, 'test.launch.yaml', YAML_LAUNCH)
     cam, rec = load(path, tmp_path, rate='5.0')
     assert (cam.namespace, cam.respawn, cam.required, cam.args) == \
-        ('/yaml_ns', True, True, ('--x', '1'))
+        ('/yaml_ns', True, False, ('--x', '1'))
     assert params_of(cam) == {'rate': 5.0, 'flag': True, 'sizes': [1, 2]}
     assert cam.remaps == {'__ns': '/yaml_ns', 'image': '/img'}
     assert (cam.env, rec.env) == ({'E': '1', 'F': '2'}, {'E': '1'})
-    assert (rec.namespace, rec.where) == ('/', f'{path}:24')
+    assert (rec.namespace, rec.where) == ('/', f'{path}:23')
     assert [(a.name, a.description, a.default) for a in lf.declared_arguments(path)] == \
         [('rate', 'how fast', '2.0')]
 
@@ -440,7 +476,8 @@ def test_options_reach_the_graph_through_launch_arguments_and_the_parameter_file
         'master_arm': {'appearance': 'grey'}, 'human_overhead': {'appearance': 'grey'},
         'tinman': {'follow_mode': 'closed_loop', 'n_poses': 20},
         'recorder': {'topics': ['/a', '/b']}}), tmp_path)
-    assert table(specs) == GRAPH['2d'] + [RECORDER]
+    # respawned nodes do not end the launch when they die (they are started again)
+    assert table(specs) == [row[:3] + (False,) for row in GRAPH['2d']] + [RECORDER]
     by = {s.name: s for s in specs}
     assert final_params(by['tinman'])['memory_dir'] == memory
     assert final_params(by['tinman'])['follow_mode'] == 'closed_loop'

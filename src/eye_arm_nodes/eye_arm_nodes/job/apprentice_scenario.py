@@ -355,7 +355,9 @@ def run(args) -> int:
 
         def guard():
             dead = graph.dead()
-            required = [s.name for s in specs if s.required]
+            # the nodes the job needs: those that end the launch when they die, and with
+            # --faults (respawn) those that are started again
+            required = [s.name for s in specs if s.required or s.respawn]
             if args.faults:   # respawned: dead only between a kill and its respawn
                 now = time.monotonic()
                 for name in list(dead_since):

@@ -33,7 +33,10 @@ screen and to a log file, whatever ``output`` says; ``respawn_delay`` is read bu
 supervisor respawns at once (from a warm spare). A Ctrl-C (SIGINT) or SIGTERM stops every
 process (SIGINT, then SIGTERM and SIGKILL after 5 s each, as launch does) and exits 0, as
 ``ros2 launch`` does; a node with ``on_exit="shutdown"`` that dies stops the graph, and the
-exit status is then 1 (the real launch exits 0).
+exit status is then 1 (the real launch exits 0). As in the real launch, ``on_exit`` acts on
+every exit of its node, so a node with both ``respawn="true"`` and ``on_exit="shutdown"``
+ends the launch when it first dies (the package's files write each supervised node twice,
+under ``unless``/``if`` of their ``respawn`` argument).
 """
 from __future__ import annotations
 
@@ -336,12 +339,15 @@ def _parse_sub(text: str, pos: int) -> tuple[_Sub, int]:
             raise ValueError(f'$({name} ... at column {start + 1} is not closed with )')
         if text[pos] == ')':
             return _Sub(name, args, start + 1), pos + 1
-        if not text[pos].isspace():
+        if text[pos] != ' ':
             raise ValueError(f'expected a space or ) after $({name} at column {pos + 1}')
-        while pos < len(text) and text[pos].isspace():
-            pos += 1
-        if pos < len(text) and text[pos] == ')':
-            continue
+        pos += 1
+        # launch's grammar (frontend/grammar.lark): one space before each argument, none at
+        # the end; a line break in an XML attribute reads as a space, so a substitution
+        # broken over two lines is refused there too
+        if pos >= len(text) or text[pos].isspace() or text[pos] == ')':
+            raise ValueError(f'$({name} ... at column {start + 1}: one space between its '
+                             f'name and each argument, and none before the )')
         arg, pos = _parse_argument(text, pos, name, start)
         args.append(arg)
 
@@ -780,7 +786,10 @@ class _Walk:
                 key = _attr(child, 'name', scope, True)
                 env[key] = _attr(child, 'value', scope, True)
                 unset.discard(key)
-        respawn = _as_bool(entity, 'respawn', get('respawn', default=False))
+        # the real launch runs on_exit's Shutdown on every exit, a respawned node's too: the
+        # launch ends at the first death, so there is nothing to respawn
+        respawn = _as_bool(entity, 'respawn', get('respawn', default=False)) \
+            and on_exit != 'shutdown'
         args = get('args', default='')
         args = tuple(shlex.split(args)) if isinstance(args, str) else tuple(map(str, args))
         params_file = None
