@@ -406,16 +406,17 @@ def test_process_killed_leaves_no_final_bag_and_sigint_or_sigterm_finish_it(ros,
                 list(read_messages(output))
         else:
             proc.send_signal(signal.SIGINT if how == 'sigint' else signal.SIGTERM)
-            assert proc.wait(timeout=30) == 0
+            status = proc.wait(timeout=30)
+            rest = []
+            while (line := lines.get(timeout=30)) is not None:
+                rest.append(line)
+            assert status == 0, ''.join(seen + rest)
             assert output.is_dir() and not part.exists()
             records = list(read_messages(output))
             assert records, 'the recorder logged a first message, so the bag holds one'
             assert all(r.msg == _joint_state(r.msg.header.stamp.sec) for r in records)
             # every message the recorder wrote is in the bag: the count it logged on exit
             # is what the bag holds, and what rosbags counts
-            rest = []
-            while (line := lines.get(timeout=30)) is not None:
-                rest.append(line)
             assert any(f'wrote {len(records)} messages to {output}' in x for x in rest), rest
             with _any_reader(output) as reader:
                 assert [c.msgcount for c in reader.connections] == [len(records)]

@@ -2,6 +2,11 @@
 from __future__ import annotations
 
 import os
+import random
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 from rclpy.exceptions import InvalidParameterValueException
@@ -25,3 +30,46 @@ def test_a_refused_start_ends_with_status_2_and_one_line(capfd):
     assert stop.value.code == 2
     err = capfd.readouterr().err
     assert 'Traceback' not in err and 'out of range' in err
+
+
+# a node whose timer is inside rcl graph queries most of the time: a SIGTERM then often shuts
+# the context down in the middle of one, or of the executor's wait-set set-up
+GRAPH_QUERIES = '''
+from rclpy.node import Node
+from eye_arm_nodes.nodes.spin import run_node
+
+
+class QueriesTheGraph(Node):
+    def __init__(self):
+        super().__init__('spin_queries_the_graph')
+        self.create_timer(0.001, self.query)
+        print('ready', flush=True)
+
+    def query(self):
+        for _ in range(20):
+            self.get_topic_names_and_types()
+            self.get_publishers_info_by_topic('/nobody')
+
+
+run_node(QueriesTheGraph, args=[])
+'''
+
+
+@pytest.mark.parametrize('how', [signal.SIGTERM, signal.SIGINT], ids=['sigterm', 'sigint'])
+def test_a_signal_in_the_middle_of_an_rcl_call_ends_with_status_0(how):
+    """Eight starts, each stopped by the signal at a random moment of its busy spin: every
+    one ends with status 0 and no traceback, as a node stopped by its launch should."""
+    rng = random.Random(7)
+    for attempt in range(8):
+        proc = subprocess.Popen([sys.executable, '-c', GRAPH_QUERIES], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        try:
+            assert proc.stdout.readline().strip() == 'ready'
+            time.sleep(rng.uniform(0.1, 0.5))
+            proc.send_signal(how)
+            out, _ = proc.communicate(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        assert (proc.returncode, 'Traceback' in out) == (0, False), (attempt, out[-2000:])

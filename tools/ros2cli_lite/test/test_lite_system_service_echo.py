@@ -83,8 +83,15 @@ def server():
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     assert proc.stdout.readline().strip() == 'ready'
     yield proc
-    proc.terminate()
-    proc.wait(timeout=15)
+    # a Ctrl-C, as a user stops it (the script catches KeyboardInterrupt; a SIGTERM can land
+    # inside rclpy's executor and end it with an RCLError instead); killed if it hangs, since
+    # the fixture's exit is not what these tests are about
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=10)
     ros2('daemon', 'stop')
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
 from eye_arm_nodes.supervision.warm_spare import wait_if_warm_spare
 
@@ -28,6 +29,10 @@ def run_node(node_class, args=None) -> None:
     node's module and its imports are loaded by then), it first waits, without a ROS context,
     until the graph starts it
     (:func:`~eye_arm_nodes.supervision.warm_spare.wait_if_warm_spare`).
+    A SIGTERM that shuts the context down while the executor or a callback is inside an rcl
+    call makes that call fail (``RCLError``; likely for a node whose timer queries the graph
+    often): that is the requested shutdown, so the process ends with status 0
+    as after a SIGINT; an ``RCLError`` with the context still valid is a fault and propagates.
     A constructor error (e.g. a parameter value out of its range or of the wrong type, or
     one the node does not accept) is logged as one line and ends the process with status 2,
     without a traceback.
@@ -45,6 +50,12 @@ def run_node(node_class, args=None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        # rclpy's SIGTERM handler shuts the context down from wherever the main thread is;
+        # when that is inside the executor (making its wait set) or a callback's rcl call,
+        # that call fails on the invalid context: the shutdown asked for, not a fault
+        if node is None or node.context.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

@@ -153,8 +153,10 @@ def info_main(args: argparse.Namespace) -> int:
     validate_name(action, 'action')
     with graph_session(args) as session:
         # as ros2cli, an action nobody offers or uses is listed with zero of each; wait for
-        # it to show up as one would for a named look-up, then for the graph to be quiet
-        session.lookup(lambda: action in _actions(session))
+        # it to show up with its nodes as one would for a named look-up (its topics can be
+        # discovered before the nodes that own them), then for the graph to be quiet
+        session.lookup(lambda: action in _actions(session)
+                       and any(clients_and_servers(session, action)))
         session.wait_stable(lambda: clients_and_servers(session, action))
         clients, servers = clients_and_servers(session, action)
     print(f'Action: {args.action_name}')
