@@ -77,6 +77,16 @@ def wait_until(probe, what: str, timeout: float = 40.0):
     pytest.fail(f'timed out after {timeout} s waiting for {what}')
 
 
+def interrupt(proc: subprocess.Popen, timeout: float) -> None:
+    """Ctrl-C ``proc`` and wait for it; SIGKILL it if it has not ended after ``timeout`` s."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=10)
+
+
 @pytest.fixture(scope='module')
 def server():
     proc = subprocess.Popen([sys.executable, '-c', SERVER], env=_env(), text=True,
@@ -86,12 +96,7 @@ def server():
     # a Ctrl-C, as a user stops it (the script catches KeyboardInterrupt; a SIGTERM can land
     # inside rclpy's executor and end it with an RCLError instead); killed if it hangs, since
     # the fixture's exit is not what these tests are about
-    proc.send_signal(signal.SIGINT)
-    try:
-        proc.wait(timeout=15)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait(timeout=10)
+    interrupt(proc, 15)
     ros2('daemon', 'stop')
 
 
@@ -110,12 +115,7 @@ def test_echo_prints_the_server_side_events_of_a_call(server, tmp_path):
         assert call.returncode == 0, call.stderr
         wait_until(lambda: out.read_text().count('---\n') >= 2, 'two events')
     finally:
-        echo.send_signal(signal.SIGINT)
-        try:
-            echo.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            echo.kill()
-            echo.wait(timeout=10)
+        interrupt(echo, 30)
     assert echo.returncode == 2
     documents = out.read_text().split('---\n')
     events = [yaml.safe_load(d) for d in documents[:2]]
