@@ -122,7 +122,8 @@ def kill_during_saves(env, kills: int, seed: int) -> list[str]:
         if victim == 'tinman':
             harness.wait_until(lambda a=age: c.state is not None and c.state.age == a
                                and c.state.behaviour == 'idle', 60.0,
-                               f'the restarted TINMAN to wake with age {age}', client=c)
+                               f'the restarted TINMAN to wake with age {age}', client=c,
+                               logs=(env['run_dir'], ('tinman', 'eye_arm_neuron')))
         else:
             result = c.call(Evaluate, '/eye_arm/evaluate', Evaluate.Request(set='train'), 30.0)
             assert result.success and result.n_examples == n_train, result.message

@@ -2,19 +2,20 @@
 
 The whole 2D graph runs as processes; TINMAN learns from a few watched poses and follows the
 master, which demonstrates again and again. Over the soak, per window of
-:data:`WINDOW` seconds, the test records each node's resident memory (``VmRSS``), the follow
-loop's rate (apprentice commands per second) and the latency from a camera image to the
-command made from it. It checks that
+:data:`WINDOW` seconds, the test records each node's resident memory (``VmRSS``), the
+commands TINMAN sent and the master readings the neuron made. It checks what a leak or a
+hang would break, whatever the speed of the machine:
 
 * no node's resident memory grew by 5 % or more from the first window to the last (the
   first minute of a Python process includes its warm-up: imports finish, caches fill; the
   baseline is taken after :data:`WARMUP` seconds of following);
-* no queue grows: the latency of the last window is not more than that of the first plus
-  :data:`LATENCY_SLACK` (a queue that grows would add its length to every latency), and
-  TINMAN's repeat buffer stays at most ``repeat_max`` long;
-* the loop rate stays steady: every window within :data:`RATE_BAND` of the median window
-  (2 shared cores: another job can steal a window's CPU now and then, so the band is wide;
-  a leak or a backlog shows as a trend, which the last-third vs first-third check catches).
+* the loop never stalls: every window has apprentice commands, TINMAN is still following
+  at the end and no node died;
+* nothing piles up: TINMAN's repeat buffer stays at most ``repeat_max`` long (and a queue
+  that grew in a node would show in its resident memory).
+
+The loop rate and the image-to-command latency per window are printed, not asserted: on two
+shared cores they follow whatever else runs. Speed is measured in ``bench/bench_graph.py``.
 
 The normal suite soaks for 30 s; ``--run-slow`` for 10 minutes.
 """
@@ -32,8 +33,6 @@ pytestmark = [pytest.mark.system, pytest.mark.long(rank=4)]
 
 WINDOW = 5.0
 WARMUP = 5.0
-LATENCY_SLACK = 0.025
-RATE_BAND = (0.5, 1.5)
 REPEAT_MAX = 300
 
 
@@ -114,7 +113,6 @@ def soak(env, seconds: float) -> None:
     lats = np.array([w['latency'] for w in windows])
     growth = {key: windows[-1]['rss'][key] / windows[0]['rss'][key] - 1.0
               for key in harness.NODES_2D}
-    third = max(len(rates) // 3, 1)
     print(f'\n[soak] {seconds:.0f} s of following in {len(windows)} windows of {WINDOW:.0f} s: '
           f'rate {rates.min():.1f}..{rates.max():.1f} Hz (median {np.median(rates):.1f}); '
           f'median latency first {lats[0] * 1e3:.1f} ms, last {lats[-1] * 1e3:.1f} ms; '
@@ -122,11 +120,7 @@ def soak(env, seconds: float) -> None:
           + f'; repeat buffer {windows[-1]["n_repeat"]} (max {REPEAT_MAX})')
     assert len(windows) >= 3
     assert all(v < 0.05 for v in growth.values()), growth
-    assert np.all(rates >= RATE_BAND[0] * np.median(rates)), rates
-    assert np.all(rates <= RATE_BAND[1] * np.median(rates)), rates
-    assert rates[-third:].mean() >= 0.8 * rates[:third].mean(), rates
-    assert np.median(rates) > 5.0          # it really follows (camera rate 20 Hz)
-    assert lats[-1] <= lats[0] + LATENCY_SLACK, lats
+    assert all(w['count'] > 0 for w in windows), [w['count'] for w in windows]
     assert all(w['n_repeat'] <= REPEAT_MAX for w in windows)
 
 

@@ -38,6 +38,11 @@ def graph():
             nodes.append(node)
             return node
 
+        def remove(self, node):
+            executor.remove_node(node)
+            nodes.remove(node)
+            node.destroy_node()
+
         def spin_until(self, predicate, timeout=15.0):
             end = time.monotonic() + timeout
             while not predicate() and time.monotonic() < end:

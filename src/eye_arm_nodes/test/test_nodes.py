@@ -6,6 +6,7 @@ their internal counters visible to the assertions.
 """
 from __future__ import annotations
 
+import os
 import time
 
 from apprentice_msgs.msg import ArmCommand, EyeImage
@@ -74,6 +75,40 @@ def test_neuron_drops_bad_images_and_refuses_bad_examples(graph):
     response = graph.call(AddExample, '/eye_arm/add_example', AddExample.Request(
         example=_example(eyes[-1]), set='train'))
     assert response.success and response.n_train == 1
+
+
+def test_neuron_loads_a_directory_again_only_when_something_changed(graph, tmp_path):
+    """TINMAN asks a slow neuron again, and every ask arrives: a load of the directory loaded
+    last answers at once while neither the neuron nor the files changed since; after a new
+    example, or a rewrite of the files, it loads again (what the caller asked)."""
+    from apprentice_msgs.srv import LoadMemory, SaveMemory
+
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm')
+    eye = EyeImage(rows=12, cols=16, data=[0.5] * 192)
+
+    def add():
+        return graph.call(AddExample, '/eye_arm/add_example',
+                          AddExample.Request(example=_example(eye), set='train'))
+    add()
+    saved = tmp_path / 'memory'
+    saved.mkdir()
+    assert graph.call(SaveMemory, '/eye_arm/save', SaveMemory.Request(path=str(saved))).success
+
+    def load():
+        return graph.call(LoadMemory, '/eye_arm/load', LoadMemory.Request(path=str(saved)))
+    first = load()
+    assert first.success and first.message.startswith('loaded') and first.n_train == 1
+    loaded_memory = neuron.brain.memory
+    again = load()
+    assert again.success and again.message.startswith('already loaded'), again.message
+    assert neuron.brain.memory is loaded_memory and again.n_train == 1
+    assert add().n_train == 2                       # the neuron changed: loads again
+    third = load()
+    assert third.message.startswith('loaded') and third.n_train == 1
+    assert load().message.startswith('already loaded')
+    os.utime(saved / 'examples.npz', ns=(10**9, 10**9))   # the files changed: loads again
+    assert load().message.startswith('loaded')
 
 
 def _grey_image(level: int, stamp_s: float) -> Image:

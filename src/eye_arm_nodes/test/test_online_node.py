@@ -59,3 +59,32 @@ def test_neuron_learns_online_and_publishes_its_progress_unless_turned_off(graph
     rows = np.array(last.cv_rmse_si).reshape(len(last.model_kinds), 2)
     for kind, row in zip(last.model_kinds, rows, strict=True):
         np.testing.assert_allclose(row, cross_validate(kind, X, Y, k=2) * np.pi, atol=1e-9)
+
+
+def test_a_refit_that_lands_after_the_neuron_is_destroyed_is_dropped_quietly(graph, caplog):
+    """The refit worker outlives a destroyed node: its landing must not touch the node's
+    handles (rclpy raised InvalidHandle in the worker, logged as a failed callback)."""
+    import logging
+
+    from apprentice_msgs.msg import TrainingExample
+    from rclpy.parameter import Parameter
+
+    from eye_arm_nodes.nodes.eye_arm_neuron import EyeArmNeuron
+    neuron = graph.add(EyeArmNeuron, '/eye_arm', parameter_overrides=[
+        Parameter('online_learning', value=True), Parameter('online_cv_folds', value=2),
+        Parameter('online_refit_kinds', value='classic'),
+        Parameter('online_classic_epochs', value=20000),
+        Parameter('online_refit_growth', value=1.0)])
+    learner = neuron.brain.learner
+    rng = np.random.default_rng(4)
+    for x, y in zip(rng.uniform(0, 1, (6, 192)), rng.uniform(0.1, 0.9, (6, 2)), strict=True):
+        example = TrainingExample(eye=EyeImage(rows=12, cols=16, data=x.tolist()),
+                                  command=ArmCommand(shoulder=y[0], elbow=y[1]))
+        assert graph.call(AddExample, '/eye_arm/add_example',
+                          AddExample.Request(example=example, set='train')).success
+    assert learner.refitting('classic')
+    caplog.set_level(logging.ERROR, logger='concurrent.futures')
+    graph.remove(neuron)
+    assert learner.wait_refit('classic', timeout=120.0)
+    failed = [r.getMessage() for r in caplog.records if r.name == 'concurrent.futures']
+    assert failed == []

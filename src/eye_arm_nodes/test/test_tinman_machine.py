@@ -662,6 +662,7 @@ def test_an_unanswered_wake_refuses_sleep_until_woken_and_wakes_again(tmp_path):
 
 
 def test_a_wake_the_neuron_does_not_answer_asks_again_then_gives_up(tmp_path):
+    """Each ask waits twice as long as the one before; past service_wait TINMAN gives up."""
     learned = _generation(tmp_path, 2)
     machine, _ = make(tmp_path, service_wait=5.0, phase_timeout=1.0)
     machine.request(0.0, 'wake')
@@ -671,14 +672,38 @@ def test_a_wake_the_neuron_does_not_answer_asks_again_then_gives_up(tmp_path):
         texts(actions, warn=True)
     second = of(Call, actions)[0]
     assert second.request == first.request and second.call_id != first.call_id
-    machine.reply(1.6, first.call_id, Reply(True))        # the first one's late answer
-    assert machine.memory.age == 0 and machine.behaviour is Behaviour.WAKE
-    actions = machine.tick(5.5)                           # past service_wait: give up
-    assert 'wake: no answer to the neuron\'s load in 1 s; memories unchanged' in \
+    assert of(Call, machine.tick(3.4)) == []              # 1.9 s: waits 2 s this time
+    actions = machine.tick(3.6)
+    assert 'wake: no answer to the neuron\'s load in 2 s; asking again' in \
         texts(actions, warn=True)
-    assert machine.unloaded == learned.name
-    machine.request(6.0, 'learn')                         # taught since: sleeping is allowed
-    assert machine.request(6.1, 'sleep').success
+    assert len(of(Call, actions)) == 1
+    assert texts(machine.tick(7.5), warn=True) == []      # 3.9 s of the 4 s
+    actions = machine.tick(7.7)                           # past service_wait: give up
+    assert 'wake: no answer to the neuron\'s load in 4 s; memories unchanged' in \
+        texts(actions, warn=True)
+    assert of(Call, actions) == []
+    assert machine.unloaded == learned.name and machine.memory.age == 0
+    machine.request(8.0, 'learn')                         # taught since: sleeping is allowed
+    assert machine.request(8.1, 'sleep').success
+
+
+def test_a_slow_neuron_asked_again_wakes_on_its_first_answer_to_any_ask(tmp_path):
+    """A busy neuron answers every ask in turn: the first answer, to the first ask, wakes;
+    the later answers change nothing (an ask answered only by its own reply would wait
+    for ever while each ask queues behind the last)."""
+    _generation(tmp_path, 2)
+    machine, _ = make(tmp_path, service_wait=5.0, phase_timeout=1.0)
+    machine.request(0.0, 'wake')
+    first = of(Call, machine.tick(0.0))[0]
+    second = of(Call, machine.tick(1.5))[0]
+    machine.reply(1.6, first.call_id, Reply(True, n_train=3, n_test=1))
+    actions = machine.tick(1.7)
+    assert 'awake with memories of gen-000001: age 2, 3+1 examples, 0 commands to repeat' in \
+        texts(actions)
+    assert machine.memory.age == 2 and machine.behaviour is Behaviour.IDLE
+    assert machine.unloaded is None and machine.counts == (3, 1)
+    machine.reply(2.0, second.call_id, Reply(True, n_train=9, n_test=9))   # the second's
+    assert texts(machine.tick(2.1)) == [] and machine.counts == (3, 1)
 
 
 def test_a_generation_whose_own_files_are_refused_is_skipped_before_asking_the_neuron(tmp_path):

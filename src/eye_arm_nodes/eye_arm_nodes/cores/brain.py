@@ -219,6 +219,8 @@ class EyeArmBrain:
             else None
         #: trained kinds served by the learner's (live) model
         self.tracking: set[str] = set()
+        #: counts every change of examples, models or the active model (a load included)
+        self.revision = 0
 
     def model(self, kind: str | None = None):
         """The model of ``kind`` (default the serving one) that predictions use; None if none."""
@@ -260,6 +262,7 @@ class EyeArmBrain:
     def add_example(self, which: str, eye: np.ndarray, command, source: str = '') -> None:
         """Store an example in the train or test set; the online learner learns a train one."""
         self.memory.add(which, eye, command, source)
+        self.revision += 1
         if which == 'train' and self.learner is not None:
             X, Y = self.memory.eyes['train'][-1], self.memory.commands['train'][-1]
             self.learner.add(X, Y)
@@ -267,6 +270,7 @@ class EyeArmBrain:
     def clear_examples(self, which: str) -> None:
         """Forget a set of examples (``train``, ``test`` or ``all``); the learner's with train."""
         self.memory.clear(which)
+        self.revision += 1
         if which in ('train', 'all') and self.learner is not None:
             self.learner.reset()
 
@@ -344,6 +348,7 @@ class EyeArmBrain:
             self.tracking.discard(kind)
         self.models[kind] = model
         self.active = kind
+        self.revision += 1
         self.histories[kind] = [float(v) for v in getattr(summary, 'history', [])]
         epochs = int(getattr(summary, 'epochs', 1))
         self.epochs_total += epochs
@@ -359,6 +364,7 @@ class EyeArmBrain:
         if problem:
             raise ValueError(problem)
         self.active = kind
+        self.revision += 1
 
     def evaluate(self, which: str = 'test', kind: str | None = None) -> EvalResult:
         """Errors of the active (or named) model on a set, per joint."""
@@ -446,6 +452,7 @@ class EyeArmBrain:
             models[kind] = loaded[0] if isinstance(loaded, tuple) else loaded
         verify_json_checksum(path, state)
         self.memory, self.models = memory, models
+        self.revision += 1
         self.active = active if active in models else ''
         self.epochs_total = epochs_total
         self.histories = histories

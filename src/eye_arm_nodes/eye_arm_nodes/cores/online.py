@@ -390,10 +390,16 @@ class OnlineLearner:
                 lambda: self._running.get(kind) is None and kind not in self._pending,
                 timeout)
 
-    def close(self) -> None:
-        """Stop the default worker (waits for a running refit)."""
+    def close(self, wait: bool = True) -> None:
+        """Stop the default worker; pending refits are dropped.
+
+        Parameters
+        ----------
+        wait : bool
+            Wait for a running refit to end (else it ends unseen in its thread).
+        """
         if isinstance(self._executor, ThreadPoolExecutor):
-            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor.shutdown(wait=wait, cancel_futures=True)
 
     # ------------------------------------------------------------------ serving
     def serving_kind(self) -> str:

@@ -54,6 +54,7 @@ its file writes).
 """
 from __future__ import annotations
 
+import os
 import threading
 
 from apprentice_msgs.action import Train
@@ -180,8 +181,11 @@ class EyeArmNeuron(TrainActionServer, Node):
             self.scenario.joints, rows, cols, offset,
             online={'refit_kinds': kinds, 'cv_folds': cv_folds, 'refit_growth': growth,
                     'options': {'classic': {'epochs': classic_epochs}},
-                    'on_refit': lambda *_: self._refitted.trigger()} if online else None)
+                    'on_refit': self._refit_landed} if online else None)
         self.dropped = 0
+        self._destroying = False
+        #: ((directory, its files), brain revision) of the last load
+        self._loaded: tuple | None = None
         # the two views of each arm, paired by stamp ('' = that arm has one camera)
         self.pairers = {arm: ViewPairer(self.view_sync)
                         for arm, topic in (('master', second_topic), ('own', own_second_topic))
@@ -397,6 +401,22 @@ class EyeArmNeuron(TrainActionServer, Node):
         response.n_test = self.brain.memory.count('test')
         return response
 
+    def _refit_landed(self, *_landed) -> None:
+        """A background refit landed (refit worker): wake the executor to publish it."""
+        if self._destroying:
+            return
+        try:
+            self._refitted.trigger()
+        except RuntimeError:   # rclpy's InvalidHandle: destroyed while the refit ran
+            pass
+
+    def destroy_node(self) -> None:
+        """Stop the refit worker (a running refit finishes unseen) with the node."""
+        self._destroying = True
+        if self.brain.learner is not None:
+            self.brain.learner.close(wait=False)
+        super().destroy_node()
+
     def on_clear(self, request, response):
         """Forget examples."""
         try:
@@ -519,19 +539,39 @@ class EyeArmNeuron(TrainActionServer, Node):
         return response
 
     def on_load(self, request, response):
-        """Load examples and models from a directory; the old ones stay on failure."""
+        """Load examples and models from a directory; the old ones stay on failure.
+
+        A load of the directory loaded last, with nothing changed since in the neuron or in
+        the directory's files, answers at once without loading again (TINMAN asks again when
+        the neuron is slow to answer, and each ask arrives).
+        """
         try:
-            self.brain.load(request.path)
-            self._show_active()
-            self.publish_progress()
+            key = (request.path, _files_signature(request.path))
+            again = self._loaded == (key, self.brain.revision)
+            if not again:
+                self.brain.load(request.path)
+                self._loaded = (key, self.brain.revision)
+                self._show_active()
+                self.publish_progress()
             response.success, response.path = True, request.path
-            response.message = (f'loaded models {", ".join(sorted(self.brain.models)) or "none"}'
+            response.message = (f'{"already loaded" if again else "loaded"} models '
+                                f'{", ".join(sorted(self.brain.models)) or "none"}'
                                 f', active {self.brain.active or "none"}')
         except (OSError, ValueError) as exc:
             response.success, response.message = False, f'load refused: {exc}'
         response.n_train = self.brain.memory.count('train')
         response.n_test = self.brain.memory.count('test')
         return response
+
+
+def _files_signature(directory: str) -> tuple:
+    """Name, size and modification time of each file in ``directory`` (empty if none)."""
+    try:
+        entries = sorted(os.scandir(directory), key=lambda e: e.name)
+        return tuple((e.name, e.stat().st_size, e.stat().st_mtime_ns) for e in entries
+                     if e.is_file())
+    except OSError:
+        return ()
 
 
 def main(args=None) -> None:

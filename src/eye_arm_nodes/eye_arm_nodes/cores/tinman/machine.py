@@ -154,8 +154,8 @@ class TinmanMachine(GoalBehaviour, TeachBehaviour, FollowBehaviour, TestBehaviou
     def reply(self, now: float, call_id: int, reply: Reply | None) -> list[Action]:
         """A service answered call ``call_id`` (``reply`` None: no answer).
 
-        An answer to a call no longer waited for (a stopped behaviour, a load asked again)
-        is ignored.
+        An answer to a call no longer waited for (a stopped behaviour) is ignored; of a load
+        asked again, the first answer to any of its asks is taken.
         """
         task = self.task
         if isinstance(task, TeachTask):
@@ -176,6 +176,11 @@ class TinmanMachine(GoalBehaviour, TeachBehaviour, FollowBehaviour, TestBehaviou
         pending = getattr(task, 'pending', None)
         if pending is not None and pending.call_id == call_id:
             pending.answered, pending.reply = True, reply
+        for earlier in getattr(task, 'asked', ()):
+            if earlier.call_id == call_id and not task.pending.answered:
+                # a load asked again: the neuron was slow, not deaf; its first answer counts
+                earlier.answered, earlier.reply = True, reply
+                task.pending = earlier
         return self._take()
 
     def _kick(self, now: float, phase: TeachPhase) -> list[Action]:

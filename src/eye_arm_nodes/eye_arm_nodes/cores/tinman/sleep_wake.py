@@ -124,17 +124,24 @@ class SleepWakeBehaviour(MachineBase):
                 self._log(f'wake refused {current.name}: {exc}', warn=True)
                 return  # the next tick tries the previous generation
             task.pending = self._call(now, Load(path=str(current)))
-            task.phase, task.path = WakePhase.LOADING, current
+            task.phase, task.path, task.asked = WakePhase.LOADING, current, []
         elif not task.pending.answered:
-            if now - task.pending.since > s.phase_timeout and \
-                    now - task.started < s.service_wait:
-                # a neuron that has just (re)started may miss a request: ask again
+            # a neuron that has just (re)started may miss a request: ask again, each time
+            # waiting twice as long (a busy neuron answers every ask in turn, and each one
+            # loads again); the first answer to any ask counts (reply)
+            wait = s.phase_timeout * 2 ** len(task.asked)
+            if now - task.pending.since <= wait:
+                return
+            if now - task.started < s.service_wait:
                 self._out.append(Log(
-                    f'wake: no answer to the neuron\'s load in {s.phase_timeout:.0f} s; '
-                    'asking again', warn=True))
+                    f'wake: no answer to the neuron\'s load in {wait:.0f} s; asking again',
+                    warn=True))
+                task.asked.append(task.pending)
                 task.pending = self._call(now, Load(path=str(task.path)))
             else:
-                self._waited_too_long(now, task.pending, 'the neuron\'s load')
+                self._log(f'wake: no answer to the neuron\'s load in {wait:.0f} s; memories '
+                          'unchanged', warn=True)
+                self._stop(now)
         else:
             result = task.pending.reply
             if result is not None and result.success:

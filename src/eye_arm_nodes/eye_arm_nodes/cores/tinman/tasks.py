@@ -161,6 +161,8 @@ class WakeTask:
     memory: TinmanMemory | None = None
     repeat: RepeatBuffer | None = None
     pending: Pending | None = None
+    #: earlier asks of the same load, not answered yet: the first answer of any counts
+    asked: list[Pending] = field(default_factory=list)
 
 
 Task = TeachTask | RepeatTask | TestTask | LiveTestTask | SleepTask | WakeTask
