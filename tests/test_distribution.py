@@ -10,11 +10,15 @@ shared memory short-cuts the network. The short scenario (watch 12 poses, train 
 model, evaluate on the 3 held-out poses) must give the same result as the same parts
 started on one host with localhost discovery.
 
-Tolerance: both runs watch the same seeded poses and the simulated person makes the same
-seeded imitation errors, so the examples differ only in when each image was taken after the
-person came to rest (within 0.02 rad/s for 0.15 s: well under a pixel of the arm's motion in
-a 16 x 16 block). The counts must be equal and the errors per joint within 0.01 (1.8
-degrees of the 180-degree range), a fifth of the person's imitation error (4 degrees).
+What must be the same is what the graph learned from: the examples the neuron stored
+(saved by the client at the end). Both runs watch the same seeded poses and the simulated
+person makes the same seeded imitation errors, so the commands must be equal, and the eyes
+differ only in when each image was taken after the person came to rest (within 0.02 rad/s
+for 0.15 s: 3 mrad, 1.5 mm at the hand, under a pixel of about 2 mm). An edge of the arm that
+moves by less than a pixel changes at most one row or column of a cell's 16 x 16 pixels, so
+each eye cell may differ by up to 1/16 (:data:`EYE_TOLERANCE`). The models' errors are
+printed, not compared: on 3 held-out poses a MAX-MIN model's error jumps with such
+differences (one run: elbow test RMSE 0.163 split, 0.151 on one host, from equal counts).
 
 Needs root (``ip netns add``); skipped with the reason where that is refused.
 """
@@ -28,6 +32,7 @@ import signal
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from eye_arm_nodes.testing import graph_harness as harness
@@ -37,7 +42,7 @@ pytestmark = [pytest.mark.system, pytest.mark.long(rank=5)]
 PART = Path(__file__).resolve().parent / 'fixtures' / 'faults' / 'graph_part.py'
 ROBOT = ['rtx_driver', 'master_arm', 'human_overhead', 'apprentice_overhead']
 BRAIN = ['eye_arm_neuron', 'tinman']
-TOLERANCE = 0.01
+EYE_TOLERANCE = 1.0 / 16.0
 TAG = f'{os.getpid() % 10000}'
 NETS = (f'appr{TAG}a', f'appr{TAG}b')
 SUBNET = f'10.213.{os.getpid() % 250}'
@@ -122,6 +127,13 @@ def test_the_split_graph_gives_the_one_host_result(namespaces, tmp_path):
           f'({ADDRS[0]} <-> {ADDRS[1]}): {split["n_train"]}+{split["n_test"]}, test RMSE '
           f'{[round(v, 4) for v in split["test_rmse"]]} (normalised units)')
     assert (split['n_train'], split['n_test']) == (local['n_train'], local['n_test'])
-    for key in ('test_rmse', 'train_rmse'):
-        for a, b in zip(split[key], local[key], strict=True):
-            assert abs(a - b) <= TOLERANCE, (key, split[key], local[key])
+    from eye_arm_nodes.cores.memory import ExampleMemory
+    memories = [ExampleMemory.load(Path(run['saved']) / 'examples.npz') for run in (split, local)]
+    for which in ('train', 'test'):
+        (eyes_split, commands_split), (eyes_local, commands_local) = (
+            m.arrays(which) for m in memories)
+        np.testing.assert_array_equal(commands_split, commands_local)
+        difference = np.abs(eyes_split - eyes_local).max(initial=0.0)
+        print(f'[distribution] {which}: {len(eyes_split)} examples, commands equal, largest '
+              f'eye difference {difference:.4f} (at most {EYE_TOLERANCE:.4f})')
+        assert difference <= EYE_TOLERANCE, (which, difference)

@@ -285,6 +285,44 @@ def test_opencv_backend_reads_a_video_file(tmp_path):
         make_camera('kinect', CameraConfig(name='x'))
 
 
+def test_sim_camera_renders_again_only_when_the_scene_moved():
+    """A frame of a scene that has not moved is the last one (rendering is deterministic);
+    any joint that moved more than STILL since the last render, even in small steps, gives
+    a new frame, the same as a fresh world renders in that posture."""
+    from eye_arm_nodes.cores.camera_backends import CameraConfig, SimCamera
+    from rtx_sim import SceneOptions, World
+    config = CameraConfig(name='human_overhead', scene='scene_2d')
+    camera = SimCamera(config)
+    arms = camera.world.arms
+    q = {arm: np.array(camera.world.joint_positions(arm)) for arm in arms}
+
+    def fresh(posture):
+        with World('scene_2d', SceneOptions(width=config.width, height=config.height)) as w:
+            for arm, value in posture.items():
+                w.set_joint_positions(arm, value)
+            return w.render(config.name)
+
+    for arm in arms:
+        camera.set_arm(arm, q[arm])
+    first = camera.read()
+    assert camera.read() is first
+    np.testing.assert_array_equal(first, fresh(q))
+    master = [a for a in arms if a != 'apprentice'][0]
+    step = np.zeros_like(q[master])
+    step[1] = 0.6 * SimCamera.STILL
+    camera.set_arm(master, q[master] + step)          # less than STILL: the same frame
+    assert camera.read() is first
+    camera.set_arm(master, q[master] + 2 * step)      # 1.2 STILL since the render: new
+    assert camera.read() is not first and camera.renders == 2
+    moved = {**q, master: q[master] + np.array([0.0, 0.3, 0.0][:len(step)])}
+    camera.set_arm(master, moved[master])
+    frame = camera.read()
+    assert np.any(frame != first)
+    np.testing.assert_array_equal(frame, fresh(moved))
+    assert camera.renders == 3                        # of 6 frames read
+    camera.close()
+
+
 # ---------------------------------------------------------------------- repeat a recording
 def test_repeat_buffer_from_a_recorded_follow(tmp_path):
     """Only the commands given while TINMAN followed are replayed, in their timing."""

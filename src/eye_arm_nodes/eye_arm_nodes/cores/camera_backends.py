@@ -66,14 +66,37 @@ class SimCamera:
             self.world.close()
             raise ValueError(f'unknown camera {config.name!r} in {config.scene}; '
                              f'accepted: {names}')
+        #: the arms' positions as last set, and as the last rendered frame shows them
+        self._posed: dict[str, np.ndarray] = {}
+        self._shown: dict[str, np.ndarray] = {}
+        self._frame: np.ndarray | None = None
+        #: frames rendered (the others were the last one again)
+        self.renders = 0
+
+    #: A joint that moved less than this (rad, or m for the column) since the last render
+    #: leaves the image as it was: a pixel of the scene is about 2 mm, and the arm reaches
+    #: 0.5 m, so it would have to move a thousand times as far to change one.
+    STILL = 1e-6
 
     def set_arm(self, arm: str, q: np.ndarray) -> None:
         """Pose an arm of the scene kinematically (from a JointState)."""
-        self.world.set_joint_positions(arm, q)
+        self._posed[arm] = self.world.set_joint_positions(arm, q)
 
     def read(self) -> np.ndarray:
-        """Render one grey frame."""
-        return self.world.render(self.config.name)
+        """Render one grey frame, or return the last one if the scene has not moved.
+
+        Rendering is deterministic: a scene whose joints all moved by at most
+        :attr:`STILL` since the last render would give the same image.
+        """
+        moved = self._frame is None or any(
+            arm not in self._shown or float(np.max(np.abs(q - self._shown[arm]))) > self.STILL
+            for arm, q in self._posed.items())
+        if moved:
+            self._frame = self.world.render(self.config.name)
+            self.renders += 1
+            self._frame.setflags(write=False)
+            self._shown = {arm: q.copy() for arm, q in self._posed.items()}
+        return self._frame
 
     def close(self) -> None:
         """Free the renderer."""

@@ -11,6 +11,10 @@ executor runs a node's ready timers before its ready subscriptions, and ready gu
 after both, so a frame is rendered after the joint states that arrived by its time have been
 taken in. Rendering in the timer's callback showed, after a stall of the process, the scene as
 it was before the stall (the joint states waiting behind the timer came in only after it).
+A simulated scene in which no joint moved by more than
+:attr:`~eye_arm_nodes.cores.camera_backends.SimCamera.STILL` since the last render is not
+rendered again: its frame is published again, with the new stamp (most of a teaching
+session's frames show arms at rest).
 """
 from __future__ import annotations
 
@@ -141,7 +145,12 @@ class Camera(Node):
         self.frames += 1
 
     def destroy_node(self) -> None:
-        """Release the camera with the node."""
+        """Release the camera with the node (saying how many frames had to be rendered)."""
+        renders = getattr(self.camera, 'renders', None)
+        if renders is not None and self.frames:
+            self.get_logger().info(
+                f'{self.frames} frames published, {renders} rendered '
+                f'({100.0 * renders / self.frames:.0f} %; the others showed a scene at rest)')
         self.camera.close()
         super().destroy_node()
 
