@@ -432,6 +432,42 @@ def test_report_written_again_from_run_json_keeps_the_run_order_and_an_ordinary_
         assert (tmp_path / name).stat().st_mode & 0o777 == 0o644, name
 
 
+def test_report_gives_each_processs_cpu_time_largest_first_and_keeps_it_in_run_json(
+        tmp_path):
+    from eye_arm_nodes.cores.brain import EyeArmBrain
+    from eye_arm_nodes.report.run_report import RunRecord, load_record, save_record, write_report
+
+    brain = EyeArmBrain(('shoulder', 'elbow'))
+    rng = np.random.default_rng(2)
+    for i in range(8):
+        brain.add_example('train' if i < 6 else 'test', rng.uniform(0, 1, (12, 16)),
+                          [0.1 * i + 0.1, 0.5])
+    brain.train('maxmin_alpha')
+    brain.save(tmp_path / 'memory' / 'gen-000001')
+    cpu = {'tinman': 3.0, 'human_overhead': 9.0, 'apprentice_scenario': 0.0, 'rtx_driver': 6.0}
+    record = RunRecord('2d', tmp_path, tmp_path / 'memory' / 'gen-000001', None,
+                       trained={'maxmin_alpha': {'epochs': 1, 'duration': 0.01}},
+                       timings={'watch': 5.0, 'total': 12.0}, cpu_seconds=cpu)
+    save_record(record)
+    again = load_record(tmp_path)
+    assert again.cpu_seconds == cpu
+    report, figures = write_report(again)
+    assert figures['cpu_seconds'] == cpu
+    lines = report.read_text().splitlines()
+    start = lines.index('## CPU time')
+    assert 'used 18.0 s of CPU (user + system) in 12.0 s of wall time: 1.50 cores' in \
+        lines[start + 2]
+    rows = [line for line in lines[start:] if line.startswith('| ') and 'process' not in line]
+    assert rows[:4] == ['| human_overhead | 9.0 | 50 % |', '| rtx_driver | 6.0 | 33 % |',
+                        '| tinman | 3.0 | 17 % |', '| apprentice_scenario | 0.0 | 0 % |']
+    # a run that measured nothing has no such section
+    save_record(RunRecord('2d', tmp_path, tmp_path / 'memory' / 'gen-000001', None,
+                          trained={'maxmin_alpha': {'epochs': 1, 'duration': 0.01}},
+                          timings={'total': 1.0}))
+    report, figures = write_report(load_record(tmp_path))
+    assert '## CPU time' not in report.read_text() and 'cpu_seconds' not in figures
+
+
 # ---------------------------------------------------------------------- live test, messages
 def test_live_test_poses_are_the_held_out_teaching_poses_or_a_test_plan():
     from eye_arm_nodes.cores.tinman import live_test_poses

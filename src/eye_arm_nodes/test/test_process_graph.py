@@ -84,6 +84,16 @@ PROGRAMS = {
         while os.environ.get('EXIT_AFTER_HELLO') != '1':
             time.sleep(0.1)
     """,
+    # Burns 0.3 s of CPU, says how much it used (time.process_time), then sleeps.
+    'burner': """
+        import signal, sys, time
+        signal.signal(signal.SIGINT, lambda *a: sys.exit(0))
+        while time.process_time() < 0.3:
+            pass
+        print(f'burnt {time.process_time():.3f}', flush=True)
+        while True:
+            time.sleep(0.1)
+    """,
     # Takes the lowest free participant index of its domain as a DDS participant does (the
     # discovery and user-data unicast ports of the index both free) and prints it.
     'participant': """
@@ -207,6 +217,24 @@ def test_output_without_prefix(prefix):
         graph.start()
         assert graph.run_until(lambda: 'hello' in out.lines(), timeout=20)
     assert not any(line.startswith('[plain]') for line in out.lines())
+
+
+def test_cpu_seconds_are_each_nodes_own(prefix):
+    """A node that burnt 0.3 s of CPU is counted at least that (its own process_time), one
+    that only sleeps far less; a node that has ended is left out."""
+    out = Lines()
+    specs = [_spec('burner', 'burner'), _spec('sleeper', 'talker', required=False)]
+    with ProcessGraph(specs, stream=out) as graph:
+        graph.start()
+        assert graph.run_until(lambda: any('burnt' in x for x in out.lines()), timeout=30)
+        burnt = float(next(x for x in out.lines() if 'burnt' in x).split()[-1])
+        cpu = graph.cpu_seconds()
+        assert set(cpu) <= {'burner', 'sleeper'} and 'burner' in cpu
+        assert cpu['burner'] >= burnt - 0.011           # clock ticks of 10 ms
+        assert cpu.get('sleeper', 0.0) < 0.5 * cpu['burner']
+        os.kill(graph.pid('sleeper'), signal.SIGKILL)
+        assert _wait(lambda: graph.poll()['sleeper'] is not None)
+        assert set(graph.cpu_seconds()) == {'burner'}
 
 
 # ---------------------------------------------------------------- deaths
@@ -465,8 +493,8 @@ def test_without_the_spare_flag_a_node_starts_at_once():
 def test_missing_executable_and_package_errors(prefix):
     with pytest.raises(ValueError, match=(
             r"executable 'nope' of package 'fake_nodes' not found: .*lib/fake_nodes/nope "
-            r'does not exist; the package installs: crasher, participant, sparer, stubborn, '
-            r'talker')):
+            r'does not exist; the package installs: burner, crasher, participant, sparer, '
+            r'stubborn, talker')):
         resolve_executable(PKG, 'nope')
     with pytest.raises(ValueError, match='not_executable is not executable'):
         resolve_executable(PKG, 'not_executable')

@@ -73,3 +73,44 @@ def test_a_signal_in_the_middle_of_an_rcl_call_ends_with_status_0(how):
                 proc.kill()
                 proc.wait()
         assert (proc.returncode, 'Traceback' in out) == (0, False), (attempt, out[-2000:])
+
+
+# a node whose construction is stopped by the signal inside an import of a C extension, which
+# then fails with ImportError (MuJoCo's: "initialization failed") instead of the interrupt
+INTERRUPTED_BUILD = '''
+import time
+from rclpy.node import Node
+from eye_arm_nodes.nodes.spin import run_node
+
+
+class BuildsSlowly(Node):
+    def __init__(self):
+        super().__init__('spin_builds_slowly')
+        print('building', flush=True)
+        try:
+            for _ in range(300):   # SIGTERM: rclpy shuts the context down, no interrupt
+                if not self.context.ok():
+                    raise ImportError('initialization failed')
+                time.sleep(0.1)
+        except KeyboardInterrupt:
+            raise ImportError('initialization failed') from None
+
+
+run_node(BuildsSlowly, args=[])
+'''
+
+
+@pytest.mark.parametrize('how', [signal.SIGTERM, signal.SIGINT], ids=['sigterm', 'sigint'])
+def test_a_signal_while_the_node_is_built_ends_with_status_0(how):
+    proc = subprocess.Popen([sys.executable, '-c', INTERRUPTED_BUILD], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        assert proc.stdout.readline().strip() == 'building'
+        time.sleep(0.2)
+        proc.send_signal(how)
+        out, _ = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert (proc.returncode, 'Traceback' in out) == (0, False), out[-2000:]

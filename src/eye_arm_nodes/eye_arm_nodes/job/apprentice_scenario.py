@@ -18,6 +18,7 @@ import argparse
 from datetime import datetime, timezone
 import os
 from pathlib import Path
+import resource
 import sys
 import time
 
@@ -668,6 +669,9 @@ def run(args) -> int:
             record.faults = injector.report()
         if recording is not None:
             client.call(Trigger, '/recorder/stop', Trigger.Request(), 30.0)
+        own = resource.getrusage(resource.RUSAGE_SELF)
+        record.cpu_seconds = {**graph.cpu_seconds(),
+                              'apprentice_scenario': own.ru_utime + own.ru_stime}
     except (GraphTimeout, GraphDied, RuntimeError) as exc:
         say(f'FAILED: {exc}')
         return 1
@@ -717,7 +721,11 @@ def summarise(record: RunRecord) -> int:
             say(f'{name} errors per joint (RMSE): {text}; after the {err["lag"]:.2f} s '
                 f'delay: {aligned}')
     if 'total' in record.timings:
-        say(f'total {record.timings["total"]:.0f} s')
+        cpu = sum(record.cpu_seconds.values())
+        say(f'total {record.timings["total"]:.0f} s' + (
+            f'; {cpu:.0f} s of CPU in its processes ({cpu / record.timings["total"]:.2f} '
+            'cores on average; the report gives each one\'s)'
+            if cpu > 0 and record.timings['total'] > 0 else ''))
     return 0
 
 

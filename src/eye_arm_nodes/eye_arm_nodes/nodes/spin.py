@@ -35,7 +35,8 @@ def run_node(node_class, args=None) -> None:
     as after a SIGINT; an ``RCLError`` with the context still valid is a fault and propagates.
     A constructor error (e.g. a parameter value out of its range or of the wrong type, or
     one the node does not accept) is logged as one line and ends the process with status 2,
-    without a traceback.
+    without a traceback; any error of a constructor interrupted by a SIGINT or SIGTERM (the
+    context shut down) is that shutdown, and the process ends with status 0.
     """
     wait_if_warm_spare()
     rclpy.init(args=args)
@@ -43,10 +44,18 @@ def run_node(node_class, args=None) -> None:
     try:
         try:
             node = node_class()
-        except (ValueError, InvalidParameterValueException, InvalidParameterTypeException) \
-                as exc:   # e.g. a bad parameter value given at start-up
-            rclpy.logging.get_logger(node_class.__name__).fatal(str(exc))
-            raise SystemExit(2) from None
+        except Exception as exc:
+            if not rclpy.ok():
+                # a SIGINT or SIGTERM shut the context down while the node was being built:
+                # the shutdown asked for (an import under way then fails, MuJoCo's with
+                # "ImportError: initialization failed")
+                return
+            if isinstance(exc, (ValueError, InvalidParameterValueException,
+                                InvalidParameterTypeException)):
+                # e.g. a bad parameter value given at start-up
+                rclpy.logging.get_logger(node_class.__name__).fatal(str(exc))
+                raise SystemExit(2) from None
+            raise
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -73,6 +73,9 @@ class RunRecord:
     #: asked (the examples that must all be stored); None without faults
     faults: list | None = None
     poses_asked: int = 0
+    #: CPU seconds (user + system) of each node's process and of the job itself
+    #: (``apprentice_scenario``) at the end of the run; empty when not measured
+    cpu_seconds: dict = field(default_factory=dict)
 
 
 def save_record(record: RunRecord) -> Path:
@@ -90,7 +93,8 @@ def save_record(record: RunRecord) -> Path:
         'learning': record.learning, 'readies': record.readies,
         'pose_plan': record.pose_plan, 'self_taught': record.self_taught,
         'clock': record.clock, 'sim_timings': record.sim_timings,
-        'faults': record.faults, 'poses_asked': record.poses_asked}, sort_keys=False)
+        'faults': record.faults, 'poses_asked': record.poses_asked,
+        'cpu_seconds': record.cpu_seconds}, sort_keys=False)
     return path
 
 
@@ -111,7 +115,8 @@ def load_record(run_dir: Path) -> RunRecord:
         list(data.get('learning', [])), list(data.get('readies', [])),
         str(data.get('pose_plan', 'thesis')), int(data.get('self_taught', 0)),
         str(data.get('clock', 'wall')), dict(data.get('sim_timings', {})),
-        data.get('faults'), int(data.get('poses_asked', 0)))
+        data.get('faults'), int(data.get('poses_asked', 0)),
+        {str(k): float(v) for k, v in dict(data.get('cpu_seconds', {})).items()})
 
 
 def faults_section(record: RunRecord, n_train: int, n_test: int) -> list[str]:
@@ -180,6 +185,28 @@ def timings_table(record: RunRecord) -> list[str]:
                          f'{factors.get(k, 0.0):.2f} |')
         else:
             lines.append(f'| {k} | {v:.1f} | | |')
+    return [*lines, '']
+
+
+def cpu_table(record: RunRecord) -> list[str]:
+    """The report's CPU section (Markdown lines): each process's CPU time and share.
+
+    The total against the run's wall time says how many of the machine's cores the run
+    kept busy. Empty when the run measured nothing.
+    """
+    if not record.cpu_seconds:
+        return []
+    total = sum(record.cpu_seconds.values())
+    wall = record.timings.get('total', 0.0)
+    lines = ['## CPU time', '',
+             f'The processes of the run used {total:.1f} s of CPU (user + system)'
+             + (f' in {wall:.1f} s of wall time: {total / wall:.2f} cores on average'
+                if wall > 0 else '') + '. Each node\'s figure is that of its last process '
+             '(one started again counts from its restart).', '',
+             '| process | CPU time (s) | share |', '|---|---|---|']
+    for name, seconds in sorted(record.cpu_seconds.items(), key=lambda kv: -kv[1]):
+        lines.append(f'| {name} | {seconds:.1f} | {100.0 * seconds / total:.0f} % |'
+                     if total > 0 else f'| {name} | {seconds:.1f} | |')
     return [*lines, '']
 
 
@@ -655,6 +682,9 @@ def write_report(record: RunRecord) -> tuple[Path, dict]:
         lines += ['![tracking](tracking.png)', '']
     if record.timings:
         lines += timings_table(record)
+    lines += cpu_table(record)
+    if record.cpu_seconds:
+        figures['cpu_seconds'] = record.cpu_seconds
     lines += faults_section(record, figures['n_train'], figures['n_test'])
     if record.faults is not None:
         figures['faults'] = {'faults': record.faults, 'poses_asked': record.poses_asked}

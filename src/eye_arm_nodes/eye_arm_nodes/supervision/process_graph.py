@@ -561,6 +561,33 @@ class ProcessGraph:
         assert child.proc is not None
         return child.proc.pid
 
+    def cpu_seconds(self) -> dict[str, float]:
+        """CPU time (user + system, s) each node's current process has used so far.
+
+        Read from ``/proc/<pid>/stat`` (Linux); a node whose process has ended, or was
+        started again (then only its newest process counts), is left out or counted from
+        its restart. Processes a node started itself are not included.
+
+        Returns
+        -------
+        dict[str, float]
+            Node name to seconds, for the nodes running now.
+        """
+        ticks = os.sysconf('SC_CLK_TCK')
+        with self._lock:
+            pids = {name: child.proc.pid for name, child in self._children.items()
+                    if child.proc is not None and child.proc.poll() is None}
+        used = {}
+        for name, pid in pids.items():
+            try:
+                stat = Path(f'/proc/{pid}/stat').read_text()
+            except OSError:
+                continue
+            # the command name (2nd field) is in parentheses and may hold spaces
+            fields = stat[stat.rindex(')') + 2:].split()
+            used[name] = (int(fields[11]) + int(fields[12])) / ticks   # utime, stime
+        return used
+
     def output(self, name: str) -> list[str]:
         """Return the last output lines of a node (up to 40)."""
         return list(self._child(name).tail)
