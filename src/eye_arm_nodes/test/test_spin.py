@@ -32,6 +32,27 @@ def test_a_refused_start_ends_with_status_2_and_one_line(capfd):
     assert 'Traceback' not in err and 'out of range' in err
 
 
+def signalled(program: str, first_line: str, after: float, how: int,
+              timeout: float) -> tuple[int, str]:
+    """Run ``program``; once it printed ``first_line``, wait ``after`` s and send ``how``.
+
+    Returns its exit status and the rest of its output (it is killed if it outlives
+    ``timeout``).
+    """
+    proc = subprocess.Popen([sys.executable, '-c', program], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        assert proc.stdout.readline().strip() == first_line
+        time.sleep(after)
+        proc.send_signal(how)
+        out, _ = proc.communicate(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, out
+
+
 # a node whose timer is inside rcl graph queries most of the time: a SIGTERM then often shuts
 # the context down in the middle of one, or of the executor's wait-set set-up
 GRAPH_QUERIES = '''
@@ -61,18 +82,8 @@ def test_a_signal_in_the_middle_of_an_rcl_call_ends_with_status_0(how):
     one ends with status 0 and no traceback, as a node stopped by its launch should."""
     rng = random.Random(7)
     for attempt in range(8):
-        proc = subprocess.Popen([sys.executable, '-c', GRAPH_QUERIES], stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, text=True)
-        try:
-            assert proc.stdout.readline().strip() == 'ready'
-            time.sleep(rng.uniform(0.1, 0.5))
-            proc.send_signal(how)
-            out, _ = proc.communicate(timeout=60)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-        assert (proc.returncode, 'Traceback' in out) == (0, False), (attempt, out[-2000:])
+        returncode, out = signalled(GRAPH_QUERIES, 'ready', rng.uniform(0.1, 0.5), how, 60.0)
+        assert (returncode, 'Traceback' in out) == (0, False), (attempt, out[-2000:])
 
 
 # a node whose construction is stopped by the signal inside an import of a C extension, which
@@ -102,15 +113,5 @@ run_node(BuildsSlowly, args=[])
 
 @pytest.mark.parametrize('how', [signal.SIGTERM, signal.SIGINT], ids=['sigterm', 'sigint'])
 def test_a_signal_while_the_node_is_built_ends_with_status_0(how):
-    proc = subprocess.Popen([sys.executable, '-c', INTERRUPTED_BUILD], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-    try:
-        assert proc.stdout.readline().strip() == 'building'
-        time.sleep(0.2)
-        proc.send_signal(how)
-        out, _ = proc.communicate(timeout=20)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert (proc.returncode, 'Traceback' in out) == (0, False), out[-2000:]
+    returncode, out = signalled(INTERRUPTED_BUILD, 'building', 0.2, how, 20.0)
+    assert (returncode, 'Traceback' in out) == (0, False), out[-2000:]
