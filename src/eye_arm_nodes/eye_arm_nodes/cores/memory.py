@@ -365,6 +365,19 @@ def _manifest_bytes(manifest: dict) -> bytes:
     return (json.dumps(manifest, sort_keys=True, separators=(',', ':')) + '\n').encode()
 
 
+def files_signature(directory: str) -> tuple:
+    """Name, size and modification time of each file in ``directory`` (empty if none).
+
+    Two equal signatures mean the directory's files were not rewritten in between.
+    """
+    try:
+        entries = sorted(os.scandir(directory), key=lambda e: e.name)
+        return tuple((e.name, e.stat().st_size, e.stat().st_mtime_ns) for e in entries
+                     if e.is_file())
+    except OSError:
+        return ()
+
+
 def write_manifest(directory: Path) -> dict:
     """Write :data:`MANIFEST_FILE` of a (staging) generation: size and SHA-256 of its files.
 

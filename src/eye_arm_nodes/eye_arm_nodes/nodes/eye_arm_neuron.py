@@ -54,7 +54,6 @@ its file writes).
 """
 from __future__ import annotations
 
-import os
 import threading
 
 from apprentice_msgs.action import Train
@@ -83,7 +82,7 @@ from eye_arm_nodes.cores.brain import (
     parse_options,
 )
 from eye_arm_nodes.cores.example_journal import ExampleJournal, example_key
-from eye_arm_nodes.cores.memory import MemoryStore
+from eye_arm_nodes.cores.memory import MemoryStore, files_signature
 from eye_arm_nodes.cores.online import ONLINE_CLASSIC_EPOCHS, REFIT_KINDS
 from eye_arm_nodes.cores.scenarios import SCENARIO_NAMES, get_scenario
 from eye_arm_nodes.cores.view_sync import View, ViewPairer
@@ -546,7 +545,7 @@ class EyeArmNeuron(TrainActionServer, Node):
         the neuron is slow to answer, and each ask arrives).
         """
         try:
-            key = (request.path, _files_signature(request.path))
+            key = (request.path, files_signature(request.path))
             again = self._loaded == (key, self.brain.revision)
             if not again:
                 self.brain.load(request.path)
@@ -562,16 +561,6 @@ class EyeArmNeuron(TrainActionServer, Node):
         response.n_train = self.brain.memory.count('train')
         response.n_test = self.brain.memory.count('test')
         return response
-
-
-def _files_signature(directory: str) -> tuple:
-    """Name, size and modification time of each file in ``directory`` (empty if none)."""
-    try:
-        entries = sorted(os.scandir(directory), key=lambda e: e.name)
-        return tuple((e.name, e.stat().st_size, e.stat().st_mtime_ns) for e in entries
-                     if e.is_file())
-    except OSError:
-        return ()
 
 
 def main(args=None) -> None:
